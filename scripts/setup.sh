@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages claydem needs, builds it, and then runs either the quickstart
+# demonstration or the whole test suite. It is the only entry point the README documents:
+#
+#   bash scripts/setup.sh quickstart     # install, build, run the main job
+#   bash scripts/setup.sh test           # install, build, run every test (also under ASan/UBSan)
+#
+# Installing is skipped for packages already present, so a second call only rebuilds.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(cmake g++ ninja-build pkg-config
+          libsundials-dev libeigen3-dev libgsl-dev libhdf5-dev
+          libgtest-dev libbenchmark-dev
+          libtomlplusplus-dev libcli11-dev libfmt-dev libmuparser-dev
+          python3 python3-numpy python3-matplotlib python3-h5py)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "setup: installing ${missing[*]}"
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "setup: these Debian packages are missing and installing them needs root: ${missing[*]}" >&2
+    exit 1
+  fi
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -q
+  apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+jobs=$(nproc)
+build() {  # build DIR [extra cmake args...]
+  local dir=$1; shift
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+  cmake --build "$dir" -j "$jobs"
+}
+
+mode=${1:-quickstart}
+case "$mode" in
+  quickstart)
+    build build
+    ./scripts/quickstart.sh build/claydem
+    ;;
+  test)
+    build build
+    (cd build && ctest --output-on-failure -j "$jobs")
+    echo "setup: rebuilding with AddressSanitizer and UndefinedBehaviorSanitizer"
+    build build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCLAYDEM_SANITIZE=ON
+    (cd build-asan && ctest --output-on-failure -j "$jobs" -L sanitize)
+    ;;
+  *)
+    echo "setup: unknown mode '$mode'; allowed: quickstart, test" >&2
+    exit 2
+    ;;
+esac

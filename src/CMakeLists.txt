@@ -1,0 +1,26 @@
+# src/pb: the Poisson-Boltzmann module. It knows nothing of the DEM.
+add_library(claydem_pb
+  pb/electrolyte.cpp
+  pb/surface.cpp
+  pb/cvode_integrator.cpp
+  pb/plate_pair.cpp
+  pb/zz_exact.cpp
+  pb/semi_empirical.cpp
+  pb/pressure_law.cpp
+  pb/fit_check.cpp
+)
+target_include_directories(claydem_pb PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(claydem_pb
+  PUBLIC fmt::fmt OpenMP::OpenMP_CXX
+  PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+          SUNDIALS::sunnonlinsolfixedpoint_shared GSL::gsl PkgConfig::MUPARSER)
+
+# src/io: CSV reading and atomic result files.
+add_library(claydem_io io/csv.cpp io/atomic_file.cpp)
+target_include_directories(claydem_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(claydem_io PUBLIC fmt::fmt claydem_pb)
+
+# src/app: the command line, thin.
+add_executable(claydem app/main.cpp app/cmd_pb.cpp)
+target_link_libraries(claydem PRIVATE claydem_pb claydem_io CLI11::CLI11 fmt::fmt)
+set_target_properties(claydem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -1,0 +1,464 @@
+// `claydem pb`: one point, a CSV of points, a dimensionless z:z grid, a potential profile, or a
+// check of a semi-empirical u-Kd law against the exact solution.
+#include <fmt/format.h>
+#include <fmt/ostream.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "app/commands.hpp"
+#include "io/atomic_file.hpp"
+#include "io/csv.hpp"
+#include "pb/constants.hpp"
+#include "pb/error.hpp"
+#include "pb/fit_check.hpp"
+#include "pb/plate_pair.hpp"
+#include "pb/zz_exact.hpp"
+
+namespace claydem::app {
+namespace {
+
+using pb::BoundaryKind;
+
+struct FluidArgs {
+  std::string electrolyte = "NaCl";
+  double conc_mol_per_l = 1e-3;
+  double eps_r = 78.54;
+  double temperature_k = 298.15;
+  double sigma_c_per_m2 = 0.0;
+  double cec_meq_per_g = 1.0;
+  double ssa_m2_per_g = 800.0;
+  double psi_surface_mv = 0.0;
+  CLI::Option* sigma = nullptr;
+  CLI::Option* psi = nullptr;
+  CLI::Option* conc = nullptr;
+
+  void add_to(CLI::App* cmd) {
+    cmd->add_option("--electrolyte,--salt", electrolyte,
+                    "salt name (NaCl KCl LiCl CaCl2 MgCl2 Na2SO4), mixture 'NaCl:1e-3+CaCl2:1e-4', "
+                    "or ions 'Na+:1e-3,Cl-:1e-3'")
+        ->capture_default_str();
+    conc = cmd->add_option("--conc", conc_mol_per_l, "concentration of a single named salt, mol/L")
+               ->capture_default_str();
+    cmd->add_option("--epsr", eps_r, "relative permittivity of the pore fluid (2..100)")
+        ->capture_default_str();
+    cmd->add_option("--T,--temperature", temperature_k, "temperature, K (273..373)")
+        ->capture_default_str();
+    sigma = cmd->add_option("--sigma", sigma_c_per_m2,
+                            "constant surface charge, C/m^2 (signed; montmorillonite < 0)");
+    auto* cec = cmd->add_option("--cec", cec_meq_per_g,
+                                "cation exchange capacity, meq/g (charge = -CEC F / SSA)")
+                    ->capture_default_str();
+    auto* ssa = cmd->add_option("--ssa", ssa_m2_per_g, "specific surface, m^2/g")
+                    ->capture_default_str();
+    psi = cmd->add_option("--psi-mv", psi_surface_mv, "constant surface potential, mV (signed)");
+    sigma->excludes(cec)->excludes(ssa);
+    psi->excludes(sigma)->excludes(cec)->excludes(ssa);
+  }
+
+  pb::Fluid fluid() const {
+    pb::Fluid f;
+    f.temperature_k = temperature_k;
+    f.eps_r = eps_r;
+    const bool single_salt = electrolyte.find(':') == std::string::npos;
+    if (!single_salt && conc->count()) {
+      throw InputError("--conc applies to a single named salt; the electrolyte already gives "
+                       "concentrations");
+    }
+    f.ions = pb::parse_electrolyte(electrolyte, conc_mol_per_l);
+    pb::validate(f);
+    return f;
+  }
+
+  pb::Surface surface() const {
+    pb::Surface s = psi->count()     ? pb::Surface::potential(psi_surface_mv * 1e-3)
+                    : sigma->count() ? pb::Surface::charge(sigma_c_per_m2)
+                                     : pb::Surface::from_cec(cec_meq_per_g, ssa_m2_per_g);
+    pb::validate(s);
+    return s;
+  }
+};
+
+std::string describe_fluid(const pb::Fluid& f) {
+  std::string ions;
+  for (const auto& i : f.ions) ions += fmt::format("{}{} {:.6g}", ions.empty() ? "" : ", ", i.name, i.conc_mol_per_l);
+  return fmt::format("{} mol/L; eps_r {:.6g}; T {:.6g} K", ions, f.eps_r, f.temperature_k);
+}
+
+void print_point(const std::string& format, const pb::Fluid& fluid, const pb::Surface& surface,
+                 const pb::PlatePairSolution& s) {
+  const double kd = s.half_gap_m / s.debye_length_m;
+  if (format == "json") {
+    fmt::print(
+        "{{\"half_spacing_nm\": {}, \"kappa_inv_nm\": {}, \"kd\": {}, \"psi_mid_mV\": {}, "
+        "\"psi_surf_mV\": {}, \"pressure_Pa\": {}, \"dpressure_dh_Pa_per_m\": {}, "
+        "\"newton_iterations\": {}, \"cvode_steps\": {}, \"cvode_rhs_evals\": {}}}\n",
+        s.half_gap_m * 1e9, s.debye_length_m * 1e9, kd, s.midplane_potential_v * 1e3,
+        s.surface_potential_v * 1e3, s.pressure_pa, s.dpressure_dhalf_gap_pa_per_m,
+        s.newton_iterations, s.cvode.steps, s.cvode.rhs_evals);
+  } else if (format == "csv") {
+    fmt::print("half_spacing_nm,kappa_inv_nm,psi_mid_mV,psi_surf_mV,pressure_Pa\n{},{},{},{},{}\n",
+               s.half_gap_m * 1e9, s.debye_length_m * 1e9, s.midplane_potential_v * 1e3,
+               s.surface_potential_v * 1e3, s.pressure_pa);
+  } else {
+    fmt::print("fluid               {}\n", describe_fluid(fluid));
+    fmt::print("surface             {}\n", surface.describe());
+    fmt::print("Debye length        {:.10g} nm\n", s.debye_length_m * 1e9);
+    fmt::print("half-spacing        {:.10g} nm (Kd = {:.10g})\n", s.half_gap_m * 1e9, kd);
+    fmt::print("midplane potential  {:.10g} mV\n", s.midplane_potential_v * 1e3);
+    fmt::print("surface potential   {:.10g} mV\n", s.surface_potential_v * 1e3);
+    fmt::print("pressure            {:.10g} Pa ({:.6g} kPa)\n", s.pressure_pa, s.pressure_pa * 1e-3);
+    fmt::print("dPi/d(half-spacing) {:.10g} Pa/m\n", s.dpressure_dhalf_gap_pa_per_m);
+    fmt::print("solver              CVODE Adams: {} Newton iterations, {} steps, {} RHS evaluations\n",
+               s.newton_iterations, s.cvode.steps, s.cvode.rhs_evals);
+  }
+}
+
+// Runs body(i) for every row in parallel, rethrowing the error of the first failing row.
+template <class Body>
+void for_rows(size_t n, Body body) {
+  std::vector<std::exception_ptr> errors(n);
+#pragma omp parallel for schedule(dynamic, 1)
+  for (long i = 0; i < static_cast<long>(n); ++i) {
+    try {
+      body(static_cast<size_t>(i));
+    } catch (...) {
+      errors[i] = std::current_exception();
+    }
+  }
+  for (auto& e : errors)
+    if (e) std::rethrow_exception(e);
+}
+
+void run_batch(const std::string& input, const std::string& output) {
+  const auto table = io::read_csv(input);
+  const int c_el = table.column("electrolyte"), c_conc = table.column("conc_molL"),
+            c_eps = table.column("epsr"), c_t = table.column("T_K"), c_bc = table.column("bc"),
+            c_val = table.column("bc_value"), c_h = table.column("half_spacing_nm");
+  struct Point {
+    pb::Fluid fluid;
+    pb::Surface surface;
+    double half_gap_m;
+    pb::PlatePairSolution result;
+  };
+  std::vector<Point> points;
+  for (const auto& row : table.rows) {
+    Point p;
+    const auto& conc_text = table.text(row, c_conc);
+    const std::string& el = table.text(row, c_el);
+    const bool single = el.find(':') == std::string::npos;
+    double conc = 0.0;
+    if (single) {
+      if (conc_text.empty()) table.fail(row, c_conc, fmt::format("salt '{}' needs a concentration (mol/L)", el));
+      conc = table.number(row, c_conc);
+    } else if (!conc_text.empty()) {
+      table.fail(row, c_conc, "must be empty when 'electrolyte' gives concentrations");
+    }
+    try {
+      p.fluid.ions = pb::parse_electrolyte(el, conc);
+    } catch (const InputError& e) {
+      table.fail(row, c_el, e.what());
+    }
+    p.fluid.eps_r = table.number(row, c_eps);
+    p.fluid.temperature_k = table.number(row, c_t);
+    try {
+      pb::validate(p.fluid);
+    } catch (const InputError& e) {
+      const std::string m = e.what();
+      const int col = m.find("permittivity") != std::string::npos ? c_eps
+                      : m.find("temperature") != std::string::npos ? c_t
+                                                                    : c_el;
+      table.fail(row, col, m);
+    }
+    const std::string& bc = table.text(row, c_bc);
+    const double value = table.number(row, c_val);
+    if (bc == "charge") {
+      p.surface = pb::Surface::charge(value);
+    } else if (bc == "potential") {
+      p.surface = pb::Surface::potential(value);
+    } else {
+      table.fail(row, c_bc, fmt::format("'{}' is not allowed; use 'charge' (C/m^2) or 'potential' (V)", bc));
+    }
+    try {
+      pb::validate(p.surface);
+    } catch (const InputError& e) {
+      table.fail(row, c_val, e.what());
+    }
+    p.half_gap_m = table.number(row, c_h) * 1e-9;
+    const double max_h = 50.0 * p.fluid.debye_length_m();
+    if (!(p.half_gap_m >= 0.05e-9 && p.half_gap_m <= max_h)) {
+      table.fail(row, c_h, fmt::format("{} nm is outside 0.05 nm .. 50 Debye lengths ({:.6g} nm)",
+                                       table.text(row, c_h), max_h * 1e9));
+    }
+    points.push_back(std::move(p));
+  }
+  for_rows(points.size(), [&](size_t i) {
+    pb::PlatePairSolver solver(points[i].fluid, points[i].surface);
+    try {
+      points[i].result = solver.solve(points[i].half_gap_m);
+    } catch (const SolverError& e) {
+      throw SolverError(fmt::format("{}:{}: {}", input, table.rows[i].line, e.what()));
+    }
+  });
+  io::AtomicFile out(output);
+  auto& os = out.stream();
+  for (const auto& h : table.header) os << io::csv_field(h) << ',';
+  os << "psi_mid_mV,psi_surf_mV,pressure_Pa,kappa_inv_nm\n";
+  for (size_t i = 0; i < points.size(); ++i) {
+    for (const auto& f : table.rows[i].fields) os << io::csv_field(f) << ',';
+    const auto& r = points[i].result;
+    os << fmt::format("{},{},{},{}\n", r.midplane_potential_v * 1e3, r.surface_potential_v * 1e3,
+                      r.pressure_pa, r.debye_length_m * 1e9);
+  }
+  out.commit();
+  fmt::print("claydem pb: {} points from {} written to {}\n", points.size(), input, output);
+}
+
+void run_dimensionless(const std::string& input, const std::string& output, const std::string& solver) {
+  const auto table = io::read_csv(input);
+  const bool charge = table.has_column("s");
+  if (!charge && !table.has_column("z")) {
+    throw InputError(fmt::format("{}: a dimensionless grid needs columns 'z,kd' (constant potential) "
+                                 "or 's,kd' (constant charge)",
+                                 input));
+  }
+  const int c_bc = table.column(charge ? "s" : "z"), c_kd = table.column("kd");
+  std::vector<double> bc(table.rows.size()), kd(bc.size()), u(bc.size()), zs(bc.size());
+  for (size_t i = 0; i < table.rows.size(); ++i) {
+    const auto& row = table.rows[i];
+    bc[i] = table.number(row, c_bc);
+    kd[i] = table.number(row, c_kd);
+    if (!(bc[i] > 0.0 && bc[i] <= 1e6)) table.fail(row, c_bc, "must be in (0, 1e6]");
+    if (!(kd[i] >= 1e-4 && kd[i] <= 50.0)) table.fail(row, c_kd, "must be in [1e-4, 50]");
+  }
+  for_rows(bc.size(), [&](size_t i) {
+    const auto kind = charge ? BoundaryKind::constant_charge : BoundaryKind::constant_potential;
+    if (solver == "elliptic") {
+      u[i] = charge ? pb::exact_zz::u_constant_charge(kd[i], bc[i])
+                    : pb::exact_zz::u_constant_potential(kd[i], bc[i]);
+      zs[i] = charge ? pb::exact_zz::surface_potential_constant_charge(u[i], bc[i]) : bc[i];
+    } else {
+      pb::ReducedPlatePair pair(pb::ReducedProblem::symmetric(kind, bc[i], 1));
+      const auto r = pair.solve(kd[i]);
+      u[i] = r.y_mid;
+      zs[i] = r.y_surface;
+    }
+  });
+  io::AtomicFile out(output);
+  auto& os = out.stream();
+  for (const auto& h : table.header) os << io::csv_field(h) << ',';
+  os << (charge ? "u,z\n" : "u\n");
+  for (size_t i = 0; i < bc.size(); ++i) {
+    for (const auto& f : table.rows[i].fields) os << io::csv_field(f) << ',';
+    os << (charge ? fmt::format("{},{}\n", u[i], zs[i]) : fmt::format("{}\n", u[i]));
+  }
+  out.commit();
+  fmt::print("claydem pb: {} dimensionless points ({}) written to {}\n", bc.size(), solver, output);
+}
+
+std::pair<double, double> parse_range(const std::string& text, const char* flag) {
+  const auto colon = text.find(':');
+  char* e1 = nullptr;
+  char* e2 = nullptr;
+  if (colon != std::string::npos) {
+    const std::string a = text.substr(0, colon), b = text.substr(colon + 1);
+    const double lo = std::strtod(a.c_str(), &e1), hi = std::strtod(b.c_str(), &e2);
+    if (!a.empty() && !b.empty() && *e1 == '\0' && *e2 == '\0' && lo > 0.0 && hi >= lo) return {lo, hi};
+  }
+  throw InputError(fmt::format("{} '{}': expected a range a:b with 0 < a <= b", flag, text));
+}
+
+const char* kCheckFitPlot = R"PY(
+import csv, sys
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+rows = list(csv.DictReader(open(sys.argv[1])))
+zs = sorted({float(r["z"]) for r in rows})
+fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
+cmap = plt.get_cmap("viridis")
+for i, z in enumerate(zs):
+    sel = [r for r in rows if float(r["z"]) == z and r["covered"] == "true"]
+    kd = [float(r["kd"]) for r in sel]
+    c = cmap(i / max(1, len(zs) - 1))
+    ax[0].loglog(kd, [max(float(r["rel_err_u"]), 1e-17) for r in sel], color=c, label=f"z = {z:g}")
+    ax[1].loglog(kd, [max(float(r["rel_err_pressure"]), 1e-17) for r in sel], color=c)
+for a, t in zip(ax, ["relative error in u", "relative error in pressure"]):
+    a.axhline(0.01, color="k", ls="--", lw=0.8)
+    a.set_xlabel("Kd"); a.set_ylabel(t); a.grid(True, which="both", alpha=0.3)
+ax[0].legend(fontsize=7, ncol=2)
+fig.suptitle(sys.argv[3])
+fig.tight_layout()
+fig.savefig(sys.argv[2], dpi=110)
+)PY";
+
+void run_check_fit(const std::string& fit, const std::string& z_range, const std::string& kd_range,
+                   int nz, int nkd, const std::string& output, const std::string& plot) {
+  auto law = pb::make_ukd_law(fit);
+  pb::FitCheckGrid grid;
+  std::tie(grid.z_min, grid.z_max) = parse_range(z_range, "--z");
+  std::tie(grid.kd_min, grid.kd_max) = parse_range(kd_range, "--kd");
+  if (nz < 1 || nkd < 1) throw InputError("--nz and --nkd must be at least 1");
+  grid.z_count = nz;
+  grid.kd_count = nkd;
+  const auto r = pb::check_fit(*law, grid);
+  fmt::print("u-Kd law: {}\n", law->name());
+  fmt::print("grid: z {:g}..{:g} ({} values), Kd {:g}..{:g} ({} log-spaced); exact: elliptic z:z, "
+             "constant potential\n",
+             grid.z_min, grid.z_max, nz, grid.kd_min, grid.kd_max, nkd);
+  fmt::print("points covered by the law: {} of {}\n", r.covered, r.points.size());
+  fmt::print("{:<22}{:>14}{:>14}\n", "relative error", "max", "median");
+  fmt::print("{:<22}{:>14.4e}{:>14.4e}\n", "u (midplane)", r.u.max, r.u.median);
+  fmt::print("{:<22}{:>14.4e}{:>14.4e}\n", "pressure", r.pressure.max, r.pressure.median);
+  auto range = [](const pb::KdRange& k) {
+    return k.found ? fmt::format("Kd {:.4g} .. {:.4g}", k.kd_min, k.kd_max) : std::string("none");
+  };
+  fmt::print("both errors < 1 % for every z: {}\n", range(r.all_z));
+  fmt::print("{:>8}  {}\n", "z", "widest Kd range with both errors < 1 %");
+  for (const auto& [z, k] : r.per_z) fmt::print("{:>8.4g}  {}\n", z, range(k));
+  io::AtomicFile out(output);
+  out.stream() << "z,kd,covered,u_exact,u_fit,rel_err_u,rel_err_pressure\n";
+  for (const auto& p : r.points) {
+    out.stream() << fmt::format("{},{},{},{},{},{},{}\n", p.z, p.kd, p.covered ? "true" : "false",
+                                p.u_exact, p.u_fit, p.rel_err_u, p.rel_err_pressure);
+  }
+  out.commit();
+  fmt::print("table: {}\n", output);
+  if (!plot.empty() && run_python_plot(kCheckFitPlot, {output, plot, law->name()})) {
+    fmt::print("plot: {}\n", plot);
+  }
+}
+
+void run_profile(const FluidArgs& args, double half_gap_nm, int points, const std::string& output) {
+  const auto fluid = args.fluid();
+  const auto surface = args.surface();
+  pb::PlatePairSolver solver(fluid, surface);
+  const auto profile = solver.profile(half_gap_nm * 1e-9, points);
+  std::string text = "x_nm,psi_mV";
+  for (const auto& ion : fluid.ions) text += fmt::format(",c_{}_molL", ion.name);
+  text += '\n';
+  const double beta_e = constants::elementary_charge_c / fluid.thermal_energy_j();
+  for (const auto& [x, psi] : profile) {
+    text += fmt::format("{},{}", x * 1e9, psi * 1e3);
+    for (const auto& ion : fluid.ions) text += fmt::format(",{}", ion.conc_mol_per_l * std::exp(-ion.valence * beta_e * psi));
+    text += '\n';
+  }
+  if (output.empty()) {
+    fmt::print("{}", text);
+    return;
+  }
+  io::AtomicFile out(output);
+  out.stream() << text;
+  out.commit();
+  fmt::print("claydem pb profile: {} points across 2 x {} nm written to {}\n", profile.size(),
+             half_gap_nm, output);
+}
+
+}  // namespace
+
+bool run_python_plot(const char* script, const std::vector<std::string>& args) {
+  std::vector<std::string> candidates;
+  if (const char* env = std::getenv("CLAYDEM_PYTHON")) candidates.emplace_back(env);
+  candidates.insert(candidates.end(), {"/usr/bin/python3", "python3"});
+  for (const auto& py : candidates) {
+    if (std::system(fmt::format("{} -c 'import matplotlib' >/dev/null 2>&1", py).c_str()) != 0) continue;
+    std::string cmd = py + " -";
+    for (const auto& a : args) {
+      std::string quoted = "'";
+      for (char c : a) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+      cmd += " " + quoted + "'";
+    }
+    FILE* pipe = popen(cmd.c_str(), "w");
+    if (!pipe) break;
+    std::fputs(script, pipe);
+    if (pclose(pipe) == 0) return true;
+    fmt::print(stderr, "claydem: warning: the plotting script failed; the data files are complete\n");
+    return false;
+  }
+  fmt::print(stderr, "claydem: warning: no Python with matplotlib found (install python3-matplotlib "
+                     "or set CLAYDEM_PYTHON); skipping the plot\n");
+  return false;
+}
+
+void add_pb_command(CLI::App& app) {
+  auto* pb = app.add_subcommand("pb", "Poisson-Boltzmann: pressure between two parallel plates");
+  auto args = std::make_shared<FluidArgs>();
+  args->add_to(pb);
+  auto half_gap_nm = std::make_shared<double>(0.0);
+  auto format = std::make_shared<std::string>("text");
+  auto input = std::make_shared<std::string>();
+  auto output = std::make_shared<std::string>();
+  auto solver = std::make_shared<std::string>("cvode");
+  auto dimensionless = std::make_shared<bool>(false);
+  auto* h = pb->add_option("--half-spacing-nm,--half-gap-nm", *half_gap_nm,
+                           "half of the distance between the plate surfaces, nm");
+  pb->add_option("--format", *format, "output format for one point")
+      ->check(CLI::IsMember({"text", "json", "csv"}))
+      ->capture_default_str();
+  auto* in = pb->add_option("--input", *input, "CSV of points (see docs/pb.md)");
+  pb->add_option("--output", *output, "CSV to write the results to");
+  pb->add_flag("--dimensionless", *dimensionless,
+               "symmetric z:z grid: columns z,kd (constant potential) or s,kd (constant charge)");
+  pb->add_option("--solver", *solver, "for --dimensionless: cvode (SUNDIALS) or elliptic (GSL)")
+      ->check(CLI::IsMember({"cvode", "elliptic"}))
+      ->capture_default_str();
+  h->excludes(in);
+  pb->callback([=] {
+    if (!pb->get_subcommands().empty()) return;
+    if (!input->empty()) {
+      if (output->empty()) throw InputError("--input needs --output FILE");
+      if (*dimensionless) {
+        run_dimensionless(*input, *output, *solver);
+      } else {
+        run_batch(*input, *output);
+      }
+      return;
+    }
+    if (*dimensionless) throw InputError("--dimensionless needs --input GRID.csv --output FILE");
+    if (!h->count()) throw InputError("give --half-spacing-nm for one point, or --input FILE.csv");
+    const auto fluid = args->fluid();
+    const auto surface = args->surface();
+    pb::PlatePairSolver s(fluid, surface);
+    print_point(*format, fluid, surface, s.solve(*half_gap_nm * 1e-9));
+  });
+
+  auto* profile = pb->add_subcommand("profile", "potential and ion concentrations across the gap");
+  auto pargs = std::make_shared<FluidArgs>();
+  pargs->add_to(profile);
+  auto p_h = std::make_shared<double>(0.0);
+  auto p_points = std::make_shared<int>(101);
+  auto p_out = std::make_shared<std::string>();
+  profile->add_option("--half-spacing-nm,--half-gap-nm", *p_h, "half-spacing, nm")->required();
+  profile->add_option("--points", *p_points, "samples across the gap (odd, so the midplane is one)")
+      ->capture_default_str();
+  profile->add_option("--output", *p_out, "CSV file (standard output when absent)");
+  profile->callback([=] { run_profile(*pargs, *p_h, *p_points, *p_out); });
+
+  auto* fit = pb->add_subcommand("check-fit", "check a u-Kd law against the exact z:z solution");
+  auto f_fit = std::make_shared<std::string>();
+  auto f_z = std::make_shared<std::string>("4:16");
+  auto f_kd = std::make_shared<std::string>("0.05:10");
+  auto f_nz = std::make_shared<int>(13), f_nkd = std::make_shared<int>(60);
+  auto f_out = std::make_shared<std::string>("check_fit.csv");
+  auto f_plot = std::make_shared<std::string>("check_fit.png");
+  fit->add_option("--fit", *f_fit,
+                  "weak-overlap, strong-overlap, or a formula: 'u = EXPR' / 'log10u = EXPR' "
+                  "[for kd in [a, b]]; pieces joined by ';'; variables kd, z, log10kd")
+      ->required();
+  fit->add_option("--z", *f_z, "surface potential range a:b (dimensionless, z-folded)")->capture_default_str();
+  fit->add_option("--kd", *f_kd, "Kd range a:b (log-spaced)")->capture_default_str();
+  fit->add_option("--nz", *f_nz, "number of z values")->capture_default_str();
+  fit->add_option("--nkd", *f_nkd, "number of Kd values")->capture_default_str();
+  fit->add_option("--output", *f_out, "CSV of every grid point")->capture_default_str();
+  fit->add_option("--plot", *f_plot, "PNG plot ('' for none)")->capture_default_str();
+  fit->callback([=] { run_check_fit(*f_fit, *f_z, *f_kd, *f_nz, *f_nkd, *f_out, *f_plot); });
+}
+
+}  // namespace claydem::app

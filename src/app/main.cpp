@@ -1,0 +1,36 @@
+// claydem: the command line. Parses, calls the library, reports. Errors are caught here once:
+// bad input exits 2, a solver failure exits 3.
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+
+#include "app/commands.hpp"
+#include "pb/error.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"claydem: double-layer pressures and DEM of montmorillonite platelets"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "claydem 0.1.0");
+  claydem::app::add_pb_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return 2;
+  } catch (const claydem::InputError& e) {
+    fmt::print(stderr, "claydem: error: {}\n", e.what());
+    return 2;
+  } catch (const claydem::SolverError& e) {
+    fmt::print(stderr, "claydem: solver failure: {}\n", e.what());
+    return 3;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "claydem: internal error: {}\n", e.what());
+    return 4;
+  }
+  return 0;
+}

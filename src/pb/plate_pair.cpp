@@ -1,0 +1,416 @@
+#include "pb/plate_pair.hpp"
+
+#include <fmt/format.h>
+#include <nvector/nvector_serial.h>
+
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "pb/constants.hpp"
+#include "pb/error.hpp"
+#include "pb/zz_exact.hpp"
+
+namespace claydem::pb {
+
+double expm1_minus_x(double x) {
+  if (std::abs(x) < 0.25) {
+    // x^2/2! + x^3/3! + ...; 16 terms reach double precision for |x| < 0.25.
+    double term = 0.5 * x * x, sum = 0.0;
+    for (int k = 3; k < 20 && std::abs(term) > 1e-18 * std::abs(sum); ++k) {
+      sum += term;
+      term *= x / k;
+    }
+    return sum;
+  }
+  return std::expm1(x) - x;
+}
+
+ReducedProblem ReducedProblem::symmetric(BoundaryKind kind, double surface_value, int sign) {
+  ReducedProblem p;
+  p.valence = {1, -1};
+  p.weight = {0.5, 0.5};
+  p.kind = kind;
+  p.surface_value = surface_value;
+  p.sign = sign;
+  return p;
+}
+
+double ReducedProblem::rhs(double y) const {
+  double f = 0.0;
+  for (size_t i = 0; i < valence.size(); ++i) f -= weight[i] * valence[i] * std::expm1(-valence[i] * y);
+  return f;
+}
+
+double ReducedProblem::rhs_derivative(double y) const {
+  double df = 0.0;
+  for (size_t i = 0; i < valence.size(); ++i) {
+    df += weight[i] * valence[i] * valence[i] * std::exp(-valence[i] * y);
+  }
+  return df;
+}
+
+double ReducedProblem::reduced_pressure(double y_mid) const {
+  // sum_i w_i (exp(-z_i y) - 1 + z_i y): the linear term vanishes by electroneutrality and
+  // keeps the sum free of cancellation at small y (docs/pb.md, eq. P1).
+  double p = 0.0;
+  for (size_t i = 0; i < valence.size(); ++i) p += weight[i] * expm1_minus_x(-valence[i] * y_mid);
+  return p;
+}
+
+double ReducedProblem::reduced_pressure_derivative(double y_mid) const { return rhs(y_mid); }
+
+namespace {
+// ln cosh(x) without overflow.
+double log_cosh(double x) {
+  x = std::abs(x);
+  return x + std::log1p(std::exp(-2.0 * x)) - std::log(2.0);
+}
+// ln tanh(a) for a > 0, accurate also where tanh(a) is within rounding of 1.
+double log_tanh(double a) {
+  return a > 0.5 ? std::log1p(-2.0 / (std::exp(2.0 * a) + 1.0)) : std::log(std::tanh(a));
+}
+}  // namespace
+
+// The CVODE variables (docs/pb.md, section "Numerical method"). With Y = |y| and zc the
+// counter-ion valence, T = tanh(zc Y / 4) is exactly zc Y/4 cosh(xi) in the far field and exactly
+// exponential next to an isolated Gouy-Chapman plate, so Q = ln T and P = Q' are smooth from the
+// midplane to the surface. CVODE integrates their deviations from the linear (Debye-Hueckel)
+// solution, dQ = Q - Q(0) - ln cosh(xi) and dP = P - tanh(xi), which vanish where the
+// potential is small; plus the sensitivities A = dQ/dl, B = dP/dl with l = ln Y_m.
+struct ReducedPlatePair::Callbacks {
+  const ReducedProblem* problem = nullptr;
+  double sign = -1.0;
+  double zc = 1.0;          // counter-ion valence used in T
+  double q0 = 0.0;          // Q at the midplane
+  double a0 = 1.0;          // A at the midplane
+  double q_surface = 0.0;   // constant potential: Q at the surface
+  double rtol = 1e-13;
+  double last_xi = 0.0;
+
+  struct Local {
+    double q, p, y, s, c, f, df;  // Q, P, Y, sinh(zc Y/2), cosh(zc Y/2), F(Y), F'(Y)
+  };
+
+  Local local(double xi, const double* st) const {
+    Local v;
+    v.q = q0 + log_cosh(xi) + st[0];
+    v.p = std::tanh(xi) + st[1];
+    const double t = std::exp(v.q);
+    v.y = (2.0 / zc) * (std::log1p(t) - std::log(-std::expm1(v.q)));  // (4/zc) atanh(T)
+    v.s = std::sinh(0.5 * zc * v.y);
+    v.c = std::cosh(0.5 * zc * v.y);
+    // F(Y) = sign f(sign Y) > 0 and F'(Y) = f'(sign Y), cancellation-free through expm1.
+    double f = 0.0, df = 0.0;
+    const auto& pr = *problem;
+    for (size_t i = 0; i < pr.valence.size(); ++i) {
+      const double z = pr.valence[i];
+      const double em1 = std::expm1(-z * sign * v.y);
+      f -= pr.weight[i] * z * em1;
+      df += pr.weight[i] * z * z * (1.0 + em1);
+    }
+    v.f = sign * f;
+    v.df = df;
+    return v;
+  }
+
+  // P' = zc F / (2 S) - P^2 C.
+  double dp(const Local& v) const { return 0.5 * zc * v.f / v.s - v.p * v.p * v.c; }
+
+  static int rhs(double xi, N_Vector state, N_Vector dstate, void* user) {
+    auto& c = *static_cast<Callbacks*>(user);
+    const double* s = N_VGetArrayPointer(state);
+    double* d = N_VGetArrayPointer(dstate);
+    const Local v = c.local(xi, s);
+    c.last_xi = xi;
+    const double th = std::tanh(xi);
+    d[0] = s[1];
+    d[1] = c.dp(v) - (1.0 - th * th);
+    d[2] = s[3];
+    d[3] = (v.df - 0.5 * c.zc * v.f * v.c / v.s - v.p * v.p * v.s * v.s) * s[2] -
+           2.0 * v.p * v.c * s[3];
+    return 0;
+  }
+
+  static int roots(double xi, N_Vector state, double* g, void* user) {
+    const auto& c = *static_cast<Callbacks*>(user);
+    const double* s = N_VGetArrayPointer(state);
+    if (c.problem->kind == BoundaryKind::constant_potential) {
+      g[0] = c.q0 + log_cosh(xi) + s[0] - c.q_surface;
+    } else {
+      const Local v = c.local(xi, s);
+      g[0] = (2.0 / c.zc) * v.p * v.s - c.problem->surface_value;  // |dy/dxi| = s
+    }
+    return 0;
+  }
+
+  // Q is a logarithm (relative control on it bounds the error in Y); P is O(1). The
+  // sensitivities ride on the steps the solution needs and are only loosely controlled.
+  static int weights(N_Vector state, N_Vector w, void* user) {
+    const auto& c = *static_cast<Callbacks*>(user);
+    const double* s = N_VGetArrayPointer(state);
+    double* out = N_VGetArrayPointer(w);
+    // CVODE passes no time here; the last right-hand-side call is at most a step away.
+    // Q = q0 + ln cosh(xi) + dQ is formed by a sum, so its absolute precision is about
+    // eps |q0|: floor the tolerance there (what this costs in Y stays below rtol Y; docs/pb.md).
+    const double q = c.q0 + log_cosh(c.last_xi) + s[0];
+    const double floor = 20.0 * std::numeric_limits<double>::epsilon() / c.rtol * std::abs(c.q0);
+    out[0] = 1.0 / (c.rtol * std::max(std::abs(q), floor));
+    out[1] = 1.0 / (c.rtol * std::max(1.0, std::abs(s[1])));
+    out[2] = 1.0 / (1e-9 * std::max(std::abs(s[2]), c.a0));
+    out[3] = 1.0 / (1e-9 * std::max(std::abs(s[3]), c.a0));
+    return 0;
+  }
+};
+
+// The valence of the counter-ion that dominates next to the surface: the largest |z| of opposite
+// sign to the surface (any counter-ion works; this one makes T most nearly exponential there).
+double counter_ion_valence(const ReducedProblem& p) {
+  int z = 1;
+  for (int v : p.valence)
+    if (v * p.sign < 0) z = std::max(z, std::abs(v));
+  return z;
+}
+
+ReducedPlatePair::ReducedPlatePair(ReducedProblem problem, SolverOptions options)
+    : problem_(std::move(problem)), options_(options), callbacks_(std::make_unique<Callbacks>()) {
+  callbacks_->problem = &problem_;
+  callbacks_->sign = problem_.sign;
+  callbacks_->zc = counter_ion_valence(problem_);
+  if (problem_.kind == BoundaryKind::constant_potential) {
+    callbacks_->q_surface = log_tanh(0.25 * callbacks_->zc * std::abs(problem_.surface_value));
+  }
+  callbacks_->rtol = options_.relative_tolerance;
+  CvodeIntegrator::Problem cv;
+  cv.rhs = &Callbacks::rhs;
+  cv.roots = &Callbacks::roots;
+  cv.root_count = 1;
+  cv.weights = &Callbacks::weights;
+  cv.user = callbacks_.get();
+  cvode_ = std::make_unique<CvodeIntegrator>(4, cv);
+}
+
+ReducedPlatePair::~ReducedPlatePair() = default;
+
+std::optional<Trajectory> ReducedPlatePair::integrate(double log_abs_y_mid, double xi_limit) {
+  auto& c = *callbacks_;
+  const double y_mid = std::exp(log_abs_y_mid);
+  c.q0 = log_tanh(0.25 * c.zc * y_mid);
+  c.a0 = 0.5 * c.zc * y_mid / std::sinh(0.5 * c.zc * y_mid);  // dQ/dl at the midplane
+  c.last_xi = 0.0;
+  const std::array<double, 4> start{0.0, 0.0, c.a0, 0.0};
+  cvode_->restart(0.0, start);
+  cvode_->enable_roots(true);
+  std::array<double, 4> s{};
+  double xi = 0.0;
+  const auto stop = cvode_->advance(xi_limit, xi, s);
+  stats_ += cvode_->stats();
+  if (stop != CvodeIntegrator::Stop::found_root) return std::nullopt;
+  const auto v = c.local(xi, s.data());
+  Trajectory t;
+  t.kd = xi;
+  t.y_surface = problem_.sign * v.y;
+  t.dy_dxi_surface = problem_.sign * (2.0 / c.zc) * v.p * v.s;
+  // Implicit differentiation of the root condition G(xi*(l), l) = 0 (docs/pb.md, eq. N3).
+  t.dkd_dl = problem_.kind == BoundaryKind::constant_potential
+                 ? -s[2] / v.p
+                 : -(s[3] + v.p * v.c * s[2]) * 2.0 * v.s / (c.zc * v.f);
+  // Along the root: dQ_s/dl = A + P dKd/dl, and dY/dQ = (2/zc) sinh(zc Y/2).
+  t.dy_surface_dl = problem_.kind == BoundaryKind::constant_potential
+                        ? 0.0
+                        : problem_.sign * (2.0 / c.zc) * v.s * (s[2] + v.p * t.dkd_dl);
+  return t;
+}
+
+double ReducedPlatePair::guess_abs_y_mid(double kd) const {
+  // The exact z:z solution with the counter-ion valence (docs/pb.md, "Starting value"): exact
+  // for symmetric fluids, close for mixtures; the asymptotes if the elliptic solve fails.
+  const double z = callbacks_->zc;
+  const bool potential = problem_.kind == BoundaryKind::constant_potential;
+  const double zs_or_b = z * std::abs(problem_.surface_value);
+  try {
+    return (potential ? exact_zz::u_constant_potential(kd, zs_or_b, 1e-11)
+                      : exact_zz::u_constant_charge(kd, zs_or_b, 1e-11)) / z;
+  } catch (const SolverError&) {
+  }
+  const double zs = potential ? zs_or_b : 2.0 * std::asinh(zs_or_b / 2.0);
+  const double weak = 8.0 * std::tanh(zs / 4.0) * std::exp(-kd);
+  const double strong = potential ? (kd < constants::pi ? 2.0 * std::log(constants::pi / kd) : 0.0)
+                                  : std::acosh(std::max(1.0, zs_or_b / kd));
+  const double u = std::max(weak, strong);
+  return std::max(potential ? std::min(u, 0.999 * zs) : u, 1e-300) / z;
+}
+
+ReducedSolution ReducedPlatePair::solve(double kd) {
+  stats_ = {};
+  ReducedSolution out;
+  out.kd = kd;
+  if (problem_.surface_value == 0.0) return out;  // uncharged plates: y = 0 everywhere
+  const double sign = problem_.sign;
+  const double inf = std::numeric_limits<double>::infinity();
+  // Kd(l) falls monotonically with l = ln|y_m|. Keep a bracket lo < root < hi.
+  double lo = -inf, hi = inf;
+  if (problem_.kind == BoundaryKind::constant_potential) hi = std::log(std::abs(problem_.surface_value));
+  double l = std::log(guess_abs_y_mid(kd));
+  if (l >= hi) l = hi - 1e-3;
+  const double xi_limit = 2.0 * kd + 8.0;
+  // Once a Newton step is this small, the quadratic convergence has reached CVODE's own noise.
+  const double step_tol = 1e-8;
+  std::optional<Trajectory> last;
+  double root_l = l, traj_l = l;
+  bool converged = false;
+  for (int it = 1; it <= options_.max_newton_iterations && !converged; ++it) {
+    out.newton_iterations = it;
+    const auto t = integrate(l, xi_limit);
+    double next;
+    if (!t) {
+      lo = l;  // the plates would be farther apart than xi_limit: |y_m| must grow
+      next = std::isfinite(hi) ? 0.5 * (lo + hi) : l + std::max(1.0, xi_limit - kd);
+    } else {
+      last = t;
+      const double f = t->kd - kd;
+      (f > 0.0 ? lo : hi) = l;
+      next = l - f / t->dkd_dl;
+      root_l = l;
+      traj_l = l;
+      if (f == 0.0) {
+        converged = true;
+      } else if (next > lo && next < hi && t->dkd_dl < 0.0) {
+        if (std::abs(next - l) < step_tol) {
+          // The error after this step is O(step^2): take it without another integration,
+          // carrying the trajectory's surface values to first order.
+          root_l = next;
+          converged = true;
+        }
+      } else if (std::isfinite(lo) && std::isfinite(hi)) {
+        next = 0.5 * (lo + hi);
+      } else {
+        next = std::isfinite(lo) ? l + 2.0 : l - 2.0;
+      }
+    }
+    if (!converged && std::isfinite(lo) && std::isfinite(hi) && hi - lo < 1e-14 * std::max(1.0, std::abs(l))) {
+      converged = last.has_value();
+    }
+    l = next;
+  }
+  if (!converged || !last) {
+    throw SolverError(fmt::format("plate-pair solve did not converge at Kd = {:.6g} after {} "
+                                  "Newton iterations (bracket ln|y_m| in [{:.6g}, {:.6g}])",
+                                  kd, out.newton_iterations, lo, hi));
+  }
+  const auto& best = last;
+  out.y_mid = sign * std::exp(root_l);
+  // The last trajectory was at traj_l; carry its surface value to root_l to first order.
+  out.y_surface = best->y_surface + best->dy_surface_dl * (root_l - traj_l);
+  if (problem_.kind == BoundaryKind::constant_potential) out.y_surface = problem_.surface_value;
+  out.reduced_pressure = problem_.reduced_pressure(out.y_mid);
+  // dPi/dKd = (dPi/dy_m) (dy_m/dl) / (dKd/dl).
+  out.dreduced_pressure_dkd = problem_.reduced_pressure_derivative(out.y_mid) * out.y_mid / best->dkd_dl;
+  out.cvode = stats_;
+  return out;
+}
+
+std::vector<ProfilePoint> ReducedPlatePair::profile(const ReducedSolution& solution, int points) {
+  if (points < 2) throw InputError("a profile needs at least 2 points");
+  std::vector<ProfilePoint> out;
+  out.reserve(points);
+  out.push_back({0.0, solution.y_mid});
+  if (solution.y_mid == 0.0) {
+    for (int i = 1; i < points; ++i) out.push_back({solution.kd * i / (points - 1), 0.0});
+    return out;
+  }
+  auto& c = *callbacks_;
+  const double y_mid = std::abs(solution.y_mid);
+  c.q0 = log_tanh(0.25 * c.zc * y_mid);
+  c.a0 = 0.5 * c.zc * y_mid / std::sinh(0.5 * c.zc * y_mid);
+  c.last_xi = 0.0;
+  const std::array<double, 4> start{0.0, 0.0, c.a0, 0.0};
+  cvode_->restart(0.0, start);
+  cvode_->enable_roots(false);
+  std::array<double, 4> s{};
+  for (int i = 1; i < points; ++i) {
+    const double target = solution.kd * i / (points - 1);
+    double xi = 0.0;
+    cvode_->advance(target, xi, s);
+    out.push_back({xi, problem_.sign * c.local(xi, s.data()).y});
+  }
+  return out;
+}
+
+ReducedProblem reduce(const Fluid& fluid, const Surface& surface) {
+  ReducedProblem p;
+  double sum_nz2 = 0.0;
+  for (const auto& ion : fluid.ions) sum_nz2 += ion.number_density_per_m3() * ion.valence * ion.valence;
+  for (const auto& ion : fluid.ions) {
+    p.valence.push_back(ion.valence);
+    p.weight.push_back(ion.number_density_per_m3() / sum_nz2);
+  }
+  p.kind = surface.kind;
+  const double kt = fluid.thermal_energy_j();
+  const double e = constants::elementary_charge_c;
+  if (surface.kind == BoundaryKind::constant_potential) {
+    p.surface_value = e * surface.potential_v / kt;
+    p.sign = surface.potential_v < 0.0 ? -1 : 1;
+  } else {
+    // Gauss: |dpsi/dx| = |sigma| / (eps0 eps_r) at the surface (docs/theory.md, eq. 2.4).
+    const double field = std::abs(surface.charge_c_per_m2) / fluid.permittivity_f_per_m();
+    p.surface_value = e * field / (kt * fluid.debye_kappa_per_m());
+    p.sign = surface.charge_c_per_m2 < 0.0 ? -1 : 1;
+  }
+  return p;
+}
+
+PlatePairSolver::PlatePairSolver(const Fluid& fluid, const Surface& surface, SolverOptions options)
+    : fluid_(fluid),
+      surface_(surface),
+      kappa_per_m_(fluid.debye_kappa_per_m()),
+      thermal_voltage_v_(fluid.thermal_energy_j() / constants::elementary_charge_c),
+      reduced_(reduce(fluid, surface), options) {
+  double sum_nz2 = 0.0;
+  for (const auto& ion : fluid.ions) sum_nz2 += ion.number_density_per_m3() * ion.valence * ion.valence;
+  pressure_scale_pa_ = sum_nz2 * fluid.thermal_energy_j();
+}
+
+double PlatePairSolver::min_half_gap_m() const { return 0.05e-9; }
+double PlatePairSolver::max_half_gap_m() const { return 50.0 / kappa_per_m_; }
+
+void PlatePairSolver::check_half_gap(double half_gap_m) const {
+  if (!(half_gap_m >= min_half_gap_m() * (1 - 1e-12) && half_gap_m <= max_half_gap_m() * (1 + 1e-12))) {
+    throw InputError(fmt::format("half-gap {:.6g} nm is outside the supported range 0.05 nm .. 50 "
+                                 "Debye lengths ({:.6g} nm for this fluid)",
+                                 half_gap_m * 1e9, max_half_gap_m() * 1e9));
+  }
+}
+
+PlatePairSolution PlatePairSolver::solve(double half_gap_m) {
+  check_half_gap(half_gap_m);
+  const ReducedSolution r = reduced_.solve(kappa_per_m_ * half_gap_m);
+  PlatePairSolution out;
+  out.half_gap_m = half_gap_m;
+  out.midplane_potential_v = r.y_mid * thermal_voltage_v_;
+  out.surface_potential_v = r.y_surface * thermal_voltage_v_;
+  out.pressure_pa = r.reduced_pressure * pressure_scale_pa_;
+  out.dpressure_dhalf_gap_pa_per_m = r.dreduced_pressure_dkd * pressure_scale_pa_ * kappa_per_m_;
+  out.debye_length_m = 1.0 / kappa_per_m_;
+  out.newton_iterations = r.newton_iterations;
+  out.cvode = r.cvode;
+  return out;
+}
+
+std::vector<std::pair<double, double>> PlatePairSolver::profile(double half_gap_m, int points) {
+  check_half_gap(half_gap_m);
+  const ReducedSolution r = reduced_.solve(kappa_per_m_ * half_gap_m);
+  // Surface to midplane, mirrored: an odd number of points, so the midplane is one of them.
+  const int half = std::max(2, points / 2 + 1);
+  const auto p = reduced_.profile(r, half);
+  std::vector<std::pair<double, double>> out;
+  for (int i = half - 1; i >= 0; --i) {
+    out.emplace_back(half_gap_m - p[i].xi / kappa_per_m_, p[i].y * thermal_voltage_v_);
+  }
+  for (int i = 1; i < half; ++i) {
+    out.emplace_back(half_gap_m + p[i].xi / kappa_per_m_, p[i].y * thermal_voltage_v_);
+  }
+  return out;
+}
+
+}  // namespace claydem::pb

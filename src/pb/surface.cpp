@@ -1,0 +1,44 @@
+#include "pb/surface.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "pb/constants.hpp"
+#include "pb/error.hpp"
+
+namespace claydem::pb {
+
+Surface Surface::from_cec(double cec_meq_per_g, double specific_surface_m2_per_g) {
+  if (!(cec_meq_per_g > 0.0 && cec_meq_per_g <= 10.0)) {
+    throw InputError(fmt::format("CEC {} meq/g is outside 0..10 meq/g", cec_meq_per_g));
+  }
+  if (!(specific_surface_m2_per_g >= 1.0 && specific_surface_m2_per_g <= 3000.0)) {
+    throw InputError(fmt::format("specific surface {} m^2/g is outside 1..3000 m^2/g",
+                                 specific_surface_m2_per_g));
+  }
+  const double charge_c_per_g = cec_meq_per_g * 1e-3 * constants::faraday_c_per_mol;
+  return charge(-charge_c_per_g / specific_surface_m2_per_g);
+}
+
+std::string Surface::describe() const {
+  return kind == BoundaryKind::constant_charge
+             ? fmt::format("constant charge {:.6g} C/m^2", charge_c_per_m2)
+             : fmt::format("constant potential {:.6g} mV", potential_v * 1e3);
+}
+
+void validate(const Surface& surface) {
+  if (surface.kind == BoundaryKind::constant_charge) {
+    if (!(std::abs(surface.charge_c_per_m2) <= 0.5)) {
+      throw InputError(fmt::format("surface charge {} C/m^2 is outside the supported range "
+                                   "|sigma| <= 0.5 C/m^2",
+                                   surface.charge_c_per_m2));
+    }
+  } else if (!(std::abs(surface.potential_v) <= 1.0)) {
+    throw InputError(fmt::format("surface potential {} V is outside the supported range "
+                                 "|psi| <= 1 V",
+                                 surface.potential_v));
+  }
+}
+
+}  // namespace claydem::pb

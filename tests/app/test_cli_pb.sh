@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# The `claydem pb` command line as a user drives it. Checks exit codes, that bad input names the
+# file, line and column and writes nothing, and the CSV/JSON contracts. Usage: test_cli_pb.sh CLAYDEM
+set -u
+exe=$1
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$work" || exit 1
+pass=0
+fail=0
+check() {  # check NAME CONDITION...
+  local name=$1; shift
+  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAILED: $name"; fi
+}
+expect_rc() {  # expect_rc RC CMD...
+  local want=$1; shift
+  "$@" >out.txt 2>err.txt
+  local rc=$?
+  [ "$rc" -eq "$want" ] || { echo "  rc $rc, wanted $want: $*"; cat err.txt; return 1; }
+}
+
+# One point, three formats. The pressure at 5 nm for montmorillonite in 1 mM NaCl is ~76 kPa.
+check "text point" expect_rc 0 "$exe" pb --salt NaCl --conc 1e-3 --cec 1 --ssa 800 --half-spacing-nm 5
+check "text has pressure" grep -q "^pressure  *7[0-9][0-9][0-9][0-9]\." out.txt
+check "json point" expect_rc 0 "$exe" pb --half-spacing-nm 5 --format json
+check "json parses" python3 -c "import json,sys; d=json.load(open('out.txt')); assert 7e4 < d['pressure_Pa'] < 8e4"
+check "csv point" expect_rc 0 "$exe" pb --half-spacing-nm 5 --format csv
+check "csv header" grep -q "^half_spacing_nm,kappa_inv_nm,psi_mid_mV,psi_surf_mV,pressure_Pa$" out.txt
+
+# Bad flags: exit 2 with a message naming the problem.
+check "unknown salt" expect_rc 2 "$exe" pb --salt NaBr --half-spacing-nm 5
+check "unknown salt message" grep -q "unknown salt 'NaBr'" err.txt
+check "not neutral" expect_rc 2 "$exe" pb --electrolyte "Na+:1e-3,Cl-:2e-3" --half-spacing-nm 5
+check "net charge shown" grep -q "sum z_i c_i = -0.001 mol/L" err.txt
+check "eps out of range" expect_rc 2 "$exe" pb --epsr 1 --half-spacing-nm 5
+check "gap out of range" expect_rc 2 "$exe" pb --half-spacing-nm 0.01
+check "bad flag" expect_rc 2 "$exe" pb --no-such-flag
+check "bad format" expect_rc 2 "$exe" pb --half-spacing-nm 5 --format xml
+check "conflicting bc" expect_rc 2 "$exe" pb --half-spacing-nm 5 --sigma -0.1 --psi-mv -50
+
+# Batch CSV: quoted ion lists, mixtures, both boundary conditions.
+cat > points.csv <<'CSV'
+electrolyte,conc_molL,epsr,T_K,bc,bc_value,half_spacing_nm
+NaCl,1e-3,78.54,298.15,charge,-0.1206,5
+"Na+:1e-3,Ca2+:1e-4,Cl-:1.2e-3",,78.54,298.15,charge,-0.1206,2
+NaCl:1e-3+CaCl2:1e-4,,40,310,potential,-0.1,1.5
+CSV
+check "batch" expect_rc 0 "$exe" pb --input points.csv --output out.csv
+check "batch header" grep -q "^electrolyte,conc_molL,epsr,T_K,bc,bc_value,half_spacing_nm,psi_mid_mV,psi_surf_mV,pressure_Pa,kappa_inv_nm$" out.csv
+check "batch rows" test "$(wc -l < out.csv)" -eq 4
+check "batch quoting kept" grep -q '^"Na+:1e-3,Ca2+:1e-4,Cl-:1.2e-3",' out.csv
+check "batch full precision" python3 -c "
+import csv; r=list(csv.DictReader(open('out.csv')))
+p=r[0]['pressure_Pa']; assert len(p.replace('.','').replace('e','').replace('+','').replace('-','')) >= 15, p"
+
+# A bad row names file, line and column, and leaves no output file.
+cat > bad.csv <<'CSV'
+electrolyte,conc_molL,epsr,T_K,bc,bc_value,half_spacing_nm
+NaCl,1e-3,78.54,298.15,charge,-0.1206,5
+NaCl,1e-3,abc,298.15,charge,-0.1206,5
+CSV
+check "bad row" expect_rc 2 "$exe" pb --input bad.csv --output bad_out.csv
+check "bad row message" grep -q "bad.csv:3: column 'epsr': 'abc' is not a number" err.txt
+check "no half-written output" test ! -e bad_out.csv
+printf 'electrolyte,conc_molL,epsr,T_K,bc,bc_value,half_spacing_nm\nNaCl,1e-3,78.54,298.15,pressure,1,5\n' > bad2.csv
+check "bad bc" expect_rc 2 "$exe" pb --input bad2.csv --output bad_out.csv
+check "bad bc message" grep -q "bad2.csv:2: column 'bc': 'pressure' is not allowed; use 'charge'" err.txt
+check "no output after bad bc" test ! -e bad_out.csv
+
+# Dimensionless grids, solved by CVODE and by the elliptic oracle: they must agree.
+printf 'z,kd\n2,1.177704853084\n4,0.883777081331\n' > zgrid.csv
+check "dimensionless potential" expect_rc 0 "$exe" pb --dimensionless --input zgrid.csv --output zout.csv
+check "published u values" python3 -c "
+import csv; r=list(csv.DictReader(open('zout.csv')))
+assert abs(float(r[0]['u'])/1 - 1) < 1e-10 and abs(float(r[1]['u'])/2 - 1) < 1e-10, r"
+printf 's,kd\n10,0.5\n100,2\n' > sgrid.csv
+check "dimensionless charge cvode" expect_rc 0 "$exe" pb --dimensionless --input sgrid.csv --output s1.csv
+check "dimensionless charge elliptic" expect_rc 0 "$exe" pb --dimensionless --solver elliptic --input sgrid.csv --output s2.csv
+check "cvode equals elliptic" python3 -c "
+import csv; a=list(csv.DictReader(open('s1.csv'))); b=list(csv.DictReader(open('s2.csv')))
+assert all(abs(float(x['u'])/float(y['u'])-1) < 1e-10 and abs(float(x['z'])/float(y['z'])-1) < 1e-10 for x,y in zip(a,b))"
+
+# Profile and check-fit.
+check "profile" expect_rc 0 "$exe" pb profile --salt CaCl2 --conc 1e-3 --half-spacing-nm 3 --points 21 --output prof.csv
+check "profile rows" test "$(wc -l < prof.csv)" -eq 22
+check "profile columns" grep -q "^x_nm,psi_mV,c_Ca2+_molL,c_Cl-_molL$" prof.csv
+check "check-fit" expect_rc 0 "$exe" pb check-fit --fit "u = 8*tanh(z/4)*exp(-kd)" --z 4:12 --kd 0.1:20 --nz 3 --nkd 20 --output fit.csv --plot ""
+check "check-fit table" grep -q "both errors < 1 % for every z: Kd" out.txt
+check "check-fit csv" test "$(wc -l < fit.csv)" -eq 61
+check "check-fit bad formula" expect_rc 2 "$exe" pb check-fit --fit "u = kd +" --plot ""
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]
