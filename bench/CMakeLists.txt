@@ -1,1 +1,4 @@
-
+# Google Benchmark programs; results are recorded in bench/RESULTS.md.
+add_executable(bench_pb bench_pb.cpp)
+target_link_libraries(bench_pb PRIVATE claydem_pb benchmark::benchmark)
+set_target_properties(bench_pb PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)

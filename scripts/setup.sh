@@ -48,7 +48,7 @@ case "$mode" in
     (cd build && ctest --output-on-failure -j "$jobs")
     echo "setup: rebuilding with AddressSanitizer and UndefinedBehaviorSanitizer"
     build build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCLAYDEM_SANITIZE=ON
-    (cd build-asan && ctest --output-on-failure -j "$jobs" -L sanitize)
+    (cd build-asan && ctest --output-on-failure -j "$jobs")
     ;;
   *)
     echo "setup: unknown mode '$mode'; allowed: quickstart, test" >&2

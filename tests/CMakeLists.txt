@@ -10,8 +10,8 @@ add_executable(test_pb
   pb/test_semi_empirical.cpp
 )
 target_link_libraries(test_pb PRIVATE claydem_pb GSL::gsl GTest::gtest_main)
-gtest_discover_tests(test_pb PROPERTIES LABELS "pb;sanitize" DISCOVERY_TIMEOUT 60)
+gtest_discover_tests(test_pb PROPERTIES LABELS pb DISCOVERY_TIMEOUT 60)
 
 # The command line as a user drives it: exit codes, files written or not, CSV contracts.
 add_test(NAME cli_pb COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_pb.sh $<TARGET_FILE:claydem>)
-set_tests_properties(cli_pb PROPERTIES LABELS "app;sanitize")
+set_tests_properties(cli_pb PROPERTIES LABELS app)

@@ -56,8 +56,8 @@ struct FluidArgs {
     auto* cec = cmd->add_option("--cec", cec_meq_per_g,
                                 "cation exchange capacity, meq/g (charge = -CEC F / SSA)")
                     ->capture_default_str();
-    auto* ssa = cmd->add_option("--ssa", ssa_m2_per_g, "specific surface, m^2/g")
-                    ->capture_default_str();
+    auto* ssa =
+        cmd->add_option("--ssa", ssa_m2_per_g, "specific surface, m^2/g")->capture_default_str();
     psi = cmd->add_option("--psi-mv", psi_surface_mv, "constant surface potential, mV (signed)");
     sigma->excludes(cec)->excludes(ssa);
     psi->excludes(sigma)->excludes(cec)->excludes(ssa);
@@ -69,8 +69,9 @@ struct FluidArgs {
     f.eps_r = eps_r;
     const bool single_salt = electrolyte.find(':') == std::string::npos;
     if (!single_salt && conc->count()) {
-      throw InputError("--conc applies to a single named salt; the electrolyte already gives "
-                       "concentrations");
+      throw InputError(
+          "--conc applies to a single named salt; the electrolyte already gives "
+          "concentrations");
     }
     f.ions = pb::parse_electrolyte(electrolyte, conc_mol_per_l);
     pb::validate(f);
@@ -88,7 +89,8 @@ struct FluidArgs {
 
 std::string describe_fluid(const pb::Fluid& f) {
   std::string ions;
-  for (const auto& i : f.ions) ions += fmt::format("{}{} {:.6g}", ions.empty() ? "" : ", ", i.name, i.conc_mol_per_l);
+  for (const auto& i : f.ions)
+    ions += fmt::format("{}{} {:.6g}", ions.empty() ? "" : ", ", i.name, i.conc_mol_per_l);
   return fmt::format("{} mol/L; eps_r {:.6g}; T {:.6g} K", ions, f.eps_r, f.temperature_k);
 }
 
@@ -114,10 +116,12 @@ void print_point(const std::string& format, const pb::Fluid& fluid, const pb::Su
     fmt::print("half-spacing        {:.10g} nm (Kd = {:.10g})\n", s.half_gap_m * 1e9, kd);
     fmt::print("midplane potential  {:.10g} mV\n", s.midplane_potential_v * 1e3);
     fmt::print("surface potential   {:.10g} mV\n", s.surface_potential_v * 1e3);
-    fmt::print("pressure            {:.10g} Pa ({:.6g} kPa)\n", s.pressure_pa, s.pressure_pa * 1e-3);
+    fmt::print("pressure            {:.10g} Pa ({:.6g} kPa)\n", s.pressure_pa,
+               s.pressure_pa * 1e-3);
     fmt::print("dPi/d(half-spacing) {:.10g} Pa/m\n", s.dpressure_dhalf_gap_pa_per_m);
-    fmt::print("solver              CVODE Adams: {} Newton iterations, {} steps, {} RHS evaluations\n",
-               s.newton_iterations, s.cvode.steps, s.cvode.rhs_evals);
+    fmt::print(
+        "solver              CVODE Adams: {} Newton iterations, {} steps, {} RHS evaluations\n",
+        s.newton_iterations, s.cvode.steps, s.cvode.rhs_evals);
   }
 }
 
@@ -156,7 +160,8 @@ void run_batch(const std::string& input, const std::string& output) {
     const bool single = el.find(':') == std::string::npos;
     double conc = 0.0;
     if (single) {
-      if (conc_text.empty()) table.fail(row, c_conc, fmt::format("salt '{}' needs a concentration (mol/L)", el));
+      if (conc_text.empty())
+        table.fail(row, c_conc, fmt::format("salt '{}' needs a concentration (mol/L)", el));
       conc = table.number(row, c_conc);
     } else if (!conc_text.empty()) {
       table.fail(row, c_conc, "must be empty when 'electrolyte' gives concentrations");
@@ -172,9 +177,9 @@ void run_batch(const std::string& input, const std::string& output) {
       pb::validate(p.fluid);
     } catch (const InputError& e) {
       const std::string m = e.what();
-      const int col = m.find("permittivity") != std::string::npos ? c_eps
+      const int col = m.find("permittivity") != std::string::npos  ? c_eps
                       : m.find("temperature") != std::string::npos ? c_t
-                                                                    : c_el;
+                                                                   : c_el;
       table.fail(row, col, m);
     }
     const std::string& bc = table.text(row, c_bc);
@@ -184,7 +189,8 @@ void run_batch(const std::string& input, const std::string& output) {
     } else if (bc == "potential") {
       p.surface = pb::Surface::potential(value);
     } else {
-      table.fail(row, c_bc, fmt::format("'{}' is not allowed; use 'charge' (C/m^2) or 'potential' (V)", bc));
+      table.fail(row, c_bc,
+                 fmt::format("'{}' is not allowed; use 'charge' (C/m^2) or 'potential' (V)", bc));
     }
     try {
       pb::validate(p.surface);
@@ -194,8 +200,9 @@ void run_batch(const std::string& input, const std::string& output) {
     p.half_gap_m = table.number(row, c_h) * 1e-9;
     const double max_h = 50.0 * p.fluid.debye_length_m();
     if (!(p.half_gap_m >= 0.05e-9 && p.half_gap_m <= max_h)) {
-      table.fail(row, c_h, fmt::format("{} nm is outside 0.05 nm .. 50 Debye lengths ({:.6g} nm)",
-                                       table.text(row, c_h), max_h * 1e9));
+      table.fail(row, c_h,
+                 fmt::format("{} nm is outside 0.05 nm .. 50 Debye lengths ({:.6g} nm)",
+                             table.text(row, c_h), max_h * 1e9));
     }
     points.push_back(std::move(p));
   }
@@ -221,13 +228,15 @@ void run_batch(const std::string& input, const std::string& output) {
   fmt::print("claydem pb: {} points from {} written to {}\n", points.size(), input, output);
 }
 
-void run_dimensionless(const std::string& input, const std::string& output, const std::string& solver) {
+void run_dimensionless(const std::string& input, const std::string& output,
+                       const std::string& solver) {
   const auto table = io::read_csv(input);
   const bool charge = table.has_column("s");
   if (!charge && !table.has_column("z")) {
-    throw InputError(fmt::format("{}: a dimensionless grid needs columns 'z,kd' (constant potential) "
-                                 "or 's,kd' (constant charge)",
-                                 input));
+    throw InputError(
+        fmt::format("{}: a dimensionless grid needs columns 'z,kd' (constant potential) "
+                    "or 's,kd' (constant charge)",
+                    input));
   }
   const int c_bc = table.column(charge ? "s" : "z"), c_kd = table.column("kd");
   std::vector<double> bc(table.rows.size()), kd(bc.size()), u(bc.size()), zs(bc.size());
@@ -270,7 +279,8 @@ std::pair<double, double> parse_range(const std::string& text, const char* flag)
   if (colon != std::string::npos) {
     const std::string a = text.substr(0, colon), b = text.substr(colon + 1);
     const double lo = std::strtod(a.c_str(), &e1), hi = std::strtod(b.c_str(), &e2);
-    if (!a.empty() && !b.empty() && *e1 == '\0' && *e2 == '\0' && lo > 0.0 && hi >= lo) return {lo, hi};
+    if (!a.empty() && !b.empty() && *e1 == '\0' && *e2 == '\0' && lo > 0.0 && hi >= lo)
+      return {lo, hi};
   }
   throw InputError(fmt::format("{} '{}': expected a range a:b with 0 < a <= b", flag, text));
 }
@@ -310,9 +320,10 @@ void run_check_fit(const std::string& fit, const std::string& z_range, const std
   grid.kd_count = nkd;
   const auto r = pb::check_fit(*law, grid);
   fmt::print("u-Kd law: {}\n", law->name());
-  fmt::print("grid: z {:g}..{:g} ({} values), Kd {:g}..{:g} ({} log-spaced); exact: elliptic z:z, "
-             "constant potential\n",
-             grid.z_min, grid.z_max, nz, grid.kd_min, grid.kd_max, nkd);
+  fmt::print(
+      "grid: z {:g}..{:g} ({} values), Kd {:g}..{:g} ({} log-spaced); exact: elliptic z:z, "
+      "constant potential\n",
+      grid.z_min, grid.z_max, nz, grid.kd_min, grid.kd_max, nkd);
   fmt::print("points covered by the law: {} of {}\n", r.covered, r.points.size());
   fmt::print("{:<22}{:>14}{:>14}\n", "relative error", "max", "median");
   fmt::print("{:<22}{:>14.4e}{:>14.4e}\n", "u (midplane)", r.u.max, r.u.median);
@@ -347,7 +358,8 @@ void run_profile(const FluidArgs& args, double half_gap_nm, int points, const st
   const double beta_e = constants::elementary_charge_c / fluid.thermal_energy_j();
   for (const auto& [x, psi] : profile) {
     text += fmt::format("{},{}", x * 1e9, psi * 1e3);
-    for (const auto& ion : fluid.ions) text += fmt::format(",{}", ion.conc_mol_per_l * std::exp(-ion.valence * beta_e * psi));
+    for (const auto& ion : fluid.ions)
+      text += fmt::format(",{}", ion.conc_mol_per_l * std::exp(-ion.valence * beta_e * psi));
     text += '\n';
   }
   if (output.empty()) {
@@ -368,7 +380,8 @@ bool run_python_plot(const char* script, const std::vector<std::string>& args) {
   if (const char* env = std::getenv("CLAYDEM_PYTHON")) candidates.emplace_back(env);
   candidates.insert(candidates.end(), {"/usr/bin/python3", "python3"});
   for (const auto& py : candidates) {
-    if (std::system(fmt::format("{} -c 'import matplotlib' >/dev/null 2>&1", py).c_str()) != 0) continue;
+    if (std::system(fmt::format("{} -c 'import matplotlib' >/dev/null 2>&1", py).c_str()) != 0)
+      continue;
     std::string cmd = py + " -";
     for (const auto& a : args) {
       std::string quoted = "'";
@@ -379,11 +392,13 @@ bool run_python_plot(const char* script, const std::vector<std::string>& args) {
     if (!pipe) break;
     std::fputs(script, pipe);
     if (pclose(pipe) == 0) return true;
-    fmt::print(stderr, "claydem: warning: the plotting script failed; the data files are complete\n");
+    fmt::print(stderr,
+               "claydem: warning: the plotting script failed; the data files are complete\n");
     return false;
   }
-  fmt::print(stderr, "claydem: warning: no Python with matplotlib found (install python3-matplotlib "
-                     "or set CLAYDEM_PYTHON); skipping the plot\n");
+  fmt::print(stderr,
+             "claydem: warning: no Python with matplotlib found (install python3-matplotlib "
+             "or set CLAYDEM_PYTHON); skipping the plot\n");
   return false;
 }
 
@@ -452,7 +467,8 @@ void add_pb_command(CLI::App& app) {
                   "weak-overlap, strong-overlap, or a formula: 'u = EXPR' / 'log10u = EXPR' "
                   "[for kd in [a, b]]; pieces joined by ';'; variables kd, z, log10kd")
       ->required();
-  fit->add_option("--z", *f_z, "surface potential range a:b (dimensionless, z-folded)")->capture_default_str();
+  fit->add_option("--z", *f_z, "surface potential range a:b (dimensionless, z-folded)")
+      ->capture_default_str();
   fit->add_option("--kd", *f_kd, "Kd range a:b (log-spaced)")->capture_default_str();
   fit->add_option("--nz", *f_nz, "number of z values")->capture_default_str();
   fit->add_option("--nkd", *f_nkd, "number of Kd values")->capture_default_str();

@@ -1,7 +1,8 @@
 // claydem: the command line. Parses, calls the library, reports. Errors are caught here once:
 // bad input exits 2, a solver failure exits 3.
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
+
+#include <CLI/CLI.hpp>
 
 #include "app/commands.hpp"
 #include "pb/error.hpp"

@@ -12,7 +12,8 @@
 namespace claydem::io {
 namespace {
 
-std::vector<std::string> split_record(const std::string& line, const std::string& path, int number) {
+std::vector<std::string> split_record(const std::string& line, const std::string& path,
+                                      int number) {
   std::vector<std::string> fields;
   std::string field;
   bool quoted = false;
@@ -70,7 +71,8 @@ double CsvTable::number(const Row& row, int col) const {
   const std::string& t = row.fields[col];
   char* end = nullptr;
   const double v = std::strtod(t.c_str(), &end);
-  if (t.empty() || *end != '\0' || !std::isfinite(v)) fail(row, col, fmt::format("'{}' is not a number", t));
+  if (t.empty() || *end != '\0' || !std::isfinite(v))
+    fail(row, col, fmt::format("'{}' is not a number", t));
   return v;
 }
 
@@ -91,13 +93,15 @@ CsvTable read_csv(const std::string& path) {
       continue;
     }
     if (fields.size() != t.header.size()) {
-      throw InputError(fmt::format("{}:{}: {} fields, but the header has {} (quote fields that "
-                                   "hold commas)",
-                                   path, number, fields.size(), t.header.size()));
+      throw InputError(
+          fmt::format("{}:{}: {} fields, but the header has {} (quote fields that "
+                      "hold commas)",
+                      path, number, fields.size(), t.header.size()));
     }
     t.rows.push_back({number, std::move(fields)});
   }
-  if (t.header.empty()) throw InputError(fmt::format("{}: empty file, expected a header line", path));
+  if (t.header.empty())
+    throw InputError(fmt::format("{}: empty file, expected a header line", path));
   return t;
 }
 

@@ -69,8 +69,8 @@ CvodeIntegrator::Stop CvodeIntegrator::advance(double t_out, double& t, std::spa
   const int flag = CVode(memory_, t_out, state_, &t, CV_NORMAL);
   if (flag < 0) {
     char* name = CVodeGetReturnFlagName(flag);  // allocated by CVODE
-    const std::string message = fmt::format("CVODE stopped at t = {:.6g} before t = {:.6g} ({})",
-                                            t, t_out, name ? name : "unknown flag");
+    const std::string message = fmt::format("CVODE stopped at t = {:.6g} before t = {:.6g} ({})", t,
+                                            t_out, name ? name : "unknown flag");
     std::free(name);
     throw SolverError(message);
   }

@@ -26,9 +26,9 @@ struct SaltEntry {
 };
 
 constexpr SaltEntry kSalts[] = {
-    {"NaCl", "Na+", 1, 1, "Cl-", -1, 1},     {"KCl", "K+", 1, 1, "Cl-", -1, 1},
-    {"LiCl", "Li+", 1, 1, "Cl-", -1, 1},     {"CaCl2", "Ca2+", 2, 1, "Cl-", -1, 2},
-    {"MgCl2", "Mg2+", 2, 1, "Cl-", -1, 2},   {"Na2SO4", "Na+", 1, 2, "SO4^2-", -2, 1},
+    {"NaCl", "Na+", 1, 1, "Cl-", -1, 1},   {"KCl", "K+", 1, 1, "Cl-", -1, 1},
+    {"LiCl", "Li+", 1, 1, "Cl-", -1, 1},   {"CaCl2", "Ca2+", 2, 1, "Cl-", -1, 2},
+    {"MgCl2", "Mg2+", 2, 1, "Cl-", -1, 2}, {"Na2SO4", "Na+", 1, 2, "SO4^2-", -2, 1},
 };
 
 std::string trim(std::string_view s) {
@@ -43,9 +43,10 @@ double parse_conc(std::string_view text, std::string_view context) {
   char* end = nullptr;
   double v = std::strtod(t.c_str(), &end);
   if (t.empty() || end != t.c_str() + t.size() || !std::isfinite(v) || v <= 0.0) {
-    throw InputError(fmt::format("electrolyte '{}': concentration '{}' is not a positive number "
-                                 "(mol/L)",
-                                 context, t));
+    throw InputError(
+        fmt::format("electrolyte '{}': concentration '{}' is not a positive number "
+                    "(mol/L)",
+                    context, t));
   }
   return v;
 }
@@ -54,9 +55,10 @@ double parse_conc(std::string_view text, std::string_view context) {
 Ion parse_ion_name(std::string_view raw) {
   std::string s = trim(raw);
   if (s.empty() || (s.back() != '+' && s.back() != '-')) {
-    throw InputError(fmt::format("ion '{}' must end in its charge sign, e.g. Na+, Ca2+, Cl-, "
-                                 "SO4^2-",
-                                 s));
+    throw InputError(
+        fmt::format("ion '{}' must end in its charge sign, e.g. Na+, Ca2+, Cl-, "
+                    "SO4^2-",
+                    s));
   }
   const char sign = s.back();
   size_t end = s.size();
@@ -79,9 +81,10 @@ Ion parse_ion_name(std::string_view raw) {
   std::string base = s.substr(0, end);
   if (base.empty()) throw InputError(fmt::format("ion '{}' has no name before its charge", s));
   if (magnitude < 1 || magnitude > 4) {
-    throw InputError(fmt::format("ion '{}': valence {} is outside 1..4 (write SO4^2- when the "
-                                 "formula ends in a digit)",
-                                 s, magnitude));
+    throw InputError(
+        fmt::format("ion '{}': valence {} is outside 1..4 (write SO4^2- when the "
+                    "formula ends in a digit)",
+                    s, magnitude));
   }
   Ion ion;
   ion.valence = sign == '+' ? magnitude : -magnitude;
@@ -117,7 +120,9 @@ double Ion::number_density_per_m3() const {
   return 1000.0 * constants::avogadro_per_mol * conc_mol_per_l;
 }
 
-double Fluid::thermal_energy_j() const { return constants::boltzmann_j_per_k * temperature_k; }
+double Fluid::thermal_energy_j() const {
+  return constants::boltzmann_j_per_k * temperature_k;
+}
 
 double Fluid::permittivity_f_per_m() const {
   return constants::vacuum_permittivity_f_per_m * eps_r;
@@ -161,8 +166,9 @@ bool Fluid::is_symmetric() const {
 
 int Fluid::symmetric_valence() const {
   if (!is_symmetric()) {
-    throw InputError("this needs a symmetric z:z electrolyte (one cation and one anion valence, "
-                     "equal concentrations), e.g. NaCl or MgSO4; the fluid given is not");
+    throw InputError(
+        "this needs a symmetric z:z electrolyte (one cation and one anion valence, "
+        "equal concentrations), e.g. NaCl or MgSO4; the fluid given is not");
   }
   return std::abs(ions.front().valence);
 }
@@ -170,13 +176,14 @@ int Fluid::symmetric_valence() const {
 void validate(const Fluid& fluid, std::string_view where) {
   const std::string at = where.empty() ? std::string() : std::string(where) + ": ";
   if (!(fluid.temperature_k >= 273.0 && fluid.temperature_k <= 373.0)) {
-    throw InputError(fmt::format("{}temperature {} K is outside the supported range 273..373 K",
-                                 at, fluid.temperature_k));
+    throw InputError(fmt::format("{}temperature {} K is outside the supported range 273..373 K", at,
+                                 fluid.temperature_k));
   }
   if (!(fluid.eps_r >= 2.0 && fluid.eps_r <= 100.0)) {
-    throw InputError(fmt::format("{}relative permittivity {} is outside the supported range "
-                                 "2..100",
-                                 at, fluid.eps_r));
+    throw InputError(
+        fmt::format("{}relative permittivity {} is outside the supported range "
+                    "2..100",
+                    at, fluid.eps_r));
   }
   if (fluid.ions.empty()) throw InputError(at + "the fluid has no ions");
   bool has_pos = false, has_neg = false;
@@ -193,15 +200,17 @@ void validate(const Fluid& fluid, std::string_view where) {
   if (!has_pos || !has_neg) throw InputError(at + "the fluid needs both cations and anions");
   const double net = fluid.net_charge_mol_per_l();
   if (std::abs(net) > 1e-9 * scale) {
-    throw InputError(fmt::format("{}the fluid is not electroneutral: sum z_i c_i = {:+.6g} mol/L "
-                                 "(cations {:.6g}, anions {:.6g} mol/L of charge)",
-                                 at, net, 0.5 * (scale + net), 0.5 * (scale - net)));
+    throw InputError(
+        fmt::format("{}the fluid is not electroneutral: sum z_i c_i = {:+.6g} mol/L "
+                    "(cations {:.6g}, anions {:.6g} mol/L of charge)",
+                    at, net, 0.5 * (scale + net), 0.5 * (scale - net)));
   }
   const double strength = fluid.ionic_strength_mol_per_l();
   if (strength < 0.999999e-6 || strength > 3.000001) {
-    throw InputError(fmt::format("{}ionic strength {:.6g} mol/L is outside the supported range "
-                                 "1e-6..3 mol/L (1e-6..1 mol/L of any listed salt)",
-                                 at, strength));
+    throw InputError(
+        fmt::format("{}ionic strength {:.6g} mol/L is outside the supported range "
+                    "1e-6..3 mol/L (1e-6..1 mol/L of any listed salt)",
+                    at, strength));
   }
 }
 
@@ -220,9 +229,10 @@ std::vector<Ion> salt_ions(std::string_view salt, double conc_mol_per_l) {
   }
   std::string list;
   for (const auto& s : kSalts) list += (list.empty() ? "" : ", ") + std::string(s.name);
-  throw InputError(fmt::format("unknown salt '{}'; known salts: {} (or give ions, e.g. "
-                               "'Na+:1e-3,Cl-:1e-3')",
-                               salt, list));
+  throw InputError(
+      fmt::format("unknown salt '{}'; known salts: {} (or give ions, e.g. "
+                  "'Na+:1e-3,Cl-:1e-3')",
+                  salt, list));
 }
 
 std::vector<Ion> parse_electrolyte(std::string_view spec_raw, double conc_for_single_salt) {
@@ -233,9 +243,10 @@ std::vector<Ion> parse_electrolyte(std::string_view spec_raw, double conc_for_si
   const bool is_ion_list = has_colon && spec.find_first_of(",") != std::string::npos;
   if (!has_colon) {
     if (!(conc_for_single_salt > 0.0)) {
-      throw InputError(fmt::format("electrolyte '{}' names a salt without a concentration; give "
-                                   "one (mol/L) or write '{}:<conc>'",
-                                   spec, spec));
+      throw InputError(
+          fmt::format("electrolyte '{}' names a salt without a concentration; give "
+                      "one (mol/L) or write '{}:<conc>'",
+                      spec, spec));
     }
     for (auto& ion : salt_ions(spec, conc_for_single_salt)) add_ion(ions, std::move(ion));
     return ions;
@@ -250,9 +261,10 @@ std::vector<Ion> parse_electrolyte(std::string_view spec_raw, double conc_for_si
     for (auto part : split(spec, ',')) {
       auto colon = part.find(':');
       if (colon == std::string_view::npos) {
-        throw InputError(fmt::format("electrolyte '{}': ion entry '{}' must be NAME:CONC, e.g. "
-                                     "Ca2+:1e-3",
-                                     spec, trim(part)));
+        throw InputError(
+            fmt::format("electrolyte '{}': ion entry '{}' must be NAME:CONC, e.g. "
+                        "Ca2+:1e-3",
+                        spec, trim(part)));
       }
       Ion ion = parse_ion_name(part.substr(0, colon));
       ion.conc_mol_per_l = parse_conc(part.substr(colon + 1), spec);
@@ -263,9 +275,10 @@ std::vector<Ion> parse_electrolyte(std::string_view spec_raw, double conc_for_si
   for (auto part : split(spec, '+')) {
     auto colon = part.find(':');
     if (colon == std::string_view::npos) {
-      throw InputError(fmt::format("electrolyte '{}': mixture entry '{}' must be SALT:CONC, e.g. "
-                                   "NaCl:1e-3+CaCl2:1e-4",
-                                   spec, trim(part)));
+      throw InputError(
+          fmt::format("electrolyte '{}': mixture entry '{}' must be SALT:CONC, e.g. "
+                      "NaCl:1e-3+CaCl2:1e-4",
+                      spec, trim(part)));
     }
     const double c = parse_conc(part.substr(colon + 1), spec);
     for (auto& ion : salt_ions(trim(part.substr(0, colon)), c)) add_ion(ions, std::move(ion));

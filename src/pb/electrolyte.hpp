@@ -7,8 +7,8 @@
 namespace claydem::pb {
 
 struct Ion {
-  std::string name;       // e.g. "Na+", "Ca2+", "SO4 2-"
-  int valence = 0;        // signed
+  std::string name;  // e.g. "Na+", "Ca2+", "SO4 2-"
+  int valence = 0;   // signed
   double conc_mol_per_l = 0.0;
   double number_density_per_m3() const;
 };

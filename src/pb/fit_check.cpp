@@ -51,8 +51,9 @@ FitCheckReport check_fit(const UKdLaw& law, const FitCheckGrid& g) {
   FitCheckReport r;
   std::vector<double> kd(g.kd_count);
   for (int j = 0; j < g.kd_count; ++j) {
-    kd[j] = g.kd_count == 1 ? g.kd_min
-                            : g.kd_min * std::pow(g.kd_max / g.kd_min, double(j) / (g.kd_count - 1));
+    kd[j] = g.kd_count == 1
+                ? g.kd_min
+                : g.kd_min * std::pow(g.kd_max / g.kd_min, double(j) / (g.kd_count - 1));
   }
   std::vector<bool> all_ok(g.kd_count, true);
   std::vector<double> eu, ep;
@@ -68,8 +69,8 @@ FitCheckReport check_fit(const UKdLaw& law, const FitCheckGrid& g) {
       if (p.covered) {
         p.u_fit = law.u(kd[j], z);
         p.rel_err_u = std::abs(p.u_fit / p.u_exact - 1.0);
-        p.rel_err_pressure =
-            std::abs(exact_zz::reduced_pressure(p.u_fit) / exact_zz::reduced_pressure(p.u_exact) - 1.0);
+        p.rel_err_pressure = std::abs(
+            exact_zz::reduced_pressure(p.u_fit) / exact_zz::reduced_pressure(p.u_exact) - 1.0);
         if (!std::isfinite(p.rel_err_u)) p.rel_err_u = HUGE_VAL;
         if (!std::isfinite(p.rel_err_pressure)) p.rel_err_pressure = HUGE_VAL;
         eu.push_back(p.rel_err_u);

@@ -38,7 +38,8 @@ ReducedProblem ReducedProblem::symmetric(BoundaryKind kind, double surface_value
 
 double ReducedProblem::rhs(double y) const {
   double f = 0.0;
-  for (size_t i = 0; i < valence.size(); ++i) f -= weight[i] * valence[i] * std::expm1(-valence[i] * y);
+  for (size_t i = 0; i < valence.size(); ++i)
+    f -= weight[i] * valence[i] * std::expm1(-valence[i] * y);
   return f;
 }
 
@@ -58,7 +59,9 @@ double ReducedProblem::reduced_pressure(double y_mid) const {
   return p;
 }
 
-double ReducedProblem::reduced_pressure_derivative(double y_mid) const { return rhs(y_mid); }
+double ReducedProblem::reduced_pressure_derivative(double y_mid) const {
+  return rhs(y_mid);
+}
 
 namespace {
 // ln cosh(x) without overflow.
@@ -81,10 +84,10 @@ double log_tanh(double a) {
 struct ReducedPlatePair::Callbacks {
   const ReducedProblem* problem = nullptr;
   double sign = -1.0;
-  double zc = 1.0;          // counter-ion valence used in T
-  double q0 = 0.0;          // Q at the midplane
-  double a0 = 1.0;          // A at the midplane
-  double q_surface = 0.0;   // constant potential: Q at the surface
+  double zc = 1.0;         // counter-ion valence used in T
+  double q0 = 0.0;         // Q at the midplane
+  double a0 = 1.0;         // A at the midplane
+  double q_surface = 0.0;  // constant potential: Q at the surface
   double rtol = 1e-13;
   double last_xi = 0.0;
 
@@ -230,7 +233,8 @@ double ReducedPlatePair::guess_abs_y_mid(double kd) const {
   const double zs_or_b = z * std::abs(problem_.surface_value);
   try {
     return (potential ? exact_zz::u_constant_potential(kd, zs_or_b, 1e-11)
-                      : exact_zz::u_constant_charge(kd, zs_or_b, 1e-11)) / z;
+                      : exact_zz::u_constant_charge(kd, zs_or_b, 1e-11)) /
+           z;
   } catch (const SolverError&) {
   }
   const double zs = potential ? zs_or_b : 2.0 * std::asinh(zs_or_b / 2.0);
@@ -250,7 +254,8 @@ ReducedSolution ReducedPlatePair::solve(double kd) {
   const double inf = std::numeric_limits<double>::infinity();
   // Kd(l) falls monotonically with l = ln|y_m|. Keep a bracket lo < root < hi.
   double lo = -inf, hi = inf;
-  if (problem_.kind == BoundaryKind::constant_potential) hi = std::log(std::abs(problem_.surface_value));
+  if (problem_.kind == BoundaryKind::constant_potential)
+    hi = std::log(std::abs(problem_.surface_value));
   double l = std::log(guess_abs_y_mid(kd));
   if (l >= hi) l = hi - 1e-3;
   const double xi_limit = 2.0 * kd + 8.0;
@@ -288,15 +293,17 @@ ReducedSolution ReducedPlatePair::solve(double kd) {
         next = std::isfinite(lo) ? l + 2.0 : l - 2.0;
       }
     }
-    if (!converged && std::isfinite(lo) && std::isfinite(hi) && hi - lo < 1e-14 * std::max(1.0, std::abs(l))) {
+    if (!converged && std::isfinite(lo) && std::isfinite(hi) &&
+        hi - lo < 1e-14 * std::max(1.0, std::abs(l))) {
       converged = last.has_value();
     }
     l = next;
   }
   if (!converged || !last) {
-    throw SolverError(fmt::format("plate-pair solve did not converge at Kd = {:.6g} after {} "
-                                  "Newton iterations (bracket ln|y_m| in [{:.6g}, {:.6g}])",
-                                  kd, out.newton_iterations, lo, hi));
+    throw SolverError(
+        fmt::format("plate-pair solve did not converge at Kd = {:.6g} after {} "
+                    "Newton iterations (bracket ln|y_m| in [{:.6g}, {:.6g}])",
+                    kd, out.newton_iterations, lo, hi));
   }
   const auto& best = last;
   out.y_mid = sign * std::exp(root_l);
@@ -305,7 +312,8 @@ ReducedSolution ReducedPlatePair::solve(double kd) {
   if (problem_.kind == BoundaryKind::constant_potential) out.y_surface = problem_.surface_value;
   out.reduced_pressure = problem_.reduced_pressure(out.y_mid);
   // dPi/dKd = (dPi/dy_m) (dy_m/dl) / (dKd/dl).
-  out.dreduced_pressure_dkd = problem_.reduced_pressure_derivative(out.y_mid) * out.y_mid / best->dkd_dl;
+  out.dreduced_pressure_dkd =
+      problem_.reduced_pressure_derivative(out.y_mid) * out.y_mid / best->dkd_dl;
   out.cvode = stats_;
   return out;
 }
@@ -340,7 +348,8 @@ std::vector<ProfilePoint> ReducedPlatePair::profile(const ReducedSolution& solut
 ReducedProblem reduce(const Fluid& fluid, const Surface& surface) {
   ReducedProblem p;
   double sum_nz2 = 0.0;
-  for (const auto& ion : fluid.ions) sum_nz2 += ion.number_density_per_m3() * ion.valence * ion.valence;
+  for (const auto& ion : fluid.ions)
+    sum_nz2 += ion.number_density_per_m3() * ion.valence * ion.valence;
   for (const auto& ion : fluid.ions) {
     p.valence.push_back(ion.valence);
     p.weight.push_back(ion.number_density_per_m3() / sum_nz2);
@@ -367,18 +376,25 @@ PlatePairSolver::PlatePairSolver(const Fluid& fluid, const Surface& surface, Sol
       thermal_voltage_v_(fluid.thermal_energy_j() / constants::elementary_charge_c),
       reduced_(reduce(fluid, surface), options) {
   double sum_nz2 = 0.0;
-  for (const auto& ion : fluid.ions) sum_nz2 += ion.number_density_per_m3() * ion.valence * ion.valence;
+  for (const auto& ion : fluid.ions)
+    sum_nz2 += ion.number_density_per_m3() * ion.valence * ion.valence;
   pressure_scale_pa_ = sum_nz2 * fluid.thermal_energy_j();
 }
 
-double PlatePairSolver::min_half_gap_m() const { return 0.05e-9; }
-double PlatePairSolver::max_half_gap_m() const { return 50.0 / kappa_per_m_; }
+double PlatePairSolver::min_half_gap_m() const {
+  return 0.05e-9;
+}
+double PlatePairSolver::max_half_gap_m() const {
+  return 50.0 / kappa_per_m_;
+}
 
 void PlatePairSolver::check_half_gap(double half_gap_m) const {
-  if (!(half_gap_m >= min_half_gap_m() * (1 - 1e-12) && half_gap_m <= max_half_gap_m() * (1 + 1e-12))) {
-    throw InputError(fmt::format("half-gap {:.6g} nm is outside the supported range 0.05 nm .. 50 "
-                                 "Debye lengths ({:.6g} nm for this fluid)",
-                                 half_gap_m * 1e9, max_half_gap_m() * 1e9));
+  if (!(half_gap_m >= min_half_gap_m() * (1 - 1e-12) &&
+        half_gap_m <= max_half_gap_m() * (1 + 1e-12))) {
+    throw InputError(
+        fmt::format("half-gap {:.6g} nm is outside the supported range 0.05 nm .. 50 "
+                    "Debye lengths ({:.6g} nm for this fluid)",
+                    half_gap_m * 1e9, max_half_gap_m() * 1e9));
   }
 }
 

@@ -42,8 +42,8 @@ struct ReducedProblem {
 };
 
 struct Trajectory {
-  double kd = 0.0;          // root position: distance from midplane to surface, in 1/K
-  double dkd_dl = 0.0;      // dKd / d ln|y_m|, from the variational equations
+  double kd = 0.0;      // root position: distance from midplane to surface, in 1/K
+  double dkd_dl = 0.0;  // dKd / d ln|y_m|, from the variational equations
   double y_surface = 0.0;
   double dy_surface_dl = 0.0;  // along the root, d y_s / d ln|y_m|
   double dy_dxi_surface = 0.0;

@@ -14,7 +14,8 @@
 namespace claydem::pb {
 
 // ---------------------------------------------------------------------------------------------
-ExactPressureLaw::ExactPressureLaw(const Fluid& fluid, const Surface& surface, SolverOptions options)
+ExactPressureLaw::ExactPressureLaw(const Fluid& fluid, const Surface& surface,
+                                   SolverOptions options)
     : solver_(std::make_unique<PlatePairSolver>(fluid, surface, options)) {}
 
 PressureSample ExactPressureLaw::evaluate(double half_gap_m) const {
@@ -58,9 +59,10 @@ double SemiEmpiricalPressureLaw::u_of_kd(double kd) const {
     zs = next;
     u = law_->u(kd, zs);
   }
-  throw SolverError(fmt::format("u-Kd law '{}': the constant-charge fixed point u = law(Kd, "
-                                "zs(u)) does not converge at Kd = {:.6g}",
-                                law_->name(), kd));
+  throw SolverError(
+      fmt::format("u-Kd law '{}': the constant-charge fixed point u = law(Kd, "
+                  "zs(u)) does not converge at Kd = {:.6g}",
+                  law_->name(), kd));
 }
 
 PressureSample SemiEmpiricalPressureLaw::evaluate(double half_gap_m) const {
@@ -80,8 +82,12 @@ std::string SemiEmpiricalPressureLaw::describe() const {
 
 // ---------------------------------------------------------------------------------------------
 namespace {
-std::uint64_t bits_of(double h) { return std::bit_cast<std::uint64_t>(h); }
-double from_bits(std::uint64_t b) { return std::bit_cast<double>(b); }
+std::uint64_t bits_of(double h) {
+  return std::bit_cast<std::uint64_t>(h);
+}
+double from_bits(std::uint64_t b) {
+  return std::bit_cast<double>(b);
+}
 
 // Runs body(i, source) for i < n over OpenMP threads, each with its own source; rethrows the
 // first exception after the loop.
@@ -116,9 +122,10 @@ void parallel_over(int n, const std::function<std::unique_ptr<PressureLaw>()>& m
 
 std::vector<double> TabulatedPressureLaw::nodes(double h_min_m, double h_max_m, int mantissa_bits) {
   if (!(h_min_m > 0.0 && h_max_m > h_min_m) || mantissa_bits < 1 || mantissa_bits > 20) {
-    throw InputError(fmt::format("pressure table: need 0 < h_min < h_max and 1..20 mantissa bits "
-                                 "(got {} m, {} m, {})",
-                                 h_min_m, h_max_m, mantissa_bits));
+    throw InputError(
+        fmt::format("pressure table: need 0 < h_min < h_max and 1..20 mantissa bits "
+                    "(got {} m, {} m, {})",
+                    h_min_m, h_max_m, mantissa_bits));
   }
   const int shift = 52 - mantissa_bits;
   std::uint64_t first = bits_of(h_min_m) >> shift;
@@ -142,8 +149,9 @@ TabulatedPressureLaw::TabulatedPressureLaw(const std::vector<double>& nodes,
       description_(std::move(description)) {
   for (const auto& v : values) {
     if (!(v.pressure_pa > 0.0) || !std::isfinite(v.dpressure_dh_pa_per_m)) {
-      throw SolverError("pressure table: every node needs a positive, finite pressure (are the "
-                        "plates charged?)");
+      throw SolverError(
+          "pressure table: every node needs a positive, finite pressure (are the "
+          "plates charged?)");
     }
   }
   cells_.reserve(nodes.size() - 1);
@@ -152,8 +160,8 @@ TabulatedPressureLaw::TabulatedPressureLaw(const std::vector<double>& nodes,
     const double l0 = std::log(values[i].pressure_pa), l1 = std::log(values[i + 1].pressure_pa);
     const double d0 = w * values[i].dpressure_dh_pa_per_m / values[i].pressure_pa;
     const double d1 = w * values[i + 1].dpressure_dh_pa_per_m / values[i + 1].pressure_pa;
-    cells_.push_back({nodes[i], 1.0 / w, l0, d0, 3.0 * (l1 - l0) - 2.0 * d0 - d1,
-                      2.0 * (l0 - l1) + d0 + d1});
+    cells_.push_back(
+        {nodes[i], 1.0 / w, l0, d0, 3.0 * (l1 - l0) - 2.0 * d0 - d1, 2.0 * (l0 - l1) + d0 + d1});
   }
   lo_pressure_ = values.front().pressure_pa;
   lo_power_ = h_lo_ * values.front().dpressure_dh_pa_per_m / values.front().pressure_pa;
@@ -170,10 +178,9 @@ TabulatedPressureLaw TabulatedPressureLaw::build(
   parallel_over(static_cast<int>(h.size()), make_source,
                 [&](int i, const PressureLaw& source) { values[i] = source.evaluate(h[i]); });
   description = make_source()->describe();
-  return TabulatedPressureLaw(
-      h, values, mantissa_bits,
-      fmt::format("tabulated ({} cells, {}/octave) {}", h.size() - 1, 1 << mantissa_bits,
-                  description));
+  return TabulatedPressureLaw(h, values, mantissa_bits,
+                              fmt::format("tabulated ({} cells, {}/octave) {}", h.size() - 1,
+                                          1 << mantissa_bits, description));
 }
 
 TabulatedPressureLaw TabulatedPressureLaw::exact(const Fluid& fluid, const Surface& surface,

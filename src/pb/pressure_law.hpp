@@ -77,8 +77,9 @@ class TabulatedPressureLaw final : public PressureLaw {
   TabulatedPressureLaw(const std::vector<double>& nodes, const std::vector<PressureSample>& values,
                        int mantissa_bits, std::string description);
   // Samples `make_source()` at the nodes, one source per OpenMP thread.
-  static TabulatedPressureLaw build(const std::function<std::unique_ptr<PressureLaw>()>& make_source,
-                                    double h_min_m, double h_max_m, int mantissa_bits = 6);
+  static TabulatedPressureLaw build(
+      const std::function<std::unique_ptr<PressureLaw>()>& make_source, double h_min_m,
+      double h_max_m, int mantissa_bits = 6);
   static TabulatedPressureLaw exact(const Fluid& fluid, const Surface& surface,
                                     int mantissa_bits = 6);
 
@@ -100,8 +101,8 @@ class TabulatedPressureLaw final : public PressureLaw {
   int shift_;
   std::uint64_t first_key_;
   double h_lo_, h_hi_;
-  double lo_pressure_, lo_power_;   // Pi = lo_pressure (h / h_lo)^lo_power below h_lo
-  double hi_pressure_, hi_rate_;    // Pi = hi_pressure exp(hi_rate (h - h_hi)) above h_hi
+  double lo_pressure_, lo_power_;  // Pi = lo_pressure (h / h_lo)^lo_power below h_lo
+  double hi_pressure_, hi_rate_;   // Pi = hi_pressure exp(hi_rate (h - h_hi)) above h_hi
   std::vector<Cell> cells_;
   std::vector<double> node_h_;
   std::vector<PressureSample> node_values_;

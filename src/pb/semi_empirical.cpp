@@ -15,7 +15,9 @@ namespace {
 
 class WeakOverlapLaw final : public UKdLaw {
  public:
-  double u(double kd, double zs) const override { return 8.0 * std::tanh(zs / 4.0) * std::exp(-kd); }
+  double u(double kd, double zs) const override {
+    return 8.0 * std::tanh(zs / 4.0) * std::exp(-kd);
+  }
   bool depends_on_zs() const override { return true; }
   std::string name() const override { return "weak-overlap"; }
 };
@@ -94,9 +96,10 @@ class FormulaLaw final : public UKdLaw {
         R"(^\s*(u|log10u)\s*=\s*(.+?)(?:\s+for\s+kd\s+in\s*\[\s*([^,\]]+)\s*,\s*([^\]]+)\s*\])?\s*$)");
     std::smatch m;
     if (!std::regex_match(piece, m, form)) {
-      throw InputError(fmt::format("u-Kd formula piece '{}' must read 'u = EXPR' or 'log10u = EXPR', "
-                                   "optionally followed by 'for kd in [a, b]'",
-                                   piece));
+      throw InputError(
+          fmt::format("u-Kd formula piece '{}' must read 'u = EXPR' or 'log10u = EXPR', "
+                      "optionally followed by 'for kd in [a, b]'",
+                      piece));
     }
     Piece p;
     p.text = piece;
@@ -105,8 +108,8 @@ class FormulaLaw final : public UKdLaw {
       p.kd_min = parse_number(m[3], piece);
       p.kd_max = parse_number(m[4], piece);
       if (!(p.kd_min > 0.0 && p.kd_max > p.kd_min)) {
-        throw InputError(fmt::format("u-Kd formula piece '{}': the Kd range must have 0 < a < b",
-                                     piece));
+        throw InputError(
+            fmt::format("u-Kd formula piece '{}': the Kd range must have 0 < a < b", piece));
       }
     }
     p.parser = std::make_unique<mu::Parser>();
@@ -122,8 +125,8 @@ class FormulaLaw final : public UKdLaw {
       p.parser->Eval();  // surfaces syntax errors and unknown names now
       p.uses_z = p.parser->GetUsedVar().count("z") > 0;
     } catch (const mu::Parser::exception_type& e) {
-      throw InputError(fmt::format("u-Kd formula piece '{}': {} (variables: kd, z, log10kd)",
-                                   piece, e.GetMsg()));
+      throw InputError(fmt::format("u-Kd formula piece '{}': {} (variables: kd, z, log10kd)", piece,
+                                   e.GetMsg()));
     }
     pieces_.push_back(std::move(p));
   }
@@ -146,8 +149,12 @@ class FormulaLaw final : public UKdLaw {
 
 }  // namespace
 
-std::unique_ptr<UKdLaw> make_weak_overlap_law() { return std::make_unique<WeakOverlapLaw>(); }
-std::unique_ptr<UKdLaw> make_strong_overlap_law() { return std::make_unique<StrongOverlapLaw>(); }
+std::unique_ptr<UKdLaw> make_weak_overlap_law() {
+  return std::make_unique<WeakOverlapLaw>();
+}
+std::unique_ptr<UKdLaw> make_strong_overlap_law() {
+  return std::make_unique<StrongOverlapLaw>();
+}
 std::unique_ptr<UKdLaw> make_formula_law(std::string_view spec) {
   return std::make_unique<FormulaLaw>(spec);
 }
@@ -156,9 +163,10 @@ std::unique_ptr<UKdLaw> make_ukd_law(std::string_view name) {
   if (name == "weak-overlap") return make_weak_overlap_law();
   if (name == "strong-overlap") return make_strong_overlap_law();
   if (name.find('=') == std::string_view::npos) {
-    throw InputError(fmt::format("u-Kd law '{}' is neither a built-in (weak-overlap, "
-                                 "strong-overlap) nor a formula 'u = ...' / 'log10u = ...'",
-                                 name));
+    throw InputError(
+        fmt::format("u-Kd law '{}' is neither a built-in (weak-overlap, "
+                    "strong-overlap) nor a formula 'u = ...' / 'log10u = ...'",
+                    name));
   }
   return make_formula_law(name);
 }

@@ -30,14 +30,16 @@ std::string Surface::describe() const {
 void validate(const Surface& surface) {
   if (surface.kind == BoundaryKind::constant_charge) {
     if (!(std::abs(surface.charge_c_per_m2) <= 0.5)) {
-      throw InputError(fmt::format("surface charge {} C/m^2 is outside the supported range "
-                                   "|sigma| <= 0.5 C/m^2",
-                                   surface.charge_c_per_m2));
+      throw InputError(
+          fmt::format("surface charge {} C/m^2 is outside the supported range "
+                      "|sigma| <= 0.5 C/m^2",
+                      surface.charge_c_per_m2));
     }
   } else if (!(std::abs(surface.potential_v) <= 1.0)) {
-    throw InputError(fmt::format("surface potential {} V is outside the supported range "
-                                 "|psi| <= 1 V",
-                                 surface.potential_v));
+    throw InputError(
+        fmt::format("surface potential {} V is outside the supported range "
+                    "|psi| <= 1 V",
+                    surface.potential_v));
   }
 }
 

@@ -20,9 +20,9 @@ double kd_from(double u, double delta) {
   static const bool quiet = (gsl_set_error_handler_off(), true);
   (void)quiet;
   if (delta <= 0.0) return 0.0;
-  const double a2 = std::exp(-delta);         // sin^2 phi
-  const double c2 = -std::expm1(-delta);      // cos^2 phi
-  const double kp2 = -std::expm1(-2.0 * u);   // k'^2 = 1 - k^2
+  const double a2 = std::exp(-delta);        // sin^2 phi
+  const double c2 = -std::expm1(-delta);     // cos^2 phi
+  const double kp2 = -std::expm1(-2.0 * u);  // k'^2 = 1 - k^2
   const double d = c2 + kp2 * a2;
   // F(psi, k) = sin psi R_F(cos^2 psi, 1 - k^2 sin^2 psi, 1) with tan psi = 1 / (k' tan phi);
   // 1 - k^2 sin^2 psi simplifies to k'^2 / d (docs/theory.md, eq. 3.4).
@@ -43,7 +43,8 @@ double charge_delta(double u, double b) {
   return 2.0 * std::asinh(q / (x * std::cosh(0.5 * u) + s * std::sqrt(1.0 + x * x)));
 }
 
-double invert(const std::function<double(double)>& kd_of_u, double kd, double u_max, double tolerance) {
+double invert(const std::function<double(double)>& kd_of_u, double kd, double u_max,
+              double tolerance) {
   // Kd falls monotonically with u; bracket ln u, then Brent.
   double hi = std::log(u_max);
   double lo = std::min(hi - 1.0, std::log(8.0) - kd - 1.0);
@@ -79,11 +80,17 @@ double invert(const std::function<double(double)>& kd_of_u, double kd, double u_
 
 }  // namespace
 
-double kd_constant_potential(double u, double zs) { return kd_from(u, zs - u); }
+double kd_constant_potential(double u, double zs) {
+  return kd_from(u, zs - u);
+}
 
-double surface_potential_constant_charge(double u, double b) { return u + charge_delta(u, b); }
+double surface_potential_constant_charge(double u, double b) {
+  return u + charge_delta(u, b);
+}
 
-double kd_constant_charge(double u, double b) { return kd_from(u, charge_delta(u, b)); }
+double kd_constant_charge(double u, double b) {
+  return kd_from(u, charge_delta(u, b));
+}
 
 double u_constant_potential(double kd, double zs, double tolerance) {
   return invert([zs](double u) { return kd_from(u, zs - u); }, kd, zs, tolerance);

@@ -84,8 +84,8 @@ TEST(Electrolyte, DebyeLengthsMatchPublishedValues) {
   for (int i = 0; i < 4; ++i) {
     const auto f = water(parse_electrolyte("NaCl", c[i]));
     EXPECT_NEAR(f.debye_length_m() * 1e9, nm[i], 0.0006 * nm[i]);
-    const auto f22 = water(parse_electrolyte(
-        "Mg2+:" + std::to_string(c[i]) + ",SO4^2-:" + std::to_string(c[i]), 0.0));
+    const auto f22 = water(
+        parse_electrolyte("Mg2+:" + std::to_string(c[i]) + ",SO4^2-:" + std::to_string(c[i]), 0.0));
     EXPECT_NEAR(f22.debye_length_m() * 1e9, nm[i] / 2, 0.0006 * nm[i]);
   }
 }
@@ -97,7 +97,8 @@ TEST(Electrolyte, DebyeParameterAgreesWithCgsForm) {
   const double k_erg = 1.380649e-16;
   for (double c : {1e-5, 1e-3, 0.3}) {
     for (int v : {1, 2}) {
-      const std::string s = v == 1 ? "NaCl" : "Mg2+:" + std::to_string(c) + ",SO4^2-:" + std::to_string(c);
+      const std::string s =
+          v == 1 ? "NaCl" : "Mg2+:" + std::to_string(c) + ",SO4^2-:" + std::to_string(c);
       auto f = water(parse_electrolyte(s, c), 78.54);
       const double n_per_cm3 = f.ions[0].conc_mol_per_l * 6.02214076e23 / 1000.0;
       const double k_cgs = std::sqrt(8.0 * M_PI * n_per_cm3 * v * v * e_esu * e_esu /

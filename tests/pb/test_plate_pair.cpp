@@ -68,7 +68,8 @@ struct FirstIntegral {
     f.params = const_cast<FirstIntegral*>(this);
     gsl_integration_workspace* w = gsl_integration_workspace_alloc(2000);
     double result, err;
-    gsl_integration_qag(&f, 0.0, std::sqrt(delta_s), 0.0, 1e-13, 2000, GSL_INTEG_GAUSS61, w, &result, &err);
+    gsl_integration_qag(&f, 0.0, std::sqrt(delta_s), 0.0, 1e-13, 2000, GSL_INTEG_GAUSS61, w,
+                        &result, &err);
     gsl_integration_workspace_free(w);
     return result;
   }
@@ -90,7 +91,9 @@ struct FirstIntegral {
     gsl_root_fsolver_set(r, &f, 0.0, hi);
     for (int i = 0; i < 200; ++i) {
       gsl_root_fsolver_iterate(r);
-      if (gsl_root_test_interval(gsl_root_fsolver_x_lower(r), gsl_root_fsolver_x_upper(r), 0, 1e-15) == GSL_SUCCESS) break;
+      if (gsl_root_test_interval(gsl_root_fsolver_x_lower(r), gsl_root_fsolver_x_upper(r), 0,
+                                 1e-15) == GSL_SUCCESS)
+        break;
     }
     const double d = gsl_root_fsolver_root(r);
     gsl_root_fsolver_free(r);
@@ -186,7 +189,8 @@ TEST_P(Mixtures, AgreeWithFirstIntegralQuadrature) {
       const double kd = fi.kd(delta_s);
       if (kd < 1e-3 || kd > 40) continue;
       const auto r = pair.solve(kd);
-      EXPECT_NEAR(r.y_mid / y_m, 1.0, 1e-9) << GetParam() << " " << surface.describe() << " |y_m| " << y_abs;
+      EXPECT_NEAR(r.y_mid / y_m, 1.0, 1e-9)
+          << GetParam() << " " << surface.describe() << " |y_m| " << y_abs;
       EXPECT_NEAR(r.reduced_pressure / p.reduced_pressure(y_m), 1.0, 1e-9);
       if (p.kind == BoundaryKind::constant_charge) {
         EXPECT_NEAR(r.y_surface / (y_m + p.sign * delta_s), 1.0, 1e-9);
@@ -208,10 +212,13 @@ TEST(PlatePair, GrahameLimitForFarPlates) {
     const double sigma = -0.1206;
     PlatePairSolver solver(fluid, Surface::charge(sigma));
     const auto r = solver.solve(40.0 * fluid.debye_length_m());
-    const double y_s = r.surface_potential_v * constants::elementary_charge_c / fluid.thermal_energy_j();
+    const double y_s =
+        r.surface_potential_v * constants::elementary_charge_c / fluid.thermal_energy_j();
     double sum = 0;
-    for (const auto& ion : fluid.ions) sum += ion.number_density_per_m3() * std::expm1(-ion.valence * y_s);
-    const double grahame = -std::sqrt(2 * fluid.permittivity_f_per_m() * fluid.thermal_energy_j() * sum);
+    for (const auto& ion : fluid.ions)
+      sum += ion.number_density_per_m3() * std::expm1(-ion.valence * y_s);
+    const double grahame =
+        -std::sqrt(2 * fluid.permittivity_f_per_m() * fluid.thermal_energy_j() * sum);
     EXPECT_NEAR(grahame / sigma, 1.0, 1e-10) << spec;
   }
 }
@@ -256,7 +263,8 @@ TEST(PlatePair, CounterIonOnlyClosedForm) {
     const double eps = fluid.permittivity_f_per_m();
     PlatePairSolver solver(fluid, Surface::charge(sigma));
     for (double d : {0.05e-9, 0.5e-9, 2e-9}) {
-      // Solve alpha tan(alpha d) = |sigma| / (2 eps kT / e) / z ... by bisection on alpha d in (0, pi/2).
+      // Solve alpha tan(alpha d) = |sigma| / (2 eps kT / e) / z ... by bisection on alpha d in (0,
+      // pi/2).
       const double target = std::abs(sigma) * z * e * d / (2 * eps * kt);  // (alpha d) tan(alpha d)
       double lo = 0, hi = constants::pi / 2;
       for (int i = 0; i < 200; ++i) {
@@ -269,7 +277,8 @@ TEST(PlatePair, CounterIonOnlyClosedForm) {
                               kt * fluid.total_number_density_per_m3();
       EXPECT_NEAR(solver.solve(d).pressure_pa / pressure, 1.0, 1e-6) << spec << " d " << d;
       if (d == 0.05e-9) {
-        EXPECT_NEAR(pressure / (std::abs(sigma) * kt / (z * e * d)), 1.0, 0.15);  // the ideal-gas trend
+        EXPECT_NEAR(pressure / (std::abs(sigma) * kt / (z * e * d)), 1.0,
+                    0.15);  // the ideal-gas trend
       }
     }
   }
@@ -299,15 +308,17 @@ TEST(PlatePair, CornersOfTheDomain) {
         const Fluid fluid = make_fluid("NaCl", c, eps, t);
         for (double sigma : {-0.5, -0.005}) {
           PlatePairSolver solver(fluid, Surface::charge(sigma));
-          const double b = std::abs(sigma) / std::sqrt(2 * fluid.ions[0].number_density_per_m3() *
-                                                       fluid.permittivity_f_per_m() * fluid.thermal_energy_j());
-          for (double h : {solver.min_half_gap_m(), std::sqrt(solver.min_half_gap_m() * solver.max_half_gap_m()),
+          const double b =
+              std::abs(sigma) / std::sqrt(2 * fluid.ions[0].number_density_per_m3() *
+                                          fluid.permittivity_f_per_m() * fluid.thermal_energy_j());
+          for (double h : {solver.min_half_gap_m(),
+                           std::sqrt(solver.min_half_gap_m() * solver.max_half_gap_m()),
                            solver.max_half_gap_m()}) {
             const auto r = solver.solve(h);
             const double u = exact_zz::u_constant_charge(h * solver.kappa_per_m(), b);
             ASSERT_TRUE(std::isfinite(r.pressure_pa) && r.pressure_pa > 0);
-            EXPECT_NEAR(r.pressure_pa / (2 * fluid.ions[0].number_density_per_m3() * fluid.thermal_energy_j() *
-                                         exact_zz::reduced_pressure(u)),
+            EXPECT_NEAR(r.pressure_pa / (2 * fluid.ions[0].number_density_per_m3() *
+                                         fluid.thermal_energy_j() * exact_zz::reduced_pressure(u)),
                         1.0, 1e-9)
                 << "c " << c << " eps " << eps << " T " << t << " sigma " << sigma << " h " << h;
             ++checked;

@@ -22,13 +22,14 @@ Fluid nacl(double c) {
 // Acceptance (issue 2): maximum relative error 1e-8 over the tabulated range, checked at every
 // cell's midpoint and quarter points against fresh CVODE solves.
 TEST(TabulatedPressureLaw, MatchesExactSolveOverItsRange) {
-  for (const auto& [spec, surface] :
-       {std::pair{"NaCl:1e-3", Surface::from_cec(1.0, 800.0)}, std::pair{"CaCl2:1e-2", Surface::charge(-0.1)},
-        std::pair{"NaCl:1e-1", Surface::potential(-0.08)}}) {
+  for (const auto& [spec, surface] : {std::pair{"NaCl:1e-3", Surface::from_cec(1.0, 800.0)},
+                                      std::pair{"CaCl2:1e-2", Surface::charge(-0.1)},
+                                      std::pair{"NaCl:1e-1", Surface::potential(-0.08)}}) {
     Fluid fluid;
     fluid.ions = parse_electrolyte(spec, 0);
     const auto table = TabulatedPressureLaw::exact(fluid, surface);
-    const auto err = table.verify([&] { return std::make_unique<ExactPressureLaw>(fluid, surface); }, 3);
+    const auto err =
+        table.verify([&] { return std::make_unique<ExactPressureLaw>(fluid, surface); }, 3);
     EXPECT_LT(err.max_rel_pressure, 1e-8) << spec << " worst at " << err.worst_half_gap_m;
     EXPECT_LT(err.max_rel_slope, 1e-5) << spec;
     EXPECT_GT(err.samples, 1000);
@@ -62,7 +63,8 @@ TEST(TabulatedPressureLaw, RejectsUnchargedPlates) {
 TEST(SemiEmpiricalPressureLaw, WeakOverlapApproachesExactFarAway) {
   const Fluid fluid = nacl(1e-3);
   const Surface surface = Surface::potential(-0.1);
-  const auto law = std::make_shared<SemiEmpiricalPressureLaw>(make_weak_overlap_law(), fluid, surface);
+  const auto law =
+      std::make_shared<SemiEmpiricalPressureLaw>(make_weak_overlap_law(), fluid, surface);
   ExactPressureLaw exact(fluid, surface);
   for (double kd : {6.0, 10.0}) {
     const double h = kd * fluid.debye_length_m();
@@ -70,11 +72,16 @@ TEST(SemiEmpiricalPressureLaw, WeakOverlapApproachesExactFarAway) {
   }
   const auto slope = law->evaluate(5e-9);
   const double dh = 1e-6 * 5e-9;
-  EXPECT_NEAR(slope.dpressure_dh_pa_per_m / ((law->pressure_pa(5e-9 + dh) - law->pressure_pa(5e-9 - dh)) / (2 * dh)), 1.0, 1e-6);
+  EXPECT_NEAR(slope.dpressure_dh_pa_per_m /
+                  ((law->pressure_pa(5e-9 + dh) - law->pressure_pa(5e-9 - dh)) / (2 * dh)),
+              1.0, 1e-6);
   const auto table = TabulatedPressureLaw::build(
-      [&] { return std::make_unique<SemiEmpiricalPressureLaw>(make_weak_overlap_law(), fluid, surface); },
+      [&] {
+        return std::make_unique<SemiEmpiricalPressureLaw>(make_weak_overlap_law(), fluid, surface);
+      },
       0.1e-9, 100e-9);
-  for (double h : {0.3e-9, 3e-9, 30e-9}) EXPECT_NEAR(table.pressure_pa(h) / law->pressure_pa(h), 1.0, 1e-8);
+  for (double h : {0.3e-9, 3e-9, 30e-9})
+    EXPECT_NEAR(table.pressure_pa(h) / law->pressure_pa(h), 1.0, 1e-8);
 }
 
 // Constant charge with a zs-dependent law: the fixed point must satisfy the charge relation.
@@ -85,7 +92,8 @@ TEST(SemiEmpiricalPressureLaw, ConstantChargeFixedPoint) {
   const double kd = 3.0;
   const double u = law.u_of_kd(kd);
   const double n = fluid.ions[0].number_density_per_m3();
-  const double b = 0.05 / std::sqrt(2 * n * fluid.permittivity_f_per_m() * fluid.thermal_energy_j());
+  const double b =
+      0.05 / std::sqrt(2 * n * fluid.permittivity_f_per_m() * fluid.thermal_energy_j());
   const double zs = exact_zz::surface_potential_constant_charge(u, b);
   EXPECT_NEAR(u, 8 * std::tanh(zs / 4) * std::exp(-kd), 1e-13);
 }
@@ -93,5 +101,6 @@ TEST(SemiEmpiricalPressureLaw, ConstantChargeFixedPoint) {
 TEST(SemiEmpiricalPressureLaw, NeedsASymmetricFluid) {
   Fluid f;
   f.ions = parse_electrolyte("CaCl2", 1e-3);
-  EXPECT_THROW(SemiEmpiricalPressureLaw(make_weak_overlap_law(), f, Surface::charge(-0.1)), InputError);
+  EXPECT_THROW(SemiEmpiricalPressureLaw(make_weak_overlap_law(), f, Surface::charge(-0.1)),
+               InputError);
 }

@@ -27,7 +27,8 @@ double kd_by_quadrature(double u, double zs) {
   f.params = &p;
   gsl_integration_workspace* w = gsl_integration_workspace_alloc(1000);
   double result, err;
-  gsl_integration_qag(&f, 0.0, std::sqrt(zs - u), 0.0, 1e-13, 1000, GSL_INTEG_GAUSS61, w, &result, &err);
+  gsl_integration_qag(&f, 0.0, std::sqrt(zs - u), 0.0, 1e-13, 1000, GSL_INTEG_GAUSS61, w, &result,
+                      &err);
   gsl_integration_workspace_free(w);
   return result;
 }
@@ -47,7 +48,8 @@ TEST(ExactZz, AgreesWithBruteForceQuadrature) {
     for (double frac : {1e-6, 1e-3, 0.1, 0.5, 0.9, 0.999}) {
       const double u = frac * zs;
       const double q = kd_by_quadrature(u, zs);
-      EXPECT_NEAR(exact_zz::kd_constant_potential(u, zs) / q, 1.0, 1e-11) << "u " << u << " zs " << zs;
+      EXPECT_NEAR(exact_zz::kd_constant_potential(u, zs) / q, 1.0, 1e-11)
+          << "u " << u << " zs " << zs;
     }
   }
 }
