@@ -198,11 +198,10 @@ void run_batch(const std::string& input, const std::string& output) {
       table.fail(row, c_val, e.what());
     }
     p.half_gap_m = table.number(row, c_h) * 1e-9;
-    const double max_h = 50.0 * p.fluid.debye_length_m();
-    if (!(p.half_gap_m >= 0.05e-9 && p.half_gap_m <= max_h)) {
-      table.fail(row, c_h,
-                 fmt::format("{} nm is outside 0.05 nm .. 50 Debye lengths ({:.6g} nm)",
-                             table.text(row, c_h), max_h * 1e9));
+    try {
+      pb::check_half_gap(p.fluid, p.half_gap_m);
+    } catch (const InputError& e) {
+      table.fail(row, c_h, e.what());
     }
     points.push_back(std::move(p));
   }

@@ -134,11 +134,16 @@ double Fluid::ionic_strength_mol_per_l() const {
   return 0.5 * sum;
 }
 
-double Fluid::debye_kappa_per_m() const {
+double Fluid::charge_squared_density_per_m3() const {
   double sum = 0.0;
   for (const auto& ion : ions) sum += ion.number_density_per_m3() * ion.valence * ion.valence;
+  return sum;
+}
+
+double Fluid::debye_kappa_per_m() const {
   const double e = constants::elementary_charge_c;
-  return std::sqrt(e * e * sum / (permittivity_f_per_m() * thermal_energy_j()));
+  return std::sqrt(e * e * charge_squared_density_per_m3() /
+                   (permittivity_f_per_m() * thermal_energy_j()));
 }
 
 double Fluid::net_charge_mol_per_l() const {
@@ -168,7 +173,7 @@ int Fluid::symmetric_valence() const {
   if (!is_symmetric()) {
     throw InputError(
         "this needs a symmetric z:z electrolyte (one cation and one anion valence, "
-        "equal concentrations), e.g. NaCl or MgSO4; the fluid given is not");
+        "equal concentrations), e.g. NaCl or Mg2+/SO4^2-; the fluid given is not");
   }
   return std::abs(ions.front().valence);
 }

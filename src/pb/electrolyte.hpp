@@ -22,6 +22,8 @@ struct Fluid {
   double permittivity_f_per_m() const;
   // Ionic strength 1/2 sum c_i z_i^2 in mol/L.
   double ionic_strength_mol_per_l() const;
+  // sum_i n_i z_i^2, 1/m^3: sets the Debye parameter and the reduced PB variables.
+  double charge_squared_density_per_m3() const;
   // K^2 = e^2 sum n_i z_i^2 / (eps0 eps_r k_B T), the Debye parameter of the whole mixture.
   double debye_kappa_per_m() const;
   double debye_length_m() const { return 1.0 / debye_kappa_per_m(); }

@@ -43,14 +43,6 @@ double ReducedProblem::rhs(double y) const {
   return f;
 }
 
-double ReducedProblem::rhs_derivative(double y) const {
-  double df = 0.0;
-  for (size_t i = 0; i < valence.size(); ++i) {
-    df += weight[i] * valence[i] * valence[i] * std::exp(-valence[i] * y);
-  }
-  return df;
-}
-
 double ReducedProblem::reduced_pressure(double y_mid) const {
   // sum_i w_i (exp(-z_i y) - 1 + z_i y): the linear term vanishes by electroneutrality and
   // keeps the sum free of cancellation at small y (docs/pb.md, eq. P1).
@@ -213,7 +205,6 @@ std::optional<Trajectory> ReducedPlatePair::integrate(double log_abs_y_mid, doub
   Trajectory t;
   t.kd = xi;
   t.y_surface = problem_.sign * v.y;
-  t.dy_dxi_surface = problem_.sign * (2.0 / c.zc) * v.p * v.s;
   // Implicit differentiation of the root condition G(xi*(l), l) = 0 (docs/pb.md, eq. N3).
   t.dkd_dl = problem_.kind == BoundaryKind::constant_potential
                  ? -s[2] / v.p
@@ -347,9 +338,7 @@ std::vector<ProfilePoint> ReducedPlatePair::profile(const ReducedSolution& solut
 
 ReducedProblem reduce(const Fluid& fluid, const Surface& surface) {
   ReducedProblem p;
-  double sum_nz2 = 0.0;
-  for (const auto& ion : fluid.ions)
-    sum_nz2 += ion.number_density_per_m3() * ion.valence * ion.valence;
+  const double sum_nz2 = fluid.charge_squared_density_per_m3();
   for (const auto& ion : fluid.ions) {
     p.valence.push_back(ion.valence);
     p.weight.push_back(ion.number_density_per_m3() / sum_nz2);
@@ -374,32 +363,28 @@ PlatePairSolver::PlatePairSolver(const Fluid& fluid, const Surface& surface, Sol
       surface_(surface),
       kappa_per_m_(fluid.debye_kappa_per_m()),
       thermal_voltage_v_(fluid.thermal_energy_j() / constants::elementary_charge_c),
-      reduced_(reduce(fluid, surface), options) {
-  double sum_nz2 = 0.0;
-  for (const auto& ion : fluid.ions)
-    sum_nz2 += ion.number_density_per_m3() * ion.valence * ion.valence;
-  pressure_scale_pa_ = sum_nz2 * fluid.thermal_energy_j();
-}
+      pressure_scale_pa_(fluid.charge_squared_density_per_m3() * fluid.thermal_energy_j()),
+      reduced_(reduce(fluid, surface), options) {}
 
-double PlatePairSolver::min_half_gap_m() const {
+double min_supported_half_gap_m() {
   return 0.05e-9;
 }
-double PlatePairSolver::max_half_gap_m() const {
-  return 50.0 / kappa_per_m_;
+double max_supported_half_gap_m(const Fluid& fluid) {
+  return 50.0 * fluid.debye_length_m();
 }
 
-void PlatePairSolver::check_half_gap(double half_gap_m) const {
-  if (!(half_gap_m >= min_half_gap_m() * (1 - 1e-12) &&
-        half_gap_m <= max_half_gap_m() * (1 + 1e-12))) {
+void check_half_gap(const Fluid& fluid, double half_gap_m) {
+  const double hi = max_supported_half_gap_m(fluid);
+  if (!(half_gap_m >= min_supported_half_gap_m() * (1 - 1e-12) && half_gap_m <= hi * (1 + 1e-12))) {
     throw InputError(
         fmt::format("half-gap {:.6g} nm is outside the supported range 0.05 nm .. 50 "
                     "Debye lengths ({:.6g} nm for this fluid)",
-                    half_gap_m * 1e9, max_half_gap_m() * 1e9));
+                    half_gap_m * 1e9, hi * 1e9));
   }
 }
 
 PlatePairSolution PlatePairSolver::solve(double half_gap_m) {
-  check_half_gap(half_gap_m);
+  check_half_gap(fluid_, half_gap_m);
   const ReducedSolution r = reduced_.solve(kappa_per_m_ * half_gap_m);
   PlatePairSolution out;
   out.half_gap_m = half_gap_m;
@@ -414,7 +399,7 @@ PlatePairSolution PlatePairSolver::solve(double half_gap_m) {
 }
 
 std::vector<std::pair<double, double>> PlatePairSolver::profile(double half_gap_m, int points) {
-  check_half_gap(half_gap_m);
+  check_half_gap(fluid_, half_gap_m);
   const ReducedSolution r = reduced_.solve(kappa_per_m_ * half_gap_m);
   // Surface to midplane, mirrored: an odd number of points, so the midplane is one of them.
   const int half = std::max(2, points / 2 + 1);

@@ -33,9 +33,8 @@ struct ReducedProblem {
 
   // The symmetric z:z problem in z-folded variables is the 1:1 problem: u, zs, s = B.
   static ReducedProblem symmetric(BoundaryKind kind, double surface_value, int sign = 1);
-  // y'' = f(y) = -sum w_i z_i (exp(-z_i y) - 1), and f'(y).
+  // y'' = f(y) = -sum w_i z_i (exp(-z_i y) - 1).
   double rhs(double y) const;
-  double rhs_derivative(double y) const;
   // Pi / (k_B T sum n_i z_i^2) at midplane potential y_m (van 't Hoff, cancellation-free).
   double reduced_pressure(double y_mid) const;
   double reduced_pressure_derivative(double y_mid) const;
@@ -46,7 +45,6 @@ struct Trajectory {
   double dkd_dl = 0.0;  // dKd / d ln|y_m|, from the variational equations
   double y_surface = 0.0;
   double dy_surface_dl = 0.0;  // along the root, d y_s / d ln|y_m|
-  double dy_dxi_surface = 0.0;
 };
 
 struct ReducedSolution {
@@ -79,7 +77,6 @@ class ReducedPlatePair {
   ReducedSolution solve(double kd);
   // y at n equally spaced points from the midplane (xi = 0) to the surface (xi = kd).
   std::vector<ProfilePoint> profile(const ReducedSolution& solution, int points);
-  CvodeStats last_stats() const { return stats_; }
 
  private:
   double guess_abs_y_mid(double kd) const;
@@ -90,6 +87,12 @@ class ReducedPlatePair {
   std::unique_ptr<CvodeIntegrator> cvode_;
   CvodeStats stats_;
 };
+
+// The verified half-gap domain: 0.05 nm to 50 Debye lengths. check_half_gap throws InputError
+// outside it.
+double min_supported_half_gap_m();
+double max_supported_half_gap_m(const Fluid& fluid);
+void check_half_gap(const Fluid& fluid, double half_gap_m);
 
 // The plate pair in SI units.
 struct PlatePairSolution {
@@ -113,13 +116,12 @@ class PlatePairSolver {
   const Fluid& fluid() const { return fluid_; }
   const Surface& surface() const { return surface_; }
   double kappa_per_m() const { return kappa_per_m_; }
-  double min_half_gap_m() const;
-  double max_half_gap_m() const;
+  double min_half_gap_m() const { return min_supported_half_gap_m(); }
+  double max_half_gap_m() const { return max_supported_half_gap_m(fluid_); }
   // sum n_i z_i^2 k_B T: converts reduced pressures to Pa.
   double pressure_scale_pa() const { return pressure_scale_pa_; }
 
  private:
-  void check_half_gap(double half_gap_m) const;
   Fluid fluid_;
   Surface surface_;
   double kappa_per_m_ = 0.0;

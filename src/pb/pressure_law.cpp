@@ -144,8 +144,6 @@ TabulatedPressureLaw::TabulatedPressureLaw(const std::vector<double>& nodes,
       first_key_(bits_of(nodes.front()) >> (52 - mantissa_bits)),
       h_lo_(nodes.front()),
       h_hi_(nodes.back()),
-      node_h_(nodes),
-      node_values_(values),
       description_(std::move(description)) {
   for (const auto& v : values) {
     if (!(v.pressure_pa > 0.0) || !std::isfinite(v.dpressure_dh_pa_per_m)) {

@@ -91,8 +91,6 @@ class TabulatedPressureLaw final : public PressureLaw {
   double min_half_gap_m() const { return h_lo_; }
   double max_half_gap_m() const { return h_hi_; }
   size_t cell_count() const { return cells_.size(); }
-  const std::vector<double>& node_half_gaps_m() const { return node_h_; }
-  const std::vector<PressureSample>& node_values() const { return node_values_; }
 
  private:
   struct Cell {
@@ -104,8 +102,6 @@ class TabulatedPressureLaw final : public PressureLaw {
   double lo_pressure_, lo_power_;  // Pi = lo_pressure (h / h_lo)^lo_power below h_lo
   double hi_pressure_, hi_rate_;   // Pi = hi_pressure exp(hi_rate (h - h_hi)) above h_hi
   std::vector<Cell> cells_;
-  std::vector<double> node_h_;
-  std::vector<PressureSample> node_values_;
   std::string description_;
 };
 
