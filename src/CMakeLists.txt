@@ -20,6 +20,19 @@ add_library(claydem_io io/csv.cpp io/atomic_file.cpp)
 target_include_directories(claydem_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(claydem_io PUBLIC fmt::fmt claydem_pb)
 
+# src/dem: the discrete-element model. It sees the double layer only through pair laws.
+add_library(claydem_dem
+  dem/geometry.cpp
+  dem/platelets.cpp
+  dem/contact.cpp
+  dem/cell.cpp
+  dem/neighbor.cpp
+  dem/world.cpp
+  dem/generation.cpp
+)
+target_include_directories(claydem_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(claydem_dem PUBLIC Eigen3::Eigen fmt::fmt OpenMP::OpenMP_CXX claydem_io)
+
 # src/app: the command line, thin.
 add_executable(claydem app/main.cpp app/cmd_pb.cpp)
 target_link_libraries(claydem PRIVATE claydem_pb claydem_io CLI11::CLI11 fmt::fmt)

@@ -1,0 +1,59 @@
+#pragma once
+// Mechanical contact between platelets of thickness t (2D spherocylinders): a linear normal
+// spring with a dashpot, and a Cundall-Strack tangential spring with Coulomb friction
+// (docs/dem.md, "Contact"). Law parameters live here; the per-contact history (the tangential
+// springs) lives in the neighbour list, because a checkpoint must save it.
+#include <array>
+
+#include "dem/geometry.hpp"
+
+namespace claydem::dem {
+
+struct ContactLaw {
+  double normal_stiffness_pa = 1e9;  // force per depth per overlap: (N/m) / m
+  double tangential_stiffness_pa = 5e8;
+  double damping_ratio = 0.0;  // of the normal dashpot, 0 .. 1
+  double friction = 0.3;       // Coulomb coefficient
+  // Below this |sin| of the angle between two overlapping platelets, the contact is carried by
+  // two points at the ends of the facing region (no spurious torque on a face-to-face stack).
+  double parallel_sine = 0.02;
+};
+
+// History of one pair: up to two contact points, each with its tangential spring (m).
+struct ContactHistory {
+  std::array<Vec2, 2> spring_m{Vec2::Zero(), Vec2::Zero()};
+  std::array<bool, 2> active{false, false};
+};
+
+// The kinematics of a pair, with b already moved to the periodic image nearest a.
+struct PairState {
+  Segment a, b;
+  Vec2 velocity_a, velocity_b;  // including the affine part of the cell at each centre
+  double omega_a = 0.0, omega_b = 0.0;
+  double mass_a = 0.0, mass_b = 0.0;
+};
+
+// What a pair law contributes: force on a (b gets the opposite), torques about each centre.
+struct PairForce {
+  Vec2 force_on_a = Vec2::Zero();
+  double torque_a = 0.0, torque_b = 0.0;
+  int contact_points = 0;
+  double normal_force_n_per_m = 0.0;  // sum over points, for fabric and load-share output
+  double max_overlap_m = 0.0;
+  void add(const Vec2& f_on_a, const Vec2& point, const PairState& s) {
+    force_on_a += f_on_a;
+    torque_a += cross(point - s.a.center, f_on_a);
+    torque_b -= cross(point - s.b.center, f_on_a);
+  }
+};
+
+// Computes the contact force of a pair for a step dt, updating its tangential springs.
+// thickness_m is the platelet thickness t (contact when the segment distance is below t).
+void contact_force(const ContactLaw& law, double thickness_m, double dt, const PairState& s,
+                   ContactHistory& history, PairForce& out);
+
+// Critical-time-step estimate for the law on the lightest platelet (docs/dem.md, eq. D3).
+double contact_time_step_s(const ContactLaw& law, double min_mass_kg_per_m, double min_inertia_kg_m,
+                           double max_length_m, double safety);
+
+}  // namespace claydem::dem

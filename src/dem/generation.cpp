@@ -1,0 +1,129 @@
+#include "dem/generation.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "io/csv.hpp"
+#include "pb/error.hpp"
+
+namespace claydem::dem {
+
+double LengthDistribution::sample(std::mt19937_64& rng) const {
+  double l = a;
+  for (int tries = 0; tries < 1000; ++tries) {
+    switch (kind) {
+      case Kind::fixed:
+        return a;
+      case Kind::uniform:
+        l = std::uniform_real_distribution<double>(a, b)(rng);
+        break;
+      case Kind::normal:
+        l = std::normal_distribution<double>(a, b)(rng);
+        break;
+      case Kind::lognormal:
+        l = a * std::exp(std::normal_distribution<double>(0.0, b)(rng));
+        break;
+    }
+    if (l > 0.0 && l >= min_m && l <= max_m) return l;
+  }
+  throw InputError("length distribution: no sample within its truncation after 1000 tries");
+}
+
+double LengthDistribution::max_length_m() const {
+  switch (kind) {
+    case Kind::fixed:
+      return a;
+    case Kind::uniform:
+      return b;
+    default:
+      return std::isfinite(max_m) ? max_m
+                                  : (kind == Kind::normal ? a + 6 * b : a * std::exp(6 * b));
+  }
+}
+
+double Orientation::sample(std::mt19937_64& rng) const {
+  if (isotropic) return std::uniform_real_distribution<double>(0.0, M_PI)(rng);
+  return mean_angle_rad +
+         (spread_rad > 0 ? std::normal_distribution<double>(0.0, spread_rad)(rng) : 0.0);
+}
+
+Platelets random_sequential(size_t n, const PeriodicCell& cell, double thickness,
+                            const LengthDistribution& lengths, const Orientation& orientation,
+                            std::mt19937_64& rng, double gap_fraction, int max_attempts) {
+  Platelets p;
+  std::uniform_real_distribution<double> ux(0.0, cell.width_m), uy(0.0, cell.height_m);
+  const double clearance = thickness * (1.0 + gap_fraction);
+  std::vector<Segment> placed;
+  placed.reserve(n);
+  std::vector<double> lengths_placed;
+  for (size_t k = 0; k < n; ++k) {
+    const double len = lengths.sample(rng);
+    bool ok = false;
+    for (int attempt = 0; attempt < max_attempts && !ok; ++attempt) {
+      Segment s{{ux(rng), uy(rng)}, axis_of(orientation.sample(rng)), 0.5 * len};
+      ok = true;
+      for (size_t m = 0; m < placed.size() && ok; ++m) {
+        Segment o = placed[m];
+        const Vec2 d = minimum_image(o.center - s.center, cell.width_m, cell.height_m);
+        if (d.norm() > s.half_length_m + o.half_length_m + clearance) continue;
+        o.center = s.center + d;
+        ok = closest_points(s, o).distance_m >= clearance;
+      }
+      if (ok) placed.push_back(s);
+    }
+    if (!ok) {
+      throw InputError(
+          fmt::format("sample generation: could not place platelet {} of {} without "
+                      "overlap in {} attempts; the cell is too full for random "
+                      "placement (enlarge it, then compress)",
+                      k + 1, n, max_attempts));
+    }
+  }
+  p.resize(n);
+  for (size_t k = 0; k < n; ++k) {
+    p.position_m[k] = placed[k].center;
+    p.angle_rad[k] = std::atan2(placed[k].axis.y(), placed[k].axis.x());
+    p.length_m[k] = 2.0 * placed[k].half_length_m;
+  }
+  return p;
+}
+
+Platelets aligned_lattice(int columns, int rows, double length, double dx, double dy, double spread,
+                          std::mt19937_64& rng, PeriodicCell& cell) {
+  Platelets p;
+  p.resize(static_cast<size_t>(columns) * rows);
+  std::normal_distribution<double> tilt(0.0, spread);
+  size_t k = 0;
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < columns; ++c, ++k) {
+      // Alternate rows are offset by half a spacing, like bricks.
+      p.position_m[k] = {(c + 0.5 * (r % 2) + 0.25) * dx, (r + 0.5) * dy};
+      p.angle_rad[k] = spread > 0 ? tilt(rng) : 0.0;
+      p.length_m[k] = length;
+    }
+  }
+  cell.width_m = columns * dx;
+  cell.height_m = rows * dy;
+  return p;
+}
+
+Platelets read_configuration_csv(const std::string& path) {
+  const auto t = io::read_csv(path);
+  const int cx = t.column("x_m"), cy = t.column("y_m"), ca = t.column("angle_rad"),
+            cl = t.column("length_m");
+  Platelets p;
+  p.resize(t.rows.size());
+  for (size_t k = 0; k < t.rows.size(); ++k) {
+    const auto& row = t.rows[k];
+    p.position_m[k] = {t.number(row, cx), t.number(row, cy)};
+    p.angle_rad[k] = t.number(row, ca);
+    p.length_m[k] = t.number(row, cl);
+    if (!(p.length_m[k] > 0.0)) t.fail(row, cl, "must be positive (m)");
+  }
+  if (p.size() == 0) throw InputError(fmt::format("{}: no platelets", path));
+  return p;
+}
+
+}  // namespace claydem::dem

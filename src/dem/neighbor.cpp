@@ -1,0 +1,101 @@
+#include "dem/neighbor.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace claydem::dem {
+namespace {
+
+// Segment distance between i and the image of j nearest i.
+double pair_distance(const Platelets& p, const PeriodicCell& cell, size_t i, size_t j) {
+  Segment a = p.segment(i), b = p.segment(j);
+  b.center = a.center + minimum_image(b.center - a.center, cell.width_m, cell.height_m);
+  return closest_points(a, b).distance_m;
+}
+
+}  // namespace
+
+void NeighborList::build(const Platelets& p, const PeriodicCell& cell, double range, double skin) {
+  range_m = range;
+  skin_m = skin;
+  max_length_m = 0.0;
+  for (double l : p.length_m) max_length_m = std::max(max_length_m, l);
+  const size_t n = p.size();
+  // Two segments within D have centres within L_max + D.
+  const double reach = max_length_m + range + skin;
+  const int nx = std::max(1, static_cast<int>(cell.width_m / reach));
+  const int ny = std::max(1, static_cast<int>(cell.height_m / reach));
+  std::vector<int> head(static_cast<size_t>(nx) * ny, -1), next(n, -1), cell_of(n);
+  for (size_t i = 0; i < n; ++i) {
+    double fx = p.position_m[i].x() / cell.width_m, fy = p.position_m[i].y() / cell.height_m;
+    fx -= std::floor(fx);
+    fy -= std::floor(fy);
+    const int cx = std::min(nx - 1, static_cast<int>(fx * nx));
+    const int cy = std::min(ny - 1, static_cast<int>(fy * ny));
+    cell_of[i] = cy * nx + cx;
+  }
+  for (size_t k = n; k-- > 0;) {  // reverse, so each cell's chain is in increasing index
+    next[k] = head[cell_of[k]];
+    head[cell_of[k]] = static_cast<int>(k);
+  }
+  std::vector<NeighborPair> fresh;
+  std::vector<std::uint32_t> found;
+  std::vector<int> around;
+  for (size_t i = 0; i < n; ++i) {
+    const int cx = cell_of[i] % nx, cy = cell_of[i] / nx;
+    around.clear();
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx)
+        around.push_back(((cy + dy + ny) % ny) * nx + (cx + dx + nx) % nx);
+    std::sort(around.begin(), around.end());
+    around.erase(std::unique(around.begin(), around.end()), around.end());
+    found.clear();
+    for (int c : around) {
+      for (int j = head[c]; j >= 0; j = next[j]) {
+        if (static_cast<size_t>(j) <= i) continue;
+        if (pair_distance(p, cell, i, j) < range + skin) found.push_back(j);
+      }
+    }
+    std::sort(found.begin(), found.end());
+    for (auto j : found) fresh.push_back({static_cast<std::uint32_t>(i), j, {}});
+  }
+  // Carry histories over: both lists are sorted by (i, j).
+  size_t k = 0;
+  for (auto& f : fresh) {
+    while (k < pairs.size() && (pairs[k].i < f.i || (pairs[k].i == f.i && pairs[k].j < f.j))) ++k;
+    if (k < pairs.size() && pairs[k].i == f.i && pairs[k].j == f.j) f.history = pairs[k].history;
+  }
+  pairs = std::move(fresh);
+  reference_position_m = p.position_m;
+  reference_angle_rad = p.angle_rad;
+  reference_height_m = cell.height_m;
+  ++builds;
+}
+
+bool NeighborList::needs_rebuild(const Platelets& p, const PeriodicCell& cell) const {
+  if (reference_position_m.size() != p.size()) return true;
+  const double stretch = cell.height_m / reference_height_m;
+  double worst = 0.0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    Vec2 ref = reference_position_m[i];
+    ref.y() *= stretch;  // the affine part moves neighbours together
+    const Vec2 d = minimum_image(p.position_m[i] - ref, cell.width_m, cell.height_m);
+    worst = std::max(
+        worst, d.norm() + 0.5 * p.length_m[i] * std::abs(p.angle_rad[i] - reference_angle_rad[i]));
+  }
+  // Two ends approaching each other, plus the change of separations by the cell's strain.
+  const double strain = std::abs(stretch - 1.0) * (max_length_m + range_m + skin_m);
+  return 2.0 * worst + strain >= skin_m;
+}
+
+std::vector<std::pair<std::uint32_t, std::uint32_t>> brute_force_pairs(const Platelets& p,
+                                                                       const PeriodicCell& cell,
+                                                                       double range) {
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> out;
+  for (size_t i = 0; i < p.size(); ++i)
+    for (size_t j = i + 1; j < p.size(); ++j)
+      if (pair_distance(p, cell, i, j) < range) out.emplace_back(i, j);
+  return out;
+}
+
+}  // namespace claydem::dem

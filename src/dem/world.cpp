@@ -1,0 +1,388 @@
+#include "dem/world.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "pb/error.hpp"
+
+namespace claydem::dem {
+
+World::World(Platelets platelets, PeriodicCell cell, double thickness_m, double density,
+             ContactLaw contact, Numerics numerics)
+    : p_(std::move(platelets)),
+      cell_(cell),
+      thickness_m_(thickness_m),
+      density_kg_per_m3_(density),
+      numerics_(numerics),
+      contact_(contact) {
+  if (p_.size() == 0) throw InputError("the sample has no platelets");
+  if (!(numerics_.mass_scale > 0.0)) throw InputError("mass_scale must be positive");
+  if (!(numerics_.time_step_factor > 0.0 && numerics_.time_step_factor <= 1.0)) {
+    throw InputError("time_step_factor must be in (0, 1]");
+  }
+  p_.set_masses(density_kg_per_m3_, thickness_m_, numerics_.mass_scale);
+  double max_len = 0.0, min_m = HUGE_VAL, min_i = HUGE_VAL;
+  for (size_t i = 0; i < p_.size(); ++i) {
+    max_len = std::max(max_len, p_.length_m[i]);
+    min_m = std::min(min_m, p_.mass_kg_per_m[i]);
+    min_i = std::min(min_i, p_.inertia_kg_m[i]);
+  }
+  const double reach = max_len + thickness_m_ * (1.0 + numerics_.skin_fraction);
+  if (cell_.width_m < 2.0 * reach || cell_.height_m < 2.0 * reach) {
+    throw InputError(
+        fmt::format("the periodic cell ({:.4g} x {:.4g} m) must be at least twice the "
+                    "longest platelet plus the interaction range ({:.4g} m) each way",
+                    cell_.width_m, cell_.height_m, reach));
+  }
+  dt_ = contact_time_step_s(contact_, min_m, min_i, max_len, numerics_.time_step_factor);
+  laws_.push_back(std::make_shared<ContactPairLaw>(contact_, thickness_m_));
+  refresh_forces();
+}
+
+void World::add_law(std::shared_ptr<const PairLaw> law) {
+  laws_.push_back(std::move(law));
+  neighbors_.reference_position_m.clear();  // the range may have grown
+  refresh_forces();
+}
+
+void World::refresh_forces() {
+  double range = 0.0;
+  for (const auto& l : laws_) range = std::max(range, l->range_m());
+  if (neighbors_.needs_rebuild(p_, cell_) || neighbors_.range_m != range) {
+    neighbors_.build(p_, cell_, range, numerics_.skin_fraction * thickness_m_);
+  }
+  compute_forces();
+  observe();
+}
+
+void World::kick(double half_dt) {
+  const double alpha = numerics_.damping_coefficient;
+  for (size_t i = 0; i < p_.size(); ++i) {
+    Vec2 f = p_.force_n_per_m[i];
+    double tq = p_.torque_n[i];
+    Vec2& v = p_.velocity_m_per_s[i];
+    double& w = p_.angular_velocity_rad_per_s[i];
+    if (numerics_.damping == Damping::local) {
+      // Cundall: oppose each component's motion with a fraction of its unbalanced force.
+      for (int d = 0; d < 2; ++d)
+        f[d] -= alpha * std::abs(f[d]) * (v[d] > 0 ? 1 : v[d] < 0 ? -1 : 0);
+      tq -= alpha * std::abs(tq) * (w > 0 ? 1 : w < 0 ? -1 : 0);
+    } else if (numerics_.damping == Damping::viscous) {
+      f -= alpha * p_.mass_kg_per_m[i] * v;
+      tq -= alpha * p_.inertia_kg_m[i] * w;
+    }
+    v += (half_dt / p_.mass_kg_per_m[i]) * f;
+    w += (half_dt / p_.inertia_kg_m[i]) * tq;
+  }
+}
+
+void World::step() {
+  kick(0.5 * dt_);
+  for (size_t i = 0; i < p_.size(); ++i) {
+    p_.position_m[i] += dt_ * p_.velocity_m_per_s[i];
+    p_.angle_rad[i] += dt_ * p_.angular_velocity_rad_per_s[i];
+  }
+  if (control_ != HeightControl::fixed && cell_.strain_rate_per_s != 0.0) {
+    const double stretch = 1.0 + cell_.strain_rate_per_s * dt_;
+    cell_.height_m *= stretch;
+    for (auto& x : p_.position_m) x.y() *= stretch;
+  }
+  for (auto& x : p_.position_m) {
+    x.x() -= cell_.width_m * std::floor(x.x() / cell_.width_m);
+    x.y() -= cell_.height_m * std::floor(x.y() / cell_.height_m);
+  }
+  if (neighbors_.needs_rebuild(p_, cell_)) {
+    neighbors_.build(p_, cell_, neighbors_.range_m, neighbors_.skin_m);
+  }
+  compute_forces();
+  kick(0.5 * dt_);
+  ++step_;
+  time_s_ += dt_;
+  observe();
+  if (control_ == HeightControl::stress_servo)
+    cell_.strain_rate_per_s = servo_.update(stress_.yy, dt_);
+  check_divergence();
+}
+
+void World::compute_forces() {
+  const int threads = std::max(1, numerics_.threads);
+  const size_t n = p_.size();
+  thread_force_.resize(threads);
+  thread_torque_.resize(threads);
+  std::vector<double> vxx(threads, 0), vyy(threads, 0), vxy(threads, 0), overlap(threads, 0),
+      normal(threads, 0);
+  std::vector<long> touching(threads, 0);
+  auto& pairs = neighbors_.pairs;
+  const long npairs = static_cast<long>(pairs.size());
+#pragma omp parallel num_threads(threads)
+  {
+    const int tid = omp_get_thread_num();
+    auto& tf = thread_force_[tid];
+    auto& tt = thread_torque_[tid];
+    tf.assign(n, Vec2::Zero());
+    tt.assign(n, 0.0);
+#pragma omp for schedule(static)
+    for (long k = 0; k < npairs; ++k) {
+      NeighborPair& pair = pairs[k];
+      const size_t i = pair.i, j = pair.j;
+      PairState s;
+      s.a = p_.segment(i);
+      s.b = p_.segment(j);
+      const Vec2 branch = minimum_image(s.b.center - s.a.center, cell_.width_m, cell_.height_m);
+      s.b.center = s.a.center + branch;
+      s.velocity_a = p_.velocity_m_per_s[i];
+      // The cell's affine velocity differs between a and the image of b.
+      s.velocity_b = p_.velocity_m_per_s[j] + Vec2(0.0, cell_.strain_rate_per_s * branch.y());
+      s.omega_a = p_.angular_velocity_rad_per_s[i];
+      s.omega_b = p_.angular_velocity_rad_per_s[j];
+      s.mass_a = p_.mass_kg_per_m[i];
+      s.mass_b = p_.mass_kg_per_m[j];
+      PairForce f;
+      for (const auto& law : laws_) law->add(s, dt_, pair.history, f);
+      if (f.force_on_a.isZero(0.0) && f.torque_a == 0.0 && f.torque_b == 0.0) continue;
+      tf[i] += f.force_on_a;
+      tf[j] -= f.force_on_a;
+      tt[i] += f.torque_a;
+      tt[j] += f.torque_b;
+      // Love-Weber: sum of f (on a) x (c_a - c_b), compression positive.
+      vxx[tid] -= f.force_on_a.x() * branch.x();
+      vyy[tid] -= f.force_on_a.y() * branch.y();
+      vxy[tid] -= 0.5 * (f.force_on_a.x() * branch.y() + f.force_on_a.y() * branch.x());
+      if (f.contact_points > 0) ++touching[tid];
+      normal[tid] += f.normal_force_n_per_m;
+      overlap[tid] = std::max(overlap[tid], f.max_overlap_m);
+    }
+  }
+  for (size_t i = 0; i < n; ++i) {
+    Vec2 f = Vec2::Zero();
+    double t = 0.0;
+    for (int k = 0; k < threads; ++k) {
+      f += thread_force_[k][i];
+      t += thread_torque_[k][i];
+    }
+    p_.force_n_per_m[i] = f + p_.external_force_n_per_m[i];
+    p_.torque_n[i] = t;
+  }
+  virial_xx_ = virial_yy_ = virial_xy_ = max_overlap_m_ = sum_normal_force_ = 0.0;
+  long contacts = 0;
+  for (int k = 0; k < threads; ++k) {
+    virial_xx_ += vxx[k];
+    virial_yy_ += vyy[k];
+    virial_xy_ += vxy[k];
+    contacts += touching[k];
+    sum_normal_force_ += normal[k];
+    max_overlap_m_ = std::max(max_overlap_m_, overlap[k]);
+  }
+  contacts_ = contacts;
+  coordination_ = 2.0 * static_cast<double>(contacts) / static_cast<double>(n);
+}
+
+void World::observe() {
+  double kxx = 0, kyy = 0, kxy = 0;
+  for (size_t i = 0; i < p_.size(); ++i) {
+    const Vec2& v = p_.velocity_m_per_s[i];
+    const double m = p_.mass_kg_per_m[i];
+    kxx += m * v.x() * v.x();
+    kyy += m * v.y() * v.y();
+    kxy += m * v.x() * v.y();
+  }
+  const double a = cell_.area_m2();
+  stress_ = {(virial_xx_ + kxx) / a, (virial_yy_ + kyy) / a, (virial_xy_ + kxy) / a};
+}
+
+void World::check_divergence() const {
+  for (size_t i = 0; i < p_.size(); ++i) {
+    if (!std::isfinite(p_.position_m[i].x()) || !std::isfinite(p_.position_m[i].y()) ||
+        !std::isfinite(p_.velocity_m_per_s[i].x()) || !std::isfinite(p_.force_n_per_m[i].x()) ||
+        !std::isfinite(p_.angle_rad[i])) {
+      throw DivergenceError(
+          fmt::format("step {}: platelet {} has a non-finite state; reduce "
+                      "time_step_factor or raise damping",
+                      step_, i));
+    }
+  }
+  if (max_overlap_m_ > 0.5 * thickness_m_) {
+    throw DivergenceError(
+        fmt::format("step {}: runaway overlap {:.3g} of the thickness (limit 0.5); "
+                    "the contacts are too soft for the load or the step too long",
+                    step_, max_overlap_m_ / thickness_m_));
+  }
+}
+
+double World::potential_energy_j_per_m() const {
+  // Elastic energy of the contact springs: 1/2 kn overlap^2 + 1/2 kt |spring|^2 per point.
+  double e = 0.0;
+  for (const auto& pair : neighbors_.pairs) {
+    Segment a = p_.segment(pair.i), b = p_.segment(pair.j);
+    b.center = a.center + minimum_image(b.center - a.center, cell_.width_m, cell_.height_m);
+    const double sine = std::abs(cross(a.axis, b.axis));
+    const FacingRegion face = facing_region(a, b);
+    auto add_point = [&](const Vec2& pa, const Vec2& pb, const Vec2& spring) {
+      const double overlap = thickness_m_ - (pa - pb).norm();
+      if (overlap > 0.0) {
+        e += 0.5 * contact_.normal_stiffness_pa * overlap * overlap +
+             0.5 * contact_.tangential_stiffness_pa * spring.squaredNorm();
+      }
+    };
+    if (sine < contact_.parallel_sine && !face.empty() && face.length_m() > 1e-9 * thickness_m_) {
+      for (int k = 0; k < 2; ++k) {
+        const Vec2 pa = a.point(k == 0 ? face.s_min : face.s_max);
+        add_point(pa, b.point(closest_arc_position(b, pa)), pair.history.spring_m[k]);
+      }
+    } else {
+      const ClosestPoints c = closest_points(a, b);
+      add_point(c.point_a, c.point_b, pair.history.spring_m[0]);
+    }
+  }
+  return e;
+}
+
+double World::void_ratio() const {
+  double solid = 0.0;
+  for (double l : p_.length_m) solid += l * thickness_m_;
+  return (cell_.area_m2() - solid) / solid;
+}
+
+double World::unbalanced_force_ratio() const {
+  // Mean unbalanced force on a platelet over the mean normal force of a contacting pair.
+  if (contacts_ == 0) return 0.0;
+  double unbalanced = 0.0;
+  for (const auto& f : p_.force_n_per_m) unbalanced += f.norm();
+  return (unbalanced / static_cast<double>(p_.size())) /
+         (sum_normal_force_ / static_cast<double>(contacts_));
+}
+
+// ---- checkpoints ------------------------------------------------------------------------
+namespace {
+constexpr char kMagic[16] = "claydem-ckpt-v1";
+
+template <class T>
+void put(std::ostream& o, const T& v) {
+  o.write(reinterpret_cast<const char*>(&v), sizeof(T));
+}
+template <class T>
+void get(std::istream& in, T& v) {
+  in.read(reinterpret_cast<char*>(&v), sizeof(T));
+}
+template <class T>
+void put_vec(std::ostream& o, const std::vector<T>& v) {
+  put(o, static_cast<std::uint64_t>(v.size()));
+  o.write(reinterpret_cast<const char*>(v.data()),
+          static_cast<std::streamsize>(v.size() * sizeof(T)));
+}
+template <class T>
+void get_vec(std::istream& in, std::vector<T>& v) {
+  std::uint64_t n = 0;
+  get(in, n);
+  if (n > (1ull << 32)) throw InputError("checkpoint: corrupt array length");
+  v.resize(n);
+  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+}
+}  // namespace
+
+void World::save_checkpoint(const std::string& path) const {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
+    if (!o) throw InputError(fmt::format("{}: cannot open for writing", tmp));
+    o.write(kMagic, sizeof kMagic);
+    put(o, step_);
+    put(o, time_s_);
+    put(o, dt_);
+    put(o, cell_);
+    put(o, control_);
+    put(o, servo_);
+    put_vec(o, p_.position_m);
+    put_vec(o, p_.angle_rad);
+    put_vec(o, p_.length_m);
+    put_vec(o, p_.velocity_m_per_s);
+    put_vec(o, p_.angular_velocity_rad_per_s);
+    put_vec(o, p_.force_n_per_m);
+    put_vec(o, p_.torque_n);
+    put_vec(o, p_.external_force_n_per_m);
+    put_vec(o, p_.mass_kg_per_m);
+    put_vec(o, p_.inertia_kg_m);
+    put_vec(o, neighbors_.pairs);
+    put_vec(o, neighbors_.reference_position_m);
+    put_vec(o, neighbors_.reference_angle_rad);
+    put(o, neighbors_.reference_height_m);
+    put(o, neighbors_.range_m);
+    put(o, neighbors_.skin_m);
+    put(o, neighbors_.max_length_m);
+    put(o, neighbors_.builds);
+    put(o, virial_xx_);
+    put(o, virial_yy_);
+    put(o, virial_xy_);
+    put(o, coordination_);
+    put(o, max_overlap_m_);
+    put(o, sum_normal_force_);
+    put(o, contacts_);
+    std::ostringstream rng_text;
+    rng_text << rng_;
+    const std::string r = rng_text.str();
+    put(o, static_cast<std::uint64_t>(r.size()));
+    o.write(r.data(), static_cast<std::streamsize>(r.size()));
+    o.flush();
+    if (!o) throw InputError(fmt::format("{}: write failed", tmp));
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    throw InputError(fmt::format("{}: cannot rename the checkpoint into place", path));
+  }
+}
+
+void World::load_checkpoint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("{}: cannot open the checkpoint", path));
+  char magic[16] = {};
+  in.read(magic, sizeof magic);
+  if (std::string(magic, 15) != std::string(kMagic, 15)) {
+    throw InputError(fmt::format("{}: not a claydem checkpoint (version 1)", path));
+  }
+  get(in, step_);
+  get(in, time_s_);
+  get(in, dt_);
+  get(in, cell_);
+  get(in, control_);
+  get(in, servo_);
+  get_vec(in, p_.position_m);
+  get_vec(in, p_.angle_rad);
+  get_vec(in, p_.length_m);
+  get_vec(in, p_.velocity_m_per_s);
+  get_vec(in, p_.angular_velocity_rad_per_s);
+  get_vec(in, p_.force_n_per_m);
+  get_vec(in, p_.torque_n);
+  get_vec(in, p_.external_force_n_per_m);
+  get_vec(in, p_.mass_kg_per_m);
+  get_vec(in, p_.inertia_kg_m);
+  get_vec(in, neighbors_.pairs);
+  get_vec(in, neighbors_.reference_position_m);
+  get_vec(in, neighbors_.reference_angle_rad);
+  get(in, neighbors_.reference_height_m);
+  get(in, neighbors_.range_m);
+  get(in, neighbors_.skin_m);
+  get(in, neighbors_.max_length_m);
+  get(in, neighbors_.builds);
+  get(in, virial_xx_);
+  get(in, virial_yy_);
+  get(in, virial_xy_);
+  get(in, coordination_);
+  get(in, max_overlap_m_);
+  get(in, sum_normal_force_);
+  get(in, contacts_);
+  std::uint64_t n = 0;
+  get(in, n);
+  std::string r(n, '\0');
+  in.read(r.data(), static_cast<std::streamsize>(n));
+  if (!in) throw InputError(fmt::format("{}: truncated checkpoint", path));
+  std::istringstream rng_text(r);
+  rng_text >> rng_;
+  observe();
+}
+
+}  // namespace claydem::dem

@@ -1,0 +1,139 @@
+#pragma once
+// The DEM world and its time step (docs/dem.md, "The time step"). One step, in order:
+//   1. half kick:   v += (F_d / m) dt/2           (F_d: force after damping)
+//   2. drift:       x += v dt, theta += omega dt
+//   3. cell:        H *= 1 + rate dt; positions follow affinely; wrap into the cell
+//   4. neighbours:  rebuild the Verlet list if any end moved more than skin/2
+//   5. forces:      every pair law on every listed pair (OpenMP, deterministic per thread count)
+//   6. half kick:   v += (F_d / m) dt/2
+//   7. observe:     stress from the virial plus kinetic part; the servo sets the next rate
+//   8. check:       stop with a diagnostic on NaN or runaway overlap
+#include <memory>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "dem/cell.hpp"
+#include "dem/contact.hpp"
+#include "dem/neighbor.hpp"
+#include "dem/platelets.hpp"
+
+namespace claydem::dem {
+
+// A law acting between the pairs of the neighbour list. Contact now; the double layer and van
+// der Waals join through the same interface.
+class PairLaw {
+ public:
+  virtual ~PairLaw() = default;
+  virtual std::string name() const = 0;
+  virtual double range_m() const = 0;  // largest segment distance at which it acts
+  virtual void add(const PairState& s, double dt, ContactHistory& history,
+                   PairForce& out) const = 0;
+};
+
+class ContactPairLaw final : public PairLaw {
+ public:
+  ContactPairLaw(ContactLaw law, double thickness_m) : law_(law), thickness_m_(thickness_m) {}
+  std::string name() const override { return "contact"; }
+  double range_m() const override { return thickness_m_; }
+  void add(const PairState& s, double dt, ContactHistory& h, PairForce& out) const override {
+    contact_force(law_, thickness_m_, dt, s, h, out);
+  }
+  const ContactLaw& law() const { return law_; }
+
+ private:
+  ContactLaw law_;
+  double thickness_m_;
+};
+
+enum class Damping { none, viscous, local };
+
+struct Numerics {
+  double time_step_factor = 0.5;  // dt = factor x the stability limit of the stiffest mode (eq. D3)
+  double mass_scale = 1.0;        // multiplies every mass and inertia (reported in every log)
+  Damping damping = Damping::none;
+  double damping_coefficient = 0.0;  // viscous: 1/s; local (Cundall): alpha in [0, 1)
+  double skin_fraction = 0.3;        // Verlet skin as a fraction of the thickness
+  int threads = 1;
+};
+
+struct StressTensor {
+  double xx = 0.0, yy = 0.0, xy = 0.0;  // Pa, compression positive
+};
+
+class DivergenceError : public std::runtime_error {
+ public:
+  explicit DivergenceError(const std::string& what) : std::runtime_error(what) {}
+};
+
+class World {
+ public:
+  World(Platelets platelets, PeriodicCell cell, double thickness_m, double density_kg_per_m3,
+        ContactLaw contact, Numerics numerics);
+  void add_law(std::shared_ptr<const PairLaw> law);
+
+  void set_height_control(HeightControl mode) { control_ = mode; }
+  StressServo& servo() { return servo_; }
+  void step();
+  void run(long steps) {
+    for (long k = 0; k < steps; ++k) step();
+  }
+
+  const Platelets& platelets() const { return p_; }
+  Platelets& platelets() { return p_; }
+  const PeriodicCell& cell() const { return cell_; }
+  PeriodicCell& cell() { return cell_; }
+  const NeighborList& neighbors() const { return neighbors_; }
+  double time_step_s() const { return dt_; }
+  void set_time_step_s(double dt) { dt_ = dt; }
+  long step_count() const { return step_; }
+  double time_s() const { return time_s_; }
+  double thickness_m() const { return thickness_m_; }
+  const Numerics& numerics() const { return numerics_; }
+  const StressTensor& stress() const { return stress_; }
+  // Contact potential energy (J/m) at the current positions.
+  double potential_energy_j_per_m() const;
+  double void_ratio() const;  // (cell area - sum L t) / sum L t
+  double coordination() const { return coordination_; }
+  double max_overlap_m() const { return max_overlap_m_; }
+  // Mean unbalanced force per platelet over the mean contact normal force (0 without contacts).
+  double unbalanced_force_ratio() const;
+  long contact_count() const { return contacts_; }
+  // Recomputes forces (and the stress) at the current state without moving anything.
+  void refresh_forces();
+
+  std::mt19937_64& rng() { return rng_; }
+  // Everything, written to PATH.tmp and renamed: a kill at any moment leaves the last good one.
+  void save_checkpoint(const std::string& path) const;
+  void load_checkpoint(const std::string& path);
+
+ private:
+  void compute_forces();
+  void kick(double half_dt);
+  void observe();
+  void check_divergence() const;
+
+  Platelets p_;
+  PeriodicCell cell_;
+  double thickness_m_, density_kg_per_m3_;
+  Numerics numerics_;
+  std::vector<std::shared_ptr<const PairLaw>> laws_;
+  NeighborList neighbors_;
+  HeightControl control_ = HeightControl::fixed;
+  StressServo servo_;
+  ContactLaw contact_;
+  std::mt19937_64 rng_;
+  double dt_ = 0.0;
+  long step_ = 0;
+  double time_s_ = 0.0;
+  StressTensor stress_;
+  double virial_xx_ = 0, virial_yy_ = 0, virial_xy_ = 0;
+  double coordination_ = 0.0, max_overlap_m_ = 0.0, sum_normal_force_ = 0.0;
+  long contacts_ = 0;
+  // Per-thread force buffers, reduced in thread order (deterministic for a fixed count).
+  std::vector<std::vector<Vec2>> thread_force_;
+  std::vector<std::vector<double>> thread_torque_;
+};
+
+}  // namespace claydem::dem
