@@ -29,11 +29,12 @@ add_library(claydem_dem
   dem/neighbor.cpp
   dem/world.cpp
   dem/generation.cpp
+  dem/scenes.cpp
 )
 target_include_directories(claydem_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(claydem_dem PUBLIC Eigen3::Eigen fmt::fmt OpenMP::OpenMP_CXX claydem_io)
 
 # src/app: the command line, thin.
-add_executable(claydem app/main.cpp app/cmd_pb.cpp)
-target_link_libraries(claydem PRIVATE claydem_pb claydem_io CLI11::CLI11 fmt::fmt)
+add_executable(claydem app/main.cpp app/cmd_pb.cpp app/cmd_bench.cpp)
+target_link_libraries(claydem PRIVATE claydem_pb claydem_io claydem_dem CLI11::CLI11 fmt::fmt)
 set_target_properties(claydem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

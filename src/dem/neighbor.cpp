@@ -72,20 +72,17 @@ void NeighborList::build(const Platelets& p, const PeriodicCell& cell, double ra
   ++builds;
 }
 
-bool NeighborList::needs_rebuild(const Platelets& p, const PeriodicCell& cell) const {
+bool NeighborList::needs_rebuild(const Platelets& p, const PeriodicCell& cell,
+                                 int threads) const {
   if (reference_position_m.size() != p.size()) return true;
-  const double stretch = cell.height_m / reference_height_m;
   double worst = 0.0;
-  for (size_t i = 0; i < p.size(); ++i) {
-    Vec2 ref = reference_position_m[i];
-    ref.y() *= stretch;  // the affine part moves neighbours together
-    const Vec2 d = minimum_image(p.position_m[i] - ref, cell.width_m, cell.height_m);
-    worst = std::max(
-        worst, d.norm() + 0.5 * p.length_m[i] * std::abs(p.angle_rad[i] - reference_angle_rad[i]));
+  const long n = static_cast<long>(p.size());
+#pragma omp parallel for num_threads(std::max(1, threads)) reduction(max : worst) schedule(static)
+  for (long i = 0; i < n; ++i) {
+    worst = std::max(worst, end_displacement_m(i, p.position_m[i], p.angle_rad[i],
+                                               p.length_m[i], cell));
   }
-  // Two ends approaching each other, plus the change of separations by the cell's strain.
-  const double strain = std::abs(stretch - 1.0) * (max_length_m + range_m + skin_m);
-  return 2.0 * worst + strain >= skin_m;
+  return rebuild_due(worst, cell);
 }
 
 std::vector<std::pair<std::uint32_t, std::uint32_t>> brute_force_pairs(const Platelets& p,

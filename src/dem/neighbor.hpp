@@ -21,7 +21,23 @@ class NeighborList {
  public:
   // range_m: the largest segment-segment distance at which any pair law acts.
   void build(const Platelets& p, const PeriodicCell& cell, double range_m, double skin_m);
-  bool needs_rebuild(const Platelets& p, const PeriodicCell& cell) const;
+  bool needs_rebuild(const Platelets& p, const PeriodicCell& cell, int threads = 1) const;
+  // The two halves of needs_rebuild, so a caller can fuse the per-platelet part into its own
+  // loop: how far platelet i's ends may have moved since the build (with the cell's affine
+  // motion taken out), and whether the worst such move calls for a rebuild.
+  double end_displacement_m(size_t i, const Vec2& position, double angle, double length,
+                            const PeriodicCell& cell) const {
+    Vec2 ref = reference_position_m[i];
+    ref.y() *= cell.height_m / reference_height_m;  // the affine part moves neighbours together
+    const Vec2 d = minimum_image(position - ref, cell.width_m, cell.height_m);
+    return d.norm() + 0.5 * length * std::abs(angle - reference_angle_rad[i]);
+  }
+  bool rebuild_due(double worst_end_displacement_m, const PeriodicCell& cell) const {
+    // Two ends approaching each other, plus the change of separations by the cell's strain.
+    const double strain =
+        std::abs(cell.height_m / reference_height_m - 1.0) * (max_length_m + range_m + skin_m);
+    return 2.0 * worst_end_displacement_m + strain >= skin_m;
+  }
 
   std::vector<NeighborPair> pairs;
   // Reference state of the last build (checkpointed: restarts must rebuild at the same steps).

@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -54,7 +55,7 @@ void World::add_law(std::shared_ptr<const PairLaw> law) {
 void World::refresh_forces() {
   double range = 0.0;
   for (const auto& l : laws_) range = std::max(range, l->range_m());
-  if (neighbors_.needs_rebuild(p_, cell_) || neighbors_.range_m != range) {
+  if (neighbors_.needs_rebuild(p_, cell_, numerics_.threads) || neighbors_.range_m != range) {
     neighbors_.build(p_, cell_, range, numerics_.skin_fraction * thickness_m_);
   }
   compute_forces();
@@ -63,7 +64,9 @@ void World::refresh_forces() {
 
 void World::kick(double half_dt) {
   const double alpha = numerics_.damping_coefficient;
-  for (size_t i = 0; i < p_.size(); ++i) {
+  const long n = static_cast<long>(p_.size());
+#pragma omp parallel for num_threads(std::max(1, numerics_.threads)) schedule(static)
+  for (long i = 0; i < n; ++i) {
     Vec2 f = p_.force_n_per_m[i];
     double tq = p_.torque_n[i];
     Vec2& v = p_.velocity_m_per_s[i];
@@ -84,20 +87,25 @@ void World::kick(double half_dt) {
 
 void World::step() {
   kick(0.5 * dt_);
-  for (size_t i = 0; i < p_.size(); ++i) {
-    p_.position_m[i] += dt_ * p_.velocity_m_per_s[i];
+  const double stretch = control_ != HeightControl::fixed ? 1.0 + cell_.strain_rate_per_s * dt_ : 1.0;
+  cell_.height_m *= stretch;
+  const long n = static_cast<long>(p_.size());
+  const bool listed = neighbors_.reference_position_m.size() == p_.size();
+  double worst = 0.0;  // the rebuild test, fused into the drift
+#pragma omp parallel for num_threads(std::max(1, numerics_.threads)) schedule(static) \
+    reduction(max : worst)
+  for (long i = 0; i < n; ++i) {
+    Vec2& x = p_.position_m[i];
+    x += dt_ * p_.velocity_m_per_s[i];
     p_.angle_rad[i] += dt_ * p_.angular_velocity_rad_per_s[i];
-  }
-  if (control_ != HeightControl::fixed && cell_.strain_rate_per_s != 0.0) {
-    const double stretch = 1.0 + cell_.strain_rate_per_s * dt_;
-    cell_.height_m *= stretch;
-    for (auto& x : p_.position_m) x.y() *= stretch;
-  }
-  for (auto& x : p_.position_m) {
+    x.y() *= stretch;  // the cell's affine motion
     x.x() -= cell_.width_m * std::floor(x.x() / cell_.width_m);
     x.y() -= cell_.height_m * std::floor(x.y() / cell_.height_m);
+    if (listed) {
+      worst = std::max(worst, neighbors_.end_displacement_m(i, x, p_.angle_rad[i], p_.length_m[i], cell_));
+    }
   }
-  if (neighbors_.needs_rebuild(p_, cell_)) {
+  if (!listed || neighbors_.rebuild_due(worst, cell_)) {
     neighbors_.build(p_, cell_, neighbors_.range_m, neighbors_.skin_m);
   }
   compute_forces();
@@ -113,6 +121,10 @@ void World::step() {
 void World::compute_forces() {
   const int threads = std::max(1, numerics_.threads);
   const size_t n = p_.size();
+  // Axes once per platelet per step, not once per pair.
+  axes_.resize(n);
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (long i = 0; i < static_cast<long>(n); ++i) axes_[i] = axis_of(p_.angle_rad[i]);
   thread_force_.resize(threads);
   thread_torque_.resize(threads);
   std::vector<double> vxx(threads, 0), vyy(threads, 0), vxy(threads, 0), overlap(threads, 0),
@@ -123,17 +135,21 @@ void World::compute_forces() {
 #pragma omp parallel num_threads(threads)
   {
     const int tid = omp_get_thread_num();
-    auto& tf = thread_force_[tid];
-    auto& tt = thread_torque_[tid];
+    // One thread accumulates straight into the platelets; more use private buffers.
+    auto& tf = threads == 1 ? p_.force_n_per_m : thread_force_[tid];
+    auto& tt = threads == 1 ? p_.torque_n : thread_torque_[tid];
     tf.assign(n, Vec2::Zero());
     tt.assign(n, 0.0);
+    // Thread-local sums, stored once: per-pair writes to shared arrays would false-share.
+    double sxx = 0, syy = 0, sxy = 0, normal_local = 0, overlap_local = 0;
+    long touching_local = 0;
 #pragma omp for schedule(static)
     for (long k = 0; k < npairs; ++k) {
       NeighborPair& pair = pairs[k];
       const size_t i = pair.i, j = pair.j;
       PairState s;
-      s.a = p_.segment(i);
-      s.b = p_.segment(j);
+      s.a = {p_.position_m[i], axes_[i], 0.5 * p_.length_m[i]};
+      s.b = {p_.position_m[j], axes_[j], 0.5 * p_.length_m[j]};
       const Vec2 branch = minimum_image(s.b.center - s.a.center, cell_.width_m, cell_.height_m);
       s.b.center = s.a.center + branch;
       s.velocity_a = p_.velocity_m_per_s[i];
@@ -151,23 +167,34 @@ void World::compute_forces() {
       tt[i] += f.torque_a;
       tt[j] += f.torque_b;
       // Love-Weber: sum of f (on a) x (c_a - c_b), compression positive.
-      vxx[tid] -= f.force_on_a.x() * branch.x();
-      vyy[tid] -= f.force_on_a.y() * branch.y();
-      vxy[tid] -= 0.5 * (f.force_on_a.x() * branch.y() + f.force_on_a.y() * branch.x());
-      if (f.contact_points > 0) ++touching[tid];
-      normal[tid] += f.normal_force_n_per_m;
-      overlap[tid] = std::max(overlap[tid], f.max_overlap_m);
+      sxx -= f.force_on_a.x() * branch.x();
+      syy -= f.force_on_a.y() * branch.y();
+      sxy -= 0.5 * (f.force_on_a.x() * branch.y() + f.force_on_a.y() * branch.x());
+      if (f.contact_points > 0) ++touching_local;
+      normal_local += f.normal_force_n_per_m;
+      overlap_local = std::max(overlap_local, f.max_overlap_m);
     }
+    vxx[tid] = sxx;
+    vyy[tid] = syy;
+    vxy[tid] = sxy;
+    normal[tid] = normal_local;
+    overlap[tid] = overlap_local;
+    touching[tid] = touching_local;
   }
-  for (size_t i = 0; i < n; ++i) {
-    Vec2 f = Vec2::Zero();
-    double t = 0.0;
-    for (int k = 0; k < threads; ++k) {
-      f += thread_force_[k][i];
-      t += thread_torque_[k][i];
+  const long count = static_cast<long>(n);
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (long i = 0; i < count; ++i) {
+    if (threads > 1) {
+      Vec2 f = Vec2::Zero();
+      double t = 0.0;
+      for (int k = 0; k < threads; ++k) {  // fixed order: deterministic for a thread count
+        f += thread_force_[k][i];
+        t += thread_torque_[k][i];
+      }
+      p_.force_n_per_m[i] = f;
+      p_.torque_n[i] = t;
     }
-    p_.force_n_per_m[i] = f + p_.external_force_n_per_m[i];
-    p_.torque_n[i] = t;
+    p_.force_n_per_m[i] += p_.external_force_n_per_m[i];
   }
   virial_xx_ = virial_yy_ = virial_xy_ = max_overlap_m_ = sum_normal_force_ = 0.0;
   long contacts = 0;
@@ -184,28 +211,50 @@ void World::compute_forces() {
 }
 
 void World::observe() {
+  // Kinetic part of the stress, summed in per-thread chunks combined in thread order, so the
+  // result (which feeds the servo) is the same on every run with this thread count.
+  const int threads = std::max(1, numerics_.threads);
+  std::vector<std::array<double, 3>> part(threads, {0.0, 0.0, 0.0});
+  const long n = static_cast<long>(p_.size());
+#pragma omp parallel num_threads(threads)
+  {
+    const int tid = omp_get_thread_num(), nt = omp_get_num_threads();
+    const long lo = n * tid / nt, hi = n * (tid + 1) / nt;
+    std::array<double, 3> k{0.0, 0.0, 0.0};
+    for (long i = lo; i < hi; ++i) {
+      const Vec2& v = p_.velocity_m_per_s[i];
+      const double m = p_.mass_kg_per_m[i];
+      k[0] += m * v.x() * v.x();
+      k[1] += m * v.y() * v.y();
+      k[2] += m * v.x() * v.y();
+    }
+    part[tid] = k;
+  }
   double kxx = 0, kyy = 0, kxy = 0;
-  for (size_t i = 0; i < p_.size(); ++i) {
-    const Vec2& v = p_.velocity_m_per_s[i];
-    const double m = p_.mass_kg_per_m[i];
-    kxx += m * v.x() * v.x();
-    kyy += m * v.y() * v.y();
-    kxy += m * v.x() * v.y();
+  for (const auto& k : part) {
+    kxx += k[0];
+    kyy += k[1];
+    kxy += k[2];
   }
   const double a = cell_.area_m2();
   stress_ = {(virial_xx_ + kxx) / a, (virial_yy_ + kyy) / a, (virial_xy_ + kxy) / a};
 }
 
 void World::check_divergence() const {
-  for (size_t i = 0; i < p_.size(); ++i) {
+  long bad = -1;
+  const long n = static_cast<long>(p_.size());
+#pragma omp parallel for num_threads(std::max(1, numerics_.threads)) reduction(max : bad)
+  for (long i = 0; i < n; ++i) {
     if (!std::isfinite(p_.position_m[i].x()) || !std::isfinite(p_.position_m[i].y()) ||
         !std::isfinite(p_.velocity_m_per_s[i].x()) || !std::isfinite(p_.force_n_per_m[i].x()) ||
         !std::isfinite(p_.angle_rad[i])) {
-      throw DivergenceError(
-          fmt::format("step {}: platelet {} has a non-finite state; reduce "
-                      "time_step_factor or raise damping",
-                      step_, i));
+      bad = std::max(bad, i);
     }
+  }
+  if (bad >= 0) {
+    throw DivergenceError(fmt::format("step {}: platelet {} has a non-finite state; reduce "
+                                      "time_step_factor or raise damping",
+                                      step_, bad));
   }
   if (max_overlap_m_ > 0.5 * thickness_m_) {
     throw DivergenceError(

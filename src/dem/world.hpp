@@ -131,6 +131,7 @@ class World {
   double virial_xx_ = 0, virial_yy_ = 0, virial_xy_ = 0;
   double coordination_ = 0.0, max_overlap_m_ = 0.0, sum_normal_force_ = 0.0;
   long contacts_ = 0;
+  std::vector<Vec2> axes_;  // unit axis of each platelet at the current step
   // Per-thread force buffers, reduced in thread order (deterministic for a fixed count).
   std::vector<std::vector<Vec2>> thread_force_;
   std::vector<std::vector<double>> thread_torque_;

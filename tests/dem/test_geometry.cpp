@@ -77,7 +77,9 @@ TEST(Geometry, DegenerateCases) {
     const double brute = brute_distance(a, b, 2000);
     EXPECT_LE(c.distance_m, brute + 1e-12) << "case " << k % 4;
     EXPECT_GE(c.distance_m, brute - 2 * (a.half_length_m + b.half_length_m) / 2000.0 - 1e-12);
-    if (k % 4 >= 2) EXPECT_NEAR(c.distance_m, 0.0, 1e-12) << "case " << k % 4;
+    if (k % 4 >= 2) {
+      EXPECT_NEAR(c.distance_m, 0.0, 1e-12) << "case " << k % 4;
+    }
   }
 }
 

@@ -32,7 +32,9 @@ TEST(NeighborList, MatchesBruteForce) {
         EXPECT_EQ(list.pairs[k].i, brute[k].first);
         EXPECT_EQ(list.pairs[k].j, brute[k].second);
       }
-      if (dense) EXPECT_GT(brute.size(), 20u);
+      if (dense) {
+        EXPECT_GT(brute.size(), 20u);
+      }
       // Move every platelet a little (under the rebuild criterion): every pair now within the
       // range must still be listed.
       std::uniform_real_distribution<double> u(-1, 1);

@@ -1,0 +1,43 @@
+// `claydem bench contact`: the contact-only benchmark scene (bench/README.md). Its last line is
+// platelet_steps_per_s=<value>.
+#include <fmt/format.h>
+
+#include <chrono>
+#include <memory>
+
+#include "app/commands.hpp"
+#include "dem/scenes.hpp"
+#include "pb/error.hpp"
+
+namespace claydem::app {
+
+void add_bench_command(CLI::App& app) {
+  auto* bench = app.add_subcommand("bench", "timed benchmark scenes");
+  bench->require_subcommand(1);
+  auto* contact = bench->add_subcommand("contact", "platelets on a lattice, contact forces only");
+  auto n = std::make_shared<int>(2048), threads = std::make_shared<int>(1);
+  auto steps = std::make_shared<long>(2000);
+  contact->add_option("--platelets", *n, "number of platelets")->capture_default_str();
+  contact->add_option("--steps", *steps, "time steps to time")->capture_default_str();
+  contact->add_option("--threads", *threads, "OpenMP threads")->capture_default_str();
+  contact->callback([=] {
+    if (*n < 32) throw InputError("--platelets must be at least 32");
+    if (*steps < 1) throw InputError("--steps must be at least 1");
+    if (*threads < 1) throw InputError("--threads must be at least 1");
+    auto world = dem::contact_benchmark_scene(*n, *threads);
+    const long builds0 = world->neighbors().builds;
+    const auto start = std::chrono::steady_clock::now();
+    world->run(*steps);
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double rate = static_cast<double>(*n) * static_cast<double>(*steps) / seconds;
+    fmt::print("scene: contact, {} platelets, {} steps, {} thread(s)\n", *n, *steps, *threads);
+    fmt::print("dt {:.4g} s, sigma_yy {:.4g} Pa, coordination {:.3f}, list pairs {}, rebuilds {}\n",
+               world->time_step_s(), world->stress().yy, world->coordination(),
+               world->neighbors().pairs.size(), world->neighbors().builds - builds0);
+    fmt::print("wall {:.4f} s\n", seconds);
+    fmt::print("platelet_steps_per_s={:.6g}\n", rate);
+  });
+}
+
+}  // namespace claydem::app

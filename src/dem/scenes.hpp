@@ -1,0 +1,15 @@
+#pragma once
+// Named scenes for benchmarks (bench/README.md): built from a few numbers, reproducible.
+#include <memory>
+
+#include "dem/world.hpp"
+
+namespace claydem::dem {
+
+// The contact benchmark: N platelets of length 10 t on a brick lattice (rows 0.99 t apart, so
+// every row touches its neighbours), tilted by a 1 degree normal spread, compressed at a
+// constant strain rate with contact forces only and Cundall local damping 0.7.
+// t = 1 nm, rho_s = 2750 kg/m^3, kn = 1e9 Pa, kt = 5e8 Pa, friction 0.3.
+std::unique_ptr<World> contact_benchmark_scene(int platelets, int threads, unsigned seed = 1);
+
+}  // namespace claydem::dem
