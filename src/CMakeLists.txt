@@ -30,9 +30,11 @@ add_library(claydem_dem
   dem/world.cpp
   dem/generation.cpp
   dem/scenes.cpp
+  dem/output.cpp
 )
 target_include_directories(claydem_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(claydem_dem PUBLIC Eigen3::Eigen fmt::fmt OpenMP::OpenMP_CXX claydem_io)
+target_link_libraries(claydem_dem PUBLIC Eigen3::Eigen fmt::fmt OpenMP::OpenMP_CXX claydem_io
+  PRIVATE PkgConfig::HDF5)
 
 # src/app: the command line, thin.
 add_executable(claydem app/main.cpp app/cmd_pb.cpp app/cmd_bench.cpp)

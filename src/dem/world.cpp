@@ -62,39 +62,49 @@ void World::refresh_forces() {
   observe();
 }
 
-void World::kick(double half_dt) {
+void World::kick_one(long i, double half_dt) {
   const double alpha = numerics_.damping_coefficient;
-  const long n = static_cast<long>(p_.size());
-#pragma omp parallel for num_threads(std::max(1, numerics_.threads)) schedule(static)
-  for (long i = 0; i < n; ++i) {
-    Vec2 f = p_.force_n_per_m[i];
-    double tq = p_.torque_n[i];
-    Vec2& v = p_.velocity_m_per_s[i];
-    double& w = p_.angular_velocity_rad_per_s[i];
-    if (numerics_.damping == Damping::local) {
-      // Cundall: oppose each component's motion with a fraction of its unbalanced force.
-      for (int d = 0; d < 2; ++d)
-        f[d] -= alpha * std::abs(f[d]) * (v[d] > 0 ? 1 : v[d] < 0 ? -1 : 0);
-      tq -= alpha * std::abs(tq) * (w > 0 ? 1 : w < 0 ? -1 : 0);
-    } else if (numerics_.damping == Damping::viscous) {
-      f -= alpha * p_.mass_kg_per_m[i] * v;
-      tq -= alpha * p_.inertia_kg_m[i] * w;
-    }
-    v += (half_dt / p_.mass_kg_per_m[i]) * f;
-    w += (half_dt / p_.inertia_kg_m[i]) * tq;
+  Vec2 f = p_.force_n_per_m[i];
+  double tq = p_.torque_n[i];
+  Vec2& v = p_.velocity_m_per_s[i];
+  double& w = p_.angular_velocity_rad_per_s[i];
+  if (numerics_.damping == Damping::local) {
+    // Cundall: oppose each component's motion with a fraction of its unbalanced force.
+    for (int d = 0; d < 2; ++d) f[d] -= alpha * std::abs(f[d]) * (v[d] > 0 ? 1 : v[d] < 0 ? -1 : 0);
+    tq -= alpha * std::abs(tq) * (w > 0 ? 1 : w < 0 ? -1 : 0);
+  } else if (numerics_.damping == Damping::viscous) {
+    f -= alpha * p_.mass_kg_per_m[i] * v;
+    tq -= alpha * p_.inertia_kg_m[i] * w;
   }
+  v += (half_dt / p_.mass_kg_per_m[i]) * f;
+  w += (half_dt / p_.inertia_kg_m[i]) * tq;
+}
+
+std::array<double, 3> World::kinetic_part(long lo, long hi) const {
+  std::array<double, 3> k{0.0, 0.0, 0.0};
+  for (long i = lo; i < hi; ++i) {
+    const Vec2& v = p_.velocity_m_per_s[i];
+    const double m = p_.mass_kg_per_m[i];
+    k[0] += m * v.x() * v.x();
+    k[1] += m * v.y() * v.y();
+    k[2] += m * v.x() * v.y();
+  }
+  return k;
 }
 
 void World::step() {
-  kick(0.5 * dt_);
-  const double stretch = control_ != HeightControl::fixed ? 1.0 + cell_.strain_rate_per_s * dt_ : 1.0;
+  // Three parallel regions a step: kick + drift, forces, kick + observe. Per-thread sums use
+  // fixed chunks combined in thread order, so a run is reproducible for a thread count.
+  const int threads = std::max(1, numerics_.threads);
+  const double stretch =
+      control_ != HeightControl::fixed ? 1.0 + cell_.strain_rate_per_s * dt_ : 1.0;
   cell_.height_m *= stretch;
   const long n = static_cast<long>(p_.size());
   const bool listed = neighbors_.reference_position_m.size() == p_.size();
   double worst = 0.0;  // the rebuild test, fused into the drift
-#pragma omp parallel for num_threads(std::max(1, numerics_.threads)) schedule(static) \
-    reduction(max : worst)
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(max : worst)
   for (long i = 0; i < n; ++i) {
+    kick_one(i, 0.5 * dt_);
     Vec2& x = p_.position_m[i];
     x += dt_ * p_.velocity_m_per_s[i];
     p_.angle_rad[i] += dt_ * p_.angular_velocity_rad_per_s[i];
@@ -102,29 +112,45 @@ void World::step() {
     x.x() -= cell_.width_m * std::floor(x.x() / cell_.width_m);
     x.y() -= cell_.height_m * std::floor(x.y() / cell_.height_m);
     if (listed) {
-      worst = std::max(worst, neighbors_.end_displacement_m(i, x, p_.angle_rad[i], p_.length_m[i], cell_));
+      worst = std::max(worst,
+                       neighbors_.end_displacement_m(i, x, p_.angle_rad[i], p_.length_m[i], cell_));
     }
   }
   if (!listed || neighbors_.rebuild_due(worst, cell_)) {
     neighbors_.build(p_, cell_, neighbors_.range_m, neighbors_.skin_m);
   }
   compute_forces();
-  kick(0.5 * dt_);
+  std::vector<std::array<double, 3>> part(threads, {0.0, 0.0, 0.0});
+  long bad = -1;  // a platelet with a non-finite state
+#pragma omp parallel num_threads(threads) reduction(max : bad)
+  {
+    const int tid = omp_get_thread_num(), nt = omp_get_num_threads();
+    const long lo = n * tid / nt, hi = n * (tid + 1) / nt;
+    for (long i = lo; i < hi; ++i) {
+      kick_one(i, 0.5 * dt_);
+      if (!finite_state(i)) bad = std::max(bad, i);
+    }
+    part[tid] = kinetic_part(lo, hi);
+  }
   ++step_;
   time_s_ += dt_;
-  observe();
-  if (control_ == HeightControl::stress_servo)
+  finish_stress(part);
+  if (control_ == HeightControl::stress_servo) {
     cell_.strain_rate_per_s = servo_.update(stress_.yy, dt_);
-  check_divergence();
+  }
+  check_divergence(bad);
+}
+
+bool World::finite_state(long i) const {
+  return std::isfinite(p_.position_m[i].x()) && std::isfinite(p_.position_m[i].y()) &&
+         std::isfinite(p_.velocity_m_per_s[i].x()) && std::isfinite(p_.velocity_m_per_s[i].y()) &&
+         std::isfinite(p_.force_n_per_m[i].x()) && std::isfinite(p_.angle_rad[i]);
 }
 
 void World::compute_forces() {
   const int threads = std::max(1, numerics_.threads);
   const size_t n = p_.size();
-  // Axes once per platelet per step, not once per pair.
   axes_.resize(n);
-#pragma omp parallel for num_threads(threads) schedule(static)
-  for (long i = 0; i < static_cast<long>(n); ++i) axes_[i] = axis_of(p_.angle_rad[i]);
   thread_force_.resize(threads);
   thread_torque_.resize(threads);
   std::vector<double> vxx(threads, 0), vyy(threads, 0), vxy(threads, 0), overlap(threads, 0),
@@ -132,8 +158,13 @@ void World::compute_forces() {
   std::vector<long> touching(threads, 0);
   auto& pairs = neighbors_.pairs;
   const long npairs = static_cast<long>(pairs.size());
+  const long count = static_cast<long>(n);
+  // One parallel region for the whole force computation: axes, pairs, reduction.
 #pragma omp parallel num_threads(threads)
   {
+    // Axes once per platelet per step, not once per pair.
+#pragma omp for schedule(static)
+    for (long i = 0; i < count; ++i) axes_[i] = axis_of(p_.angle_rad[i]);
     const int tid = omp_get_thread_num();
     // One thread accumulates straight into the platelets; more use private buffers.
     auto& tf = threads == 1 ? p_.force_n_per_m : thread_force_[tid];
@@ -180,21 +211,20 @@ void World::compute_forces() {
     normal[tid] = normal_local;
     overlap[tid] = overlap_local;
     touching[tid] = touching_local;
-  }
-  const long count = static_cast<long>(n);
-#pragma omp parallel for num_threads(threads) schedule(static)
-  for (long i = 0; i < count; ++i) {
-    if (threads > 1) {
-      Vec2 f = Vec2::Zero();
-      double t = 0.0;
-      for (int k = 0; k < threads; ++k) {  // fixed order: deterministic for a thread count
-        f += thread_force_[k][i];
-        t += thread_torque_[k][i];
+#pragma omp for schedule(static)
+    for (long i = 0; i < count; ++i) {
+      if (threads > 1) {
+        Vec2 f = Vec2::Zero();
+        double t = 0.0;
+        for (int k = 0; k < threads; ++k) {  // fixed order: deterministic for a thread count
+          f += thread_force_[k][i];
+          t += thread_torque_[k][i];
+        }
+        p_.force_n_per_m[i] = f;
+        p_.torque_n[i] = t;
       }
-      p_.force_n_per_m[i] = f;
-      p_.torque_n[i] = t;
+      p_.force_n_per_m[i] += p_.external_force_n_per_m[i];
     }
-    p_.force_n_per_m[i] += p_.external_force_n_per_m[i];
   }
   virial_xx_ = virial_yy_ = virial_xy_ = max_overlap_m_ = sum_normal_force_ = 0.0;
   long contacts = 0;
@@ -211,27 +241,20 @@ void World::compute_forces() {
 }
 
 void World::observe() {
-  // Kinetic part of the stress, summed in per-thread chunks combined in thread order, so the
-  // result (which feeds the servo) is the same on every run with this thread count.
   const int threads = std::max(1, numerics_.threads);
   std::vector<std::array<double, 3>> part(threads, {0.0, 0.0, 0.0});
   const long n = static_cast<long>(p_.size());
 #pragma omp parallel num_threads(threads)
   {
     const int tid = omp_get_thread_num(), nt = omp_get_num_threads();
-    const long lo = n * tid / nt, hi = n * (tid + 1) / nt;
-    std::array<double, 3> k{0.0, 0.0, 0.0};
-    for (long i = lo; i < hi; ++i) {
-      const Vec2& v = p_.velocity_m_per_s[i];
-      const double m = p_.mass_kg_per_m[i];
-      k[0] += m * v.x() * v.x();
-      k[1] += m * v.y() * v.y();
-      k[2] += m * v.x() * v.y();
-    }
-    part[tid] = k;
+    part[tid] = kinetic_part(n * tid / nt, n * (tid + 1) / nt);
   }
+  finish_stress(part);
+}
+
+void World::finish_stress(const std::vector<std::array<double, 3>>& kinetic) {
   double kxx = 0, kyy = 0, kxy = 0;
-  for (const auto& k : part) {
+  for (const auto& k : kinetic) {  // thread order: deterministic
     kxx += k[0];
     kyy += k[1];
     kxy += k[2];
@@ -240,21 +263,12 @@ void World::observe() {
   stress_ = {(virial_xx_ + kxx) / a, (virial_yy_ + kyy) / a, (virial_xy_ + kxy) / a};
 }
 
-void World::check_divergence() const {
-  long bad = -1;
-  const long n = static_cast<long>(p_.size());
-#pragma omp parallel for num_threads(std::max(1, numerics_.threads)) reduction(max : bad)
-  for (long i = 0; i < n; ++i) {
-    if (!std::isfinite(p_.position_m[i].x()) || !std::isfinite(p_.position_m[i].y()) ||
-        !std::isfinite(p_.velocity_m_per_s[i].x()) || !std::isfinite(p_.force_n_per_m[i].x()) ||
-        !std::isfinite(p_.angle_rad[i])) {
-      bad = std::max(bad, i);
-    }
-  }
+void World::check_divergence(long bad) const {
   if (bad >= 0) {
-    throw DivergenceError(fmt::format("step {}: platelet {} has a non-finite state; reduce "
-                                      "time_step_factor or raise damping",
-                                      step_, bad));
+    throw DivergenceError(
+        fmt::format("step {}: platelet {} has a non-finite state; reduce "
+                    "time_step_factor or raise damping",
+                    step_, bad));
   }
   if (max_overlap_m_ > 0.5 * thickness_m_) {
     throw DivergenceError(

@@ -8,6 +8,7 @@
 //   6. half kick:   v += (F_d / m) dt/2
 //   7. observe:     stress from the virial plus kinetic part; the servo sets the next rate
 //   8. check:       stop with a diagnostic on NaN or runaway overlap
+#include <array>
 #include <memory>
 #include <random>
 #include <stdexcept>
@@ -110,9 +111,12 @@ class World {
 
  private:
   void compute_forces();
-  void kick(double half_dt);
+  void kick_one(long i, double half_dt);
+  std::array<double, 3> kinetic_part(long lo, long hi) const;  // sum m v v over [lo, hi)
   void observe();
-  void check_divergence() const;
+  void finish_stress(const std::vector<std::array<double, 3>>& kinetic);
+  bool finite_state(long i) const;
+  void check_divergence(long bad_platelet) const;  // bad_platelet < 0: none
 
   Platelets p_;
   PeriodicCell cell_;
