@@ -20,11 +20,17 @@ void add_bench_command(CLI::App& app) {
   contact->add_option("--platelets", *n, "number of platelets")->capture_default_str();
   contact->add_option("--steps", *steps, "time steps to time")->capture_default_str();
   contact->add_option("--threads", *threads, "OpenMP threads")->capture_default_str();
+  auto warmup = std::make_shared<long>(300);
+  contact->add_option("--warmup", *warmup, "untimed steps before timing")->capture_default_str();
   contact->callback([=] {
     if (*n < 32) throw InputError("--platelets must be at least 32");
     if (*steps < 1) throw InputError("--steps must be at least 1");
     if (*threads < 1) throw InputError("--threads must be at least 1");
+    if (*warmup < 0) throw InputError("--warmup must be at least 0");
     auto world = dem::contact_benchmark_scene(*n, *threads);
+    // Untimed warm-up: the lattice's initial tilts relax in the first few hundred steps, with
+    // list rebuilds that are not the steady state being measured.
+    world->run(*warmup);
     const long builds0 = world->neighbors().builds;
     const auto start = std::chrono::steady_clock::now();
     world->run(*steps);

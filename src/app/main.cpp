@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/commands.hpp"
+#include "dem/world.hpp"
 #include "pb/error.hpp"
 
 int main(int argc, char** argv) {
@@ -27,6 +28,9 @@ int main(int argc, char** argv) {
   } catch (const claydem::InputError& e) {
     fmt::print(stderr, "claydem: error: {}\n", e.what());
     return 2;
+  } catch (const claydem::dem::DivergenceError& e) {
+    fmt::print(stderr, "claydem: the run diverged and was stopped: {}\n", e.what());
+    return 3;
   } catch (const claydem::SolverError& e) {
     fmt::print(stderr, "claydem: solver failure: {}\n", e.what());
     return 3;

@@ -38,7 +38,12 @@ void NeighborList::build(const Platelets& p, const PeriodicCell& cell, double ra
     next[k] = head[cell_of[k]];
     head[cell_of[k]] = static_cast<int>(k);
   }
+  // Segments once per platelet (not a sincos per candidate pair).
+  std::vector<Segment> seg(n);
+  for (size_t i = 0; i < n; ++i) seg[i] = p.segment(i);
+  const double cutoff = range + skin;
   std::vector<NeighborPair> fresh;
+  fresh.reserve(pairs.size() + n);
   std::vector<std::uint32_t> found;
   std::vector<int> around;
   for (size_t i = 0; i < n; ++i) {
@@ -53,7 +58,12 @@ void NeighborList::build(const Platelets& p, const PeriodicCell& cell, double ra
     for (int c : around) {
       for (int j = head[c]; j >= 0; j = next[j]) {
         if (static_cast<size_t>(j) <= i) continue;
-        if (pair_distance(p, cell, i, j) < range + skin) found.push_back(j);
+        const Vec2 d = minimum_image(seg[j].center - seg[i].center, cell.width_m, cell.height_m);
+        const double reach_ij = seg[i].half_length_m + seg[j].half_length_m + cutoff;
+        if (d.squaredNorm() >= reach_ij * reach_ij) continue;  // centres too far apart
+        Segment b = seg[j];
+        b.center = seg[i].center + d;
+        if (closest_points(seg[i], b).distance_m < cutoff) found.push_back(j);
       }
     }
     std::sort(found.begin(), found.end());
@@ -72,15 +82,14 @@ void NeighborList::build(const Platelets& p, const PeriodicCell& cell, double ra
   ++builds;
 }
 
-bool NeighborList::needs_rebuild(const Platelets& p, const PeriodicCell& cell,
-                                 int threads) const {
+bool NeighborList::needs_rebuild(const Platelets& p, const PeriodicCell& cell, int threads) const {
   if (reference_position_m.size() != p.size()) return true;
   double worst = 0.0;
   const long n = static_cast<long>(p.size());
 #pragma omp parallel for num_threads(std::max(1, threads)) reduction(max : worst) schedule(static)
   for (long i = 0; i < n; ++i) {
-    worst = std::max(worst, end_displacement_m(i, p.position_m[i], p.angle_rad[i],
-                                               p.length_m[i], cell));
+    worst = std::max(worst,
+                     end_displacement_m(i, p.position_m[i], p.angle_rad[i], p.length_m[i], cell));
   }
   return rebuild_due(worst, cell);
 }

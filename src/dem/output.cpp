@@ -30,7 +30,9 @@ void write_attribute(hid_t object, const char* name, double value) {
   H5Sclose(space);
 }
 
-std::string group_name(long step) { return fmt::format("step_{:010d}", step); }
+std::string group_name(long step) {
+  return fmt::format("step_{:010d}", step);
+}
 
 }  // namespace
 
@@ -104,20 +106,25 @@ void SnapshotWriter::write_xdmf() const {
       "  <Grid Name=\"platelets\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (const auto& e : entries_) {
     const std::string g = group_name(e.step);
-    x += fmt::format("   <Grid Name=\"{0}\" GridType=\"Uniform\">\n    <Time Value=\"{1:.17g}\"/>\n"
-                     "    <Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" "
-                     "NumberOfElements=\"{2}\">\n"
-                     "     <DataItem Format=\"HDF\" NumberType=\"Int\" Dimensions=\"{2} 2\">{3}:/{0}/segments</DataItem>\n"
-                     "    </Topology>\n    <Geometry GeometryType=\"XY\">\n"
-                     "     <DataItem Format=\"HDF\" NumberType=\"Float\" Precision=\"8\" Dimensions=\"{4} 2\">{3}:/{0}/endpoints_m</DataItem>\n"
-                     "    </Geometry>\n",
-                     g, e.time_s, e.platelets, h5, 2 * e.platelets);
-    for (const auto& [attr, dims] : {std::pair{"angle_rad", ""}, std::pair{"length_m", ""},
-                                     std::pair{"torque_n", ""}}) {
-      x += fmt::format("    <Attribute Name=\"{0}\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
-                       "     <DataItem Format=\"HDF\" NumberType=\"Float\" Precision=\"8\" Dimensions=\"{1}{2}\">{3}:/{4}/{0}</DataItem>\n"
-                       "    </Attribute>\n",
-                       attr, e.platelets, dims, h5, g);
+    x += fmt::format(
+        "   <Grid Name=\"{0}\" GridType=\"Uniform\">\n    <Time Value=\"{1:.17g}\"/>\n"
+        "    <Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" "
+        "NumberOfElements=\"{2}\">\n"
+        "     <DataItem Format=\"HDF\" NumberType=\"Int\" Dimensions=\"{2} "
+        "2\">{3}:/{0}/segments</DataItem>\n"
+        "    </Topology>\n    <Geometry GeometryType=\"XY\">\n"
+        "     <DataItem Format=\"HDF\" NumberType=\"Float\" Precision=\"8\" Dimensions=\"{4} "
+        "2\">{3}:/{0}/endpoints_m</DataItem>\n"
+        "    </Geometry>\n",
+        g, e.time_s, e.platelets, h5, 2 * e.platelets);
+    for (const auto& [attr, dims] :
+         {std::pair{"angle_rad", ""}, std::pair{"length_m", ""}, std::pair{"torque_n", ""}}) {
+      x += fmt::format(
+          "    <Attribute Name=\"{0}\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
+          "     <DataItem Format=\"HDF\" NumberType=\"Float\" Precision=\"8\" "
+          "Dimensions=\"{1}{2}\">{3}:/{4}/{0}</DataItem>\n"
+          "    </Attribute>\n",
+          attr, e.platelets, dims, h5, g);
     }
     x += "   </Grid>\n";
   }
@@ -140,7 +147,8 @@ CsvLog::CsvLog(const std::string& path, const World& w) {
   file_ = std::fopen(path.c_str(), "w");
   if (!file_) throw InputError(fmt::format("{}: cannot open the log for writing", path));
   // The run's numerics as comment lines, so the log says how it was made.
-  fmt::print(file_, "# claydem DEM log: {} platelets, thickness {:.6g} m, dt {:.6g} s, "
+  fmt::print(file_,
+             "# claydem DEM log: {} platelets, thickness {:.6g} m, dt {:.6g} s, "
              "time_step_factor {:.6g}, mass_scale {:.6g}\n",
              w.platelets().size(), w.thickness_m(), w.time_step_s(), w.numerics().time_step_factor,
              w.numerics().mass_scale);

@@ -15,8 +15,8 @@ std::unique_ptr<World> contact_benchmark_scene(int platelets, int threads, unsig
   const int rows = std::max(24, (platelets + columns - 1) / columns);
   std::mt19937_64 rng(seed);
   PeriodicCell cell;
-  Platelets p = aligned_lattice(columns, rows, length, length + 1.2 * t, 0.99 * t,
-                                M_PI / 180.0, rng, cell);
+  Platelets p =
+      aligned_lattice(columns, rows, length, length + 1.2 * t, 0.99 * t, M_PI / 180.0, rng, cell);
   p.resize(static_cast<size_t>(platelets));  // drop the tail of the last row
   ContactLaw law;
   law.normal_stiffness_pa = 1e9;

@@ -55,15 +55,18 @@ TEST(Output, SnapshotsRoundTripAndXdmfIndexesThem) {
   xs << x.rdbuf();
   EXPECT_NE(xs.str().find("snapshots.h5:/step_0000000000/endpoints_m"), std::string::npos);
   EXPECT_NE(xs.str().find("snapshots.h5:/step_0000000010/segments"), std::string::npos);
-  EXPECT_NE(xs.str().find("TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"40\""),
-            std::string::npos);
+  EXPECT_NE(
+      xs.str().find("TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"40\""),
+      std::string::npos);
   std::ifstream log(dir / "log.csv");
   std::string line;
   int rows = 0;
   bool header = false;
   while (std::getline(log, line)) {
-    if (line == CsvLog::header()) header = true;
-    else if (!line.empty() && line[0] != '#') ++rows;
+    if (line == CsvLog::header())
+      header = true;
+    else if (!line.empty() && line[0] != '#')
+      ++rows;
   }
   EXPECT_TRUE(header);
   EXPECT_EQ(rows, 2);
