@@ -1,0 +1,96 @@
+// Samples: random placement has no overlaps, honours the orientation law, and is reproducible
+// from its seed; CSV configurations read back and bad rows are named.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "dem/generation.hpp"
+#include "pb/error.hpp"
+
+using namespace claydem::dem;
+
+namespace {
+double order_parameter(const Platelets& p) {  // |<exp(2 i theta)>|: 0 isotropic, 1 aligned
+  double c = 0, s = 0;
+  for (double a : p.angle_rad) {
+    c += std::cos(2 * a);
+    s += std::sin(2 * a);
+  }
+  return std::hypot(c, s) / static_cast<double>(p.size());
+}
+}  // namespace
+
+TEST(Generation, RandomSequentialHasNoOverlapsAndIsReproducible) {
+  const double t = 1e-9;
+  PeriodicCell cell{300e-9, 300e-9};
+  LengthDistribution lengths;
+  lengths.kind = LengthDistribution::Kind::lognormal;
+  lengths.a = 20e-9;
+  lengths.b = 0.3;
+  lengths.min_m = 10e-9;
+  lengths.max_m = 40e-9;
+  std::mt19937_64 rng(9), again(9);
+  const auto p = random_sequential(300, cell, t, lengths, Orientation{}, rng);
+  const auto q = random_sequential(300, cell, t, lengths, Orientation{}, again);
+  EXPECT_EQ(p.position_m, q.position_m);
+  EXPECT_EQ(p.angle_rad, q.angle_rad);
+  for (size_t i = 0; i < p.size(); ++i) {
+    EXPECT_GE(p.length_m[i], 10e-9);
+    EXPECT_LE(p.length_m[i], 40e-9);
+    for (size_t j = i + 1; j < p.size(); ++j) {
+      Segment a = p.segment(i), b = p.segment(j);
+      b.center = a.center + minimum_image(b.center - a.center, cell.width_m, cell.height_m);
+      EXPECT_GE(closest_points(a, b).distance_m, t);
+    }
+  }
+  EXPECT_LT(order_parameter(p), 0.15);  // isotropic: ~1/sqrt(N)
+}
+
+TEST(Generation, AlignedWithSpread) {
+  std::mt19937_64 rng(4);
+  Orientation o;
+  o.isotropic = false;
+  o.mean_angle_rad = 0.3;
+  o.spread_rad = 0.1;
+  PeriodicCell cell{400e-9, 400e-9};
+  LengthDistribution lengths;
+  lengths.a = 20e-9;
+  const auto p = random_sequential(200, cell, 1e-9, lengths, o, rng);
+  double mean = 0;
+  for (double a : p.angle_rad) mean += a;
+  mean /= static_cast<double>(p.size());
+  EXPECT_NEAR(mean, 0.3, 0.03);
+  // For a normal spread s, <cos 2(theta - mean)> = exp(-2 s^2) = 0.980.
+  EXPECT_NEAR(order_parameter(p), std::exp(-2 * 0.01), 0.01);
+}
+
+TEST(Generation, TooFullACellIsAClearError) {
+  std::mt19937_64 rng(1);
+  LengthDistribution lengths;
+  lengths.a = 20e-9;
+  EXPECT_THROW(
+      random_sequential(5000, {60e-9, 60e-9}, 1e-9, lengths, Orientation{}, rng, 0.05, 200),
+      claydem::InputError);
+}
+
+TEST(Generation, ConfigurationFromCsv) {
+  const auto dir = std::filesystem::temp_directory_path();
+  const auto good = dir / "claydem_config_good.csv", bad = dir / "claydem_config_bad.csv";
+  std::ofstream(good) << "x_m,y_m,angle_rad,length_m\n1e-8,2e-8,0.5,3e-8\n4e-8,5e-8,-0.1,2e-8\n";
+  std::ofstream(bad) << "x_m,y_m,angle_rad,length_m\n1e-8,2e-8,0.5,3e-8\n4e-8,5e-8,-0.1,-2e-8\n";
+  const auto p = read_configuration_csv(good.string());
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_EQ(p.position_m[1], Vec2(4e-8, 5e-8));
+  EXPECT_EQ(p.angle_rad[0], 0.5);
+  try {
+    read_configuration_csv(bad.string());
+    FAIL() << "a negative length must be rejected";
+  } catch (const claydem::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(":3: column 'length_m'"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(good);
+  std::filesystem::remove(bad);
+}
