@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 
+#include <fmt/format.h>
+
+#include "pb/error.hpp"
+
 namespace claydem::dem {
 namespace {
 
@@ -18,13 +22,26 @@ double pair_distance(const Platelets& p, const PeriodicCell& cell, size_t i, siz
 void NeighborList::build(const Platelets& p, const PeriodicCell& cell, double range, double skin) {
   range_m = range;
   skin_m = skin;
-  max_length_m = 0.0;
-  for (double l : p.length_m) max_length_m = std::max(max_length_m, l);
   const size_t n = p.size();
-  // Two segments within D have centres within L_max + D.
-  const double reach = max_length_m + range + skin;
-  const int nx = std::max(1, static_cast<int>(cell.width_m / reach));
-  const int ny = std::max(1, static_cast<int>(cell.height_m / reach));
+  // Two segments closer than D have centres within (Lx_i + Lx_j)/2 + D in x (Lx = L |cos|),
+  // likewise in y: the reach of the list in each direction.
+  double extent_x = 0.0, extent_y = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    extent_x = std::max(extent_x, p.length_m[i] * std::abs(std::cos(p.angle_rad[i])));
+    extent_y = std::max(extent_y, p.length_m[i] * std::abs(std::sin(p.angle_rad[i])));
+  }
+  reach_x_m = extent_x + range + skin;
+  reach_y_m = extent_y + range + skin;
+  // The minimum image is the only image within reach only if the cell is twice the reach.
+  if (cell.width_m <= 2.0 * reach_x_m || cell.height_m <= 2.0 * reach_y_m) {
+    throw InputError(
+        fmt::format("the periodic cell ({:.4g} x {:.4g} m) must exceed twice the platelets' "
+                    "reach ({:.4g} m across, {:.4g} m up: projected length plus interaction "
+                    "range and skin); enlarge the cell or shorten the platelets",
+                    cell.width_m, cell.height_m, reach_x_m, reach_y_m));
+  }
+  const int nx = std::max(1, static_cast<int>(cell.width_m / reach_x_m));
+  const int ny = std::max(1, static_cast<int>(cell.height_m / reach_y_m));
   std::vector<int> head(static_cast<size_t>(nx) * ny, -1), next(n, -1), cell_of(n);
   for (size_t i = 0; i < n; ++i) {
     double fx = p.position_m[i].x() / cell.width_m, fy = p.position_m[i].y() / cell.height_m;

@@ -19,7 +19,8 @@ struct NeighborPair {
 
 class NeighborList {
  public:
-  // range_m: the largest segment-segment distance at which any pair law acts.
+  // range_m: the largest segment-segment distance at which any pair law acts. Throws
+  // InputError when the cell is not twice the reach of the list in each direction.
   void build(const Platelets& p, const PeriodicCell& cell, double range_m, double skin_m);
   bool needs_rebuild(const Platelets& p, const PeriodicCell& cell, int threads = 1) const;
   // The two halves of needs_rebuild, so a caller can fuse the per-platelet part into its own
@@ -35,7 +36,7 @@ class NeighborList {
   bool rebuild_due(double worst_end_displacement_m, const PeriodicCell& cell) const {
     // Two ends approaching each other, plus the change of separations by the cell's strain.
     const double strain =
-        std::abs(cell.height_m / reference_height_m - 1.0) * (max_length_m + range_m + skin_m);
+        std::abs(cell.height_m / reference_height_m - 1.0) * reach_y_m;
     return 2.0 * worst_end_displacement_m + strain >= skin_m;
   }
 
@@ -44,7 +45,8 @@ class NeighborList {
   std::vector<Vec2> reference_position_m;
   std::vector<double> reference_angle_rad;
   double reference_height_m = 0.0;
-  double range_m = 0.0, skin_m = 0.0, max_length_m = 0.0;
+  double range_m = 0.0, skin_m = 0.0;
+  double reach_x_m = 0.0, reach_y_m = 0.0;  // centre-separation bounds of listed pairs
   long builds = 0;
 };
 

@@ -34,13 +34,6 @@ World::World(Platelets platelets, PeriodicCell cell, double thickness_m, double 
     min_m = std::min(min_m, p_.mass_kg_per_m[i]);
     min_i = std::min(min_i, p_.inertia_kg_m[i]);
   }
-  const double reach = max_len + thickness_m_ * (1.0 + numerics_.skin_fraction);
-  if (cell_.width_m < 2.0 * reach || cell_.height_m < 2.0 * reach) {
-    throw InputError(
-        fmt::format("the periodic cell ({:.4g} x {:.4g} m) must be at least twice the "
-                    "longest platelet plus the interaction range ({:.4g} m) each way",
-                    cell_.width_m, cell_.height_m, reach));
-  }
   dt_ = contact_time_step_s(contact_, min_m, min_i, max_len, numerics_.time_step_factor);
   laws_.push_back(std::make_shared<ContactPairLaw>(contact_, thickness_m_));
   refresh_forces();
@@ -323,7 +316,7 @@ double World::unbalanced_force_ratio() const {
 
 // ---- checkpoints ------------------------------------------------------------------------
 namespace {
-constexpr char kMagic[16] = "claydem-ckpt-v1";
+constexpr char kMagic[16] = "claydem-ckpt-v2";
 
 template <class T>
 void put(std::ostream& o, const T& v) {
@@ -377,7 +370,8 @@ void World::save_checkpoint(const std::string& path) const {
     put(o, neighbors_.reference_height_m);
     put(o, neighbors_.range_m);
     put(o, neighbors_.skin_m);
-    put(o, neighbors_.max_length_m);
+    put(o, neighbors_.reach_x_m);
+    put(o, neighbors_.reach_y_m);
     put(o, neighbors_.builds);
     put(o, virial_xx_);
     put(o, virial_yy_);
@@ -405,7 +399,7 @@ void World::load_checkpoint(const std::string& path) {
   char magic[16] = {};
   in.read(magic, sizeof magic);
   if (std::string(magic, 15) != std::string(kMagic, 15)) {
-    throw InputError(fmt::format("{}: not a claydem checkpoint (version 1)", path));
+    throw InputError(fmt::format("{}: not a claydem checkpoint (version 2)", path));
   }
   get(in, step_);
   get(in, time_s_);
@@ -429,7 +423,8 @@ void World::load_checkpoint(const std::string& path) {
   get(in, neighbors_.reference_height_m);
   get(in, neighbors_.range_m);
   get(in, neighbors_.skin_m);
-  get(in, neighbors_.max_length_m);
+  get(in, neighbors_.reach_x_m);
+  get(in, neighbors_.reach_y_m);
   get(in, neighbors_.builds);
   get(in, virial_xx_);
   get(in, virial_yy_);
