@@ -20,6 +20,7 @@
 #include "pb/error.hpp"
 #include "pb/fit_check.hpp"
 #include "pb/plate_pair.hpp"
+#include "pb/pressure_law.hpp"
 #include "pb/zz_exact.hpp"
 
 namespace claydem::app {
@@ -413,6 +414,10 @@ void add_pb_command(CLI::App& app) {
   auto dimensionless = std::make_shared<bool>(false);
   auto* h = pb->add_option("--half-spacing-nm,--half-gap-nm", *half_gap_nm,
                            "half of the distance between the plate surfaces, nm");
+  auto pressure_pa = std::make_shared<double>(0.0);
+  auto* pr = pb->add_option("--pressure-pa", *pressure_pa,
+                            "find the half-spacing at which the pressure is this (Pa)");
+  pr->excludes(h);
   pb->add_option("--format", *format, "output format for one point")
       ->check(CLI::IsMember({"text", "json", "csv"}))
       ->capture_default_str();
@@ -436,11 +441,20 @@ void add_pb_command(CLI::App& app) {
       return;
     }
     if (*dimensionless) throw InputError("--dimensionless needs --input GRID.csv --output FILE");
-    if (!h->count()) throw InputError("give --half-spacing-nm for one point, or --input FILE.csv");
+    if (!h->count() && !pr->count()) {
+      throw InputError("give --half-spacing-nm or --pressure-pa for one point, or --input FILE.csv");
+    }
     const auto fluid = args->fluid();
     const auto surface = args->surface();
     pb::PlatePairSolver s(fluid, surface);
-    print_point(*format, fluid, surface, s.solve(*half_gap_nm * 1e-9));
+    double half_gap_m = *half_gap_nm * 1e-9;
+    if (pr->count()) {
+      if (!(*pressure_pa > 0.0)) throw InputError("--pressure-pa must be positive");
+      const pb::ExactPressureLaw law(fluid, surface);
+      half_gap_m = pb::half_gap_for_pressure(law, *pressure_pa, law.min_half_gap_m(),
+                                             law.max_half_gap_m());
+    }
+    print_point(*format, fluid, surface, s.solve(half_gap_m));
   });
 
   auto* profile = pb->add_subcommand("profile", "potential and ion concentrations across the gap");

@@ -231,4 +231,35 @@ TableError TabulatedPressureLaw::verify(
   return e;
 }
 
+// ---------------------------------------------------------------------------------------------
+double half_gap_for_pressure(const PressureLaw& law, double pressure_pa, double h_min,
+                             double h_max, double rel_tol) {
+  const PressureSample lo_s = law.evaluate(h_min), hi_s = law.evaluate(h_max);
+  if (!(pressure_pa <= lo_s.pressure_pa && pressure_pa >= hi_s.pressure_pa)) {
+    throw InputError(fmt::format("pressure {:.6g} Pa is outside what the double layer gives on "
+                                 "the supported half-gaps: {:.6g} Pa (at {:.4g} nm) .. {:.6g} Pa "
+                                 "(at {:.4g} nm)",
+                                 pressure_pa, hi_s.pressure_pa, h_max * 1e9, lo_s.pressure_pa,
+                                 h_min * 1e9));
+  }
+  // f(x) = ln Pi(e^x) - ln P is close to linear in x = ln h at both ends.
+  double lo = std::log(h_min), hi = std::log(h_max);
+  const double target = std::log(pressure_pa);
+  double x = 0.5 * (lo + hi);
+  for (int it = 0; it < 200; ++it) {
+    const double h = std::exp(x);
+    const PressureSample s = law.evaluate(h);
+    const double f = std::log(s.pressure_pa) - target;
+    if (f == 0.0) return h;
+    (f > 0.0 ? lo : hi) = x;  // too much pressure: the gap must open
+    const double slope = h * s.dpressure_dh_pa_per_m / s.pressure_pa;
+    double next = slope < 0.0 ? x - f / slope : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (std::abs(next - x) <= rel_tol) return std::exp(next);
+    if (hi - lo <= rel_tol) return std::exp(0.5 * (lo + hi));
+    x = next;
+  }
+  throw SolverError(fmt::format("half-gap for {:.6g} Pa did not converge", pressure_pa));
+}
+
 }  // namespace claydem::pb

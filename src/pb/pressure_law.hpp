@@ -105,4 +105,11 @@ class TabulatedPressureLaw final : public PressureLaw {
   std::string description_;
 };
 
+// The inverse: the half-gap at which the law's pressure equals pressure_pa. Pi falls
+// monotonically with the half-gap; safeguarded Newton on ln Pi against ln h, bracketed in
+// [h_min_m, h_max_m], to rel_tol in h. Throws InputError when pressure_pa is outside
+// [Pi(h_max), Pi(h_min)].
+double half_gap_for_pressure(const PressureLaw& law, double pressure_pa, double h_min_m,
+                             double h_max_m, double rel_tol = 1e-12);
+
 }  // namespace claydem::pb

@@ -27,6 +27,12 @@ check "json parses" python3 -c "import json,sys; d=json.load(open('out.txt')); a
 check "csv point" expect_rc 0 "$exe" pb --half-spacing-nm 5 --format csv
 check "csv header" grep -q "^half_spacing_nm,kappa_inv_nm,psi_mid_mV,psi_surf_mV,pressure_Pa$" out.txt
 
+# The inverse: the half-spacing for a pressure (Gouy-Chapman e = 2.20 per nm: 9.58 at 100 kPa).
+check "inverse" expect_rc 0 "$exe" pb --pressure-pa 1e5 --format json
+check "inverse half-spacing" python3 -c "import json; d=json.load(open('out.txt')); assert abs(d['pressure_Pa']/1e5-1) < 1e-9 and abs(2.2*d['half_spacing_nm']/9.58-1) < 0.01, d"
+check "inverse out of range" expect_rc 2 "$exe" pb --pressure-pa 1e13
+check "inverse and gap conflict" expect_rc 2 "$exe" pb --pressure-pa 1e5 --half-spacing-nm 3
+
 # Bad flags: exit 2 with a message naming the problem.
 check "unknown salt" expect_rc 2 "$exe" pb --salt NaBr --half-spacing-nm 5
 check "unknown salt message" grep -q "unknown salt 'NaBr'" err.txt

@@ -104,3 +104,36 @@ TEST(SemiEmpiricalPressureLaw, NeedsASymmetricFluid) {
   EXPECT_THROW(SemiEmpiricalPressureLaw(make_weak_overlap_law(), f, Surface::charge(-0.1)),
                InputError);
 }
+
+// The inverse recovers the half-gap of any pressure, for the exact and the tabulated law, and
+// refuses pressures the double layer cannot give.
+TEST(PressureInverse, RoundTripsAndRejectsOutOfRange) {
+  const Fluid fluid = nacl(1e-3);
+  const Surface surface = Surface::from_cec(1.0, 800.0);
+  ExactPressureLaw exact(fluid, surface);
+  const auto table = TabulatedPressureLaw::exact(fluid, surface);
+  for (double h : {0.1e-9, 1e-9, 10e-9, 100e-9}) {
+    const double p = exact.pressure_pa(h);
+    EXPECT_NEAR(half_gap_for_pressure(exact, p, exact.min_half_gap_m(), exact.max_half_gap_m()) / h,
+                1.0, 1e-10);
+    EXPECT_NEAR(half_gap_for_pressure(table, p, table.min_half_gap_m(), table.max_half_gap_m()) / h,
+                1.0, 1e-8);
+  }
+  EXPECT_THROW(half_gap_for_pressure(exact, 1e12, exact.min_half_gap_m(), exact.max_half_gap_m()),
+               InputError);
+  EXPECT_THROW(half_gap_for_pressure(exact, 1e-60, exact.min_half_gap_m(), exact.max_half_gap_m()),
+               InputError);
+}
+
+// shared/physics.md, section 5: the Gouy-Chapman e-log p curve of montmorillonite (S 800 m^2/g,
+// CEC 1 meq/g, rho_s 2.75 g/cm^3, 298.15 K, eps_r 78.54, NaCl 1e-3 M): e = rho_s S d.
+TEST(PressureInverse, PublishedTheoreticalVoidRatios) {
+  Fluid fluid = nacl(1e-3);
+  ExactPressureLaw exact(fluid, Surface::from_cec(1.0, 800.0));
+  const double rho_s_s = 2750.0 * 800.0 * 1000.0;  // kg/m^3 x m^2/kg = 1/m
+  const std::pair<double, double> points[] = {{1e4, 27.0}, {1e5, 9.58}, {1e6, 2.67}, {1e7, 0.531}};
+  for (const auto& [sigma, e] : points) {
+    const double d = half_gap_for_pressure(exact, sigma, exact.min_half_gap_m(), exact.max_half_gap_m());
+    EXPECT_NEAR(rho_s_s * d / e, 1.0, 0.006) << sigma << " Pa";
+  }
+}
