@@ -31,9 +31,10 @@ add_library(claydem_dem
   dem/generation.cpp
   dem/scenes.cpp
   dem/output.cpp
+  dem/oedometer.cpp
 )
 target_include_directories(claydem_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(claydem_dem PUBLIC Eigen3::Eigen fmt::fmt OpenMP::OpenMP_CXX claydem_io
+target_link_libraries(claydem_dem PUBLIC Eigen3::Eigen fmt::fmt OpenMP::OpenMP_CXX claydem_io claydem_pb
   PRIVATE PkgConfig::HDF5)
 
 # src/app: the command line, thin.

@@ -35,6 +35,10 @@ World::World(Platelets platelets, PeriodicCell cell, double thickness_m, double 
     min_i = std::min(min_i, p_.inertia_kg_m[i]);
   }
   dt_ = contact_time_step_s(contact_, min_m, min_i, max_len, numerics_.time_step_factor);
+  dt_contact_ = dt_;
+  min_mass_ = min_m;
+  min_inertia_ = min_i;
+  max_length_ = max_len;
   laws_.push_back(std::make_shared<ContactPairLaw>(contact_, thickness_m_));
   refresh_forces();
 }
@@ -45,9 +49,50 @@ void World::add_law(std::shared_ptr<const PairLaw> law) {
   refresh_forces();
 }
 
+void World::set_double_layer(DoubleLayer ddl) {
+  if (!ddl.law) throw InputError("double layer: no pressure law");
+  if (!(ddl.cutoff_half_gap_m > 0.0) || ddl.panels < 1) {
+    throw InputError("double layer: the cutoff half-gap must be positive and panels >= 1");
+  }
+  ddl_ = std::move(ddl);
+  neighbors_.reference_position_m.clear();  // the range has grown
+  refresh_forces();
+  update_time_step();
+}
+
+void World::update_time_step() {
+  // The double layer's stiffness dPi/dh grows without bound as gaps close: the step follows it
+  // (docs/dem.md, "Adaptive time step"), never exceeding the contact law's own.
+  if (!ddl_ || ddl_stiffness_over_mass_ <= 0.0) {
+    dt_ = dt_contact_;
+    return;
+  }
+  const double omega = std::sqrt(12.0 * ddl_stiffness_over_mass_ *
+                                 (1.0 + 0.25 * max_length_ * max_length_ * min_mass_ / min_inertia_));
+  dt_ = std::min(dt_contact_, numerics_.time_step_factor * 2.0 / omega);
+}
+
+void World::build_adjacency() {
+  const size_t n = p_.size();
+  adjacency_offset_.assign(n + 1, 0);
+  for (const auto& pr : neighbors_.pairs) {
+    ++adjacency_offset_[pr.i + 1];
+    ++adjacency_offset_[pr.j + 1];
+  }
+  for (size_t i = 0; i < n; ++i) adjacency_offset_[i + 1] += adjacency_offset_[i];
+  adjacency_.resize(2 * neighbors_.pairs.size());
+  std::vector<std::uint32_t> fill(adjacency_offset_.begin(), adjacency_offset_.end() - 1);
+  for (const auto& pr : neighbors_.pairs) {
+    adjacency_[fill[pr.i]++] = pr.j;
+    adjacency_[fill[pr.j]++] = pr.i;
+  }
+  adjacency_build_ = neighbors_.builds;
+}
+
 void World::refresh_forces() {
   double range = 0.0;
   for (const auto& l : laws_) range = std::max(range, l->range_m());
+  if (ddl_) range = std::max(range, ddl_->range_m(thickness_m_));
   if (neighbors_.needs_rebuild(p_, cell_, numerics_.threads) || neighbors_.range_m != range) {
     neighbors_.build(p_, cell_, range, numerics_.skin_fraction * thickness_m_);
   }
@@ -131,6 +176,7 @@ void World::step() {
   if (control_ == HeightControl::stress_servo) {
     cell_.strain_rate_per_s = servo_.update(stress_.yy, dt_);
   }
+  update_time_step();
   check_divergence(bad);
 }
 
@@ -149,6 +195,8 @@ void World::compute_forces() {
   std::vector<double> vxx(threads, 0), vyy(threads, 0), vxy(threads, 0), overlap(threads, 0),
       normal(threads, 0);
   std::vector<long> touching(threads, 0);
+  std::vector<double> ddl_yy(threads, 0.0), ddl_stiff(threads, 0.0);
+  if (ddl_ && adjacency_build_ != neighbors_.builds) build_adjacency();
   auto& pairs = neighbors_.pairs;
   const long npairs = static_cast<long>(pairs.size());
   const long count = static_cast<long>(n);
@@ -198,9 +246,21 @@ void World::compute_forces() {
       normal_local += f.normal_force_n_per_m;
       overlap_local = std::max(overlap_local, f.max_overlap_m);
     }
-    vxx[tid] = sxx;
-    vyy[tid] = syy;
-    vxy[tid] = sxy;
+    // The double layer: per platelet face, in the same region (docs/dem.md, "Double layer").
+    double dxx = 0, dyy = 0, dxy = 0, stiff = 0;
+    if (ddl_) {
+#pragma omp for schedule(static)
+      for (long a = 0; a < count; ++a) {
+        double k_over_m = 0.0;
+        add_double_layer(a, tf, tt, dxx, dyy, dxy, k_over_m);
+        stiff = std::max(stiff, k_over_m);
+      }
+    }
+    vxx[tid] = sxx + dxx;
+    vyy[tid] = syy + dyy;
+    vxy[tid] = sxy + dxy;
+    ddl_yy[tid] = dyy;
+    ddl_stiff[tid] = stiff;
     normal[tid] = normal_local;
     overlap[tid] = overlap_local;
     touching[tid] = touching_local;
@@ -229,8 +289,73 @@ void World::compute_forces() {
     sum_normal_force_ += normal[k];
     max_overlap_m_ = std::max(max_overlap_m_, overlap[k]);
   }
+  ddl_virial_yy_ = ddl_stiffness_over_mass_ = 0.0;
+  for (int k = 0; k < threads; ++k) {
+    ddl_virial_yy_ += ddl_yy[k];
+    ddl_stiffness_over_mass_ = std::max(ddl_stiffness_over_mass_, ddl_stiff[k]);
+  }
+  contact_virial_yy_ = virial_yy_ - ddl_virial_yy_;
   contacts_ = contacts;
   coordination_ = 2.0 * static_cast<double>(contacts) / static_cast<double>(n);
+}
+
+void World::add_double_layer(long a, std::vector<Vec2>& force, std::vector<double>& torque,
+                             double& vxx, double& vyy, double& vxy, double& k_over_m) const {
+  static constexpr double kNode[4] = {-0.8611363115940526, -0.3399810435848563,
+                                      0.3399810435848563, 0.8611363115940526};
+  static constexpr double kWeight[4] = {0.3478548451374538, 0.6521451548625461,
+                                        0.6521451548625461, 0.3478548451374538};
+  const DoubleLayer& ddl = *ddl_;
+  const Vec2 ca = p_.position_m[a], ua = axes_[a];
+  const Vec2 na(-ua.y(), ua.x());
+  const double la = p_.length_m[a], panel = la / ddl.panels;
+  double stiffness = 0.0;
+  for (int side = -1; side <= 1; side += 2) {
+    const Vec2 m = static_cast<double>(side) * na;  // ray direction, away from the face
+    for (int q = 0; q < ddl.panels; ++q) {
+      for (int g = 0; g < 4; ++g) {
+        const double s = -0.5 * la + panel * (q + 0.5 + 0.5 * kNode[g]);
+        const Vec2 x = ca + s * ua;
+        // The nearest neighbour hit by the ray within its length: it shields the others.
+        double best = HUGE_VAL;
+        long hit_b = -1;
+        Vec2 hit_c;
+        for (std::uint32_t e = adjacency_offset_[a]; e < adjacency_offset_[a + 1]; ++e) {
+          const long b = adjacency_[e];
+          const Vec2 cb = ca + minimum_image(p_.position_m[b] - ca, cell_.width_m, cell_.height_m);
+          const Vec2 ub = axes_[b];
+          const double det = cross(m, ub);
+          if (std::abs(det) < 1e-9) continue;  // b lies along the ray
+          const Vec2 r = cb - x;
+          const double lambda = cross(r, ub) / det, mu = cross(r, m) / det;
+          if (lambda > 0.0 && lambda < best && std::abs(mu) <= 0.5 * p_.length_m[b]) {
+            best = lambda;
+            hit_b = b;
+            hit_c = cb;
+          }
+        }
+        if (hit_b < 0) continue;
+        const double h = 0.5 * (best - thickness_m_);
+        if (h > ddl.cutoff_half_gap_m) continue;
+        const pb::PressureSample ps = ddl.law->evaluate(std::max(h, ddl.floor_half_gap_m));
+        // Half weight: the neighbour samples the same gap from its side.
+        const double w = 0.5 * 0.5 * panel * kWeight[g];
+        const Vec2 f = -(ps.pressure_pa * w) * m;  // on a, pushed away from b
+        const Vec2 hit = x + best * m;
+        force[a] += f;
+        torque[a] += cross(x - ca, f);
+        force[hit_b] -= f;
+        torque[hit_b] -= cross(hit - hit_c, f);
+        const Vec2 branch = hit_c - ca;  // Love-Weber, as for pairs
+        vxx -= f.x() * branch.x();
+        vyy -= f.y() * branch.y();
+        vxy -= 0.5 * (f.x() * branch.y() + f.y() * branch.x());
+        if (h > ddl.floor_half_gap_m) stiffness += 0.5 * std::abs(ps.dpressure_dh_pa_per_m) * w;
+      }
+    }
+  }
+  // Both samplings of a gap load the same pair: count the stiffness twice.
+  k_over_m = 2.0 * stiffness / p_.mass_kg_per_m[a];
 }
 
 void World::observe() {
@@ -316,7 +441,7 @@ double World::unbalanced_force_ratio() const {
 
 // ---- checkpoints ------------------------------------------------------------------------
 namespace {
-constexpr char kMagic[16] = "claydem-ckpt-v2";
+constexpr char kMagic[16] = "claydem-ckpt-v3";
 
 template <class T>
 void put(std::ostream& o, const T& v) {
@@ -380,6 +505,9 @@ void World::save_checkpoint(const std::string& path) const {
     put(o, max_overlap_m_);
     put(o, sum_normal_force_);
     put(o, contacts_);
+    put(o, contact_virial_yy_);
+    put(o, ddl_virial_yy_);
+    put(o, ddl_stiffness_over_mass_);
     std::ostringstream rng_text;
     rng_text << rng_;
     const std::string r = rng_text.str();
@@ -399,7 +527,7 @@ void World::load_checkpoint(const std::string& path) {
   char magic[16] = {};
   in.read(magic, sizeof magic);
   if (std::string(magic, 15) != std::string(kMagic, 15)) {
-    throw InputError(fmt::format("{}: not a claydem checkpoint (version 2)", path));
+    throw InputError(fmt::format("{}: not a claydem checkpoint (version 3)", path));
   }
   get(in, step_);
   get(in, time_s_);
@@ -433,6 +561,9 @@ void World::load_checkpoint(const std::string& path) {
   get(in, max_overlap_m_);
   get(in, sum_normal_force_);
   get(in, contacts_);
+  get(in, contact_virial_yy_);
+  get(in, ddl_virial_yy_);
+  get(in, ddl_stiffness_over_mass_);
   std::uint64_t n = 0;
   get(in, n);
   std::string r(n, '\0');

@@ -9,7 +9,9 @@
 //   7. observe:     stress from the virial plus kinetic part; the servo sets the next rate
 //   8. check:       stop with a diagnostic on NaN or runaway overlap
 #include <array>
+#include <cstdint>
 #include <memory>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <string>
@@ -17,6 +19,7 @@
 
 #include "dem/cell.hpp"
 #include "dem/contact.hpp"
+#include "dem/double_layer.hpp"
 #include "dem/neighbor.hpp"
 #include "dem/platelets.hpp"
 
@@ -73,6 +76,12 @@ class World {
   World(Platelets platelets, PeriodicCell cell, double thickness_m, double density_kg_per_m3,
         ContactLaw contact, Numerics numerics);
   void add_law(std::shared_ptr<const PairLaw> law);
+  // Switches on the double layer; the time step then adapts to its stiffness every step.
+  void set_double_layer(DoubleLayer ddl);
+  const DoubleLayer* double_layer() const { return ddl_ ? &*ddl_ : nullptr; }
+  // sigma_yy carried by mechanical contacts and by the double layer (Pa, compression positive).
+  double contact_sigma_yy_pa() const { return contact_virial_yy_ / cell_.area_m2(); }
+  double double_layer_sigma_yy_pa() const { return ddl_virial_yy_ / cell_.area_m2(); }
 
   void set_height_control(HeightControl mode) { control_ = mode; }
   StressServo& servo() { return servo_; }
@@ -111,6 +120,9 @@ class World {
 
  private:
   void compute_forces();
+  void update_time_step();
+  void add_double_layer(long a, std::vector<Vec2>& force, std::vector<double>& torque, double& vxx,
+                        double& vyy, double& vxy, double& k_over_m) const;
   void kick_one(long i, double half_dt);
   std::array<double, 3> kinetic_part(long lo, long hi) const;  // sum m v v over [lo, hi)
   void observe();
@@ -127,6 +139,12 @@ class World {
   HeightControl control_ = HeightControl::fixed;
   StressServo servo_;
   ContactLaw contact_;
+  std::optional<DoubleLayer> ddl_;
+  double dt_contact_ = 0.0, min_mass_ = 0.0, min_inertia_ = 0.0, max_length_ = 0.0;
+  double contact_virial_yy_ = 0.0, ddl_virial_yy_ = 0.0, ddl_stiffness_over_mass_ = 0.0;
+  std::vector<std::uint32_t> adjacency_offset_, adjacency_;  // neighbours of each platelet
+  long adjacency_build_ = -1;
+  void build_adjacency();
   std::mt19937_64 rng_;
   double dt_ = 0.0;
   long step_ = 0;

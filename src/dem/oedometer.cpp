@@ -1,0 +1,89 @@
+#include "dem/oedometer.hpp"
+
+#include <cmath>
+
+#include "pb/error.hpp"
+
+namespace claydem::dem {
+
+void orientation_fabric(const Platelets& p, double& order, double& angle) {
+  double c = 0.0, s = 0.0;
+  for (double a : p.angle_rad) {
+    c += std::cos(2.0 * a);
+    s += std::sin(2.0 * a);
+  }
+  c /= static_cast<double>(p.size());
+  s /= static_cast<double>(p.size());
+  order = std::hypot(c, s);
+  angle = 0.5 * std::atan2(s, c);
+}
+
+namespace {
+double mean_length(const Platelets& p) {
+  double sum = 0.0;
+  for (double l : p.length_m) sum += l;
+  return sum / static_cast<double>(p.size());
+}
+}  // namespace
+
+StageRecord run_stage(World& w, int index, double target, const StageControl& c) {
+  if (!(target > 0.0)) throw InputError("stage stress must be positive");
+  StageRecord r;
+  r.stage = index;
+  r.target_pa = target;
+  if (const DoubleLayer* ddl = w.double_layer()) {
+    // Cut the double layer where it no longer matters at this stage's stress.
+    DoubleLayer cut = *ddl;
+    const double p_cut = c.cutoff_pressure_fraction * target;
+    const auto& law = *cut.law;
+    const double lo = cut.floor_half_gap_m, hi = 1e-5;
+    cut.cutoff_half_gap_m = law.pressure_pa(hi) >= p_cut
+                                ? hi
+                                : pb::half_gap_for_pressure(law, p_cut, lo, hi, 1e-6);
+    r.cutoff_half_gap_m = cut.cutoff_half_gap_m;
+    r.cutoff_pressure_pa = law.pressure_pa(cut.cutoff_half_gap_m);
+    w.set_double_layer(cut);
+  }
+  w.set_height_control(HeightControl::stress_servo);
+  auto& servo = w.servo();
+  servo.target_sigma_yy_pa = target;
+  servo.integral_error_s = 0.0;
+  const double l_mean = mean_length(w.platelets());
+  long steps = 0;
+  while (steps < c.max_steps) {
+    // Gains per step, so they follow the adaptive time step.
+    servo.proportional_per_s = c.servo_strain_per_step / w.time_step_s();
+    servo.max_strain_rate_per_s = 10.0 * servo.proportional_per_s;
+    w.run(c.check_every);
+    steps += c.check_every;
+    double unbalanced = 0.0;
+    for (const auto& f : w.platelets().force_n_per_m) unbalanced += f.norm();
+    r.unbalanced_force_ratio =
+        unbalanced / static_cast<double>(w.platelets().size()) / (target * l_mean);
+    r.kinetic_energy_ratio = w.platelets().kinetic_energy_j_per_m() / (target * w.cell().area_m2());
+    if (steps >= c.min_steps && std::abs(w.stress().yy / target - 1.0) < c.servo_tolerance &&
+        r.unbalanced_force_ratio < c.max_unbalanced_force_ratio &&
+        r.kinetic_energy_ratio < c.max_kinetic_energy_ratio) {
+      r.converged = true;
+      break;
+    }
+  }
+  r.steps = steps;
+  r.sigma_v_pa = w.stress().yy;
+  r.sigma_h_pa = w.stress().xx;
+  r.void_ratio = w.void_ratio();
+  r.coordination = w.coordination();
+  orientation_fabric(w.platelets(), r.order_parameter, r.principal_angle_rad);
+  r.contact_share = w.stress().yy != 0.0 ? w.contact_sigma_yy_pa() / w.stress().yy : 0.0;
+  const auto& p = w.platelets();
+  for (const auto& pr : w.neighbors().pairs) {
+    Segment a = p.segment(pr.i), b = p.segment(pr.j);
+    b.center = a.center + minimum_image(b.center - a.center, w.cell().width_m, w.cell().height_m);
+    if (std::abs(cross(a.axis, b.axis)) > 0.1 || facing_region(a, b).empty()) continue;
+    const Vec2 nb(-b.axis.y(), b.axis.x());
+    r.face_gaps_m.push_back(std::abs((a.center - b.center).dot(nb)) - w.thickness_m());
+  }
+  return r;
+}
+
+}  // namespace claydem::dem

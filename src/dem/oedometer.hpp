@@ -1,0 +1,45 @@
+#pragma once
+// One-dimensional compression through stress stages (docs/dem.md, "Oedometer"). Each stage
+// sets the servo's target sigma_v and runs until the servo is within tolerance, the unbalanced
+// force is small and the kinetic energy negligible, or until its step budget is spent, in which
+// case the stage is reported as NOT converged.
+#include <functional>
+#include <vector>
+
+#include "dem/world.hpp"
+
+namespace claydem::dem {
+
+struct StageControl {
+  double servo_tolerance = 0.01;            // |sigma_yy / target - 1|
+  double max_unbalanced_force_ratio = 1e-3; // mean |F_i| / (target x mean L)
+  double max_kinetic_energy_ratio = 1e-9;   // kinetic energy / (target x cell area)
+  long max_steps = 200000;
+  long min_steps = 1000;
+  long check_every = 200;
+  double servo_strain_per_step = 1e-5;  // strain per step at 100 % stress error
+  // Double layer: drop pairs whose pressure is below this fraction of the stage's target.
+  double cutoff_pressure_fraction = 1e-3;
+};
+
+struct StageRecord {
+  int stage = 0;
+  double target_pa = 0.0;
+  double sigma_v_pa = 0.0, sigma_h_pa = 0.0;
+  double void_ratio = 0.0, coordination = 0.0;
+  double order_parameter = 0.0, principal_angle_rad = 0.0;  // fabric of the axes
+  double contact_share = 0.0;  // fraction of sigma_v carried by mechanical contacts
+  double cutoff_half_gap_m = 0.0, cutoff_pressure_pa = 0.0;
+  std::vector<double> face_gaps_m;  // surface gaps of near-parallel facing neighbours
+  bool converged = false;
+  long steps = 0;
+  double unbalanced_force_ratio = 0.0, kinetic_energy_ratio = 0.0;
+};
+
+// Runs one stage; when `ddl_law` is set, re-cuts the double layer for this stage's target.
+StageRecord run_stage(World& world, int index, double target_pa, const StageControl& control);
+
+// Fabric: S = |<exp(2 i theta)>| and the principal direction (1/2) arg <exp(2 i theta)>.
+void orientation_fabric(const Platelets& p, double& order, double& angle_rad);
+
+}  // namespace claydem::dem
