@@ -1,9 +1,9 @@
 #include "dem/neighbor.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
-
-#include <fmt/format.h>
 
 #include "pb/error.hpp"
 

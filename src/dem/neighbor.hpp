@@ -35,8 +35,7 @@ class NeighborList {
   }
   bool rebuild_due(double worst_end_displacement_m, const PeriodicCell& cell) const {
     // Two ends approaching each other, plus the change of separations by the cell's strain.
-    const double strain =
-        std::abs(cell.height_m / reference_height_m - 1.0) * reach_y_m;
+    const double strain = std::abs(cell.height_m / reference_height_m - 1.0) * reach_y_m;
     return 2.0 * worst_end_displacement_m + strain >= skin_m;
   }
 

@@ -37,9 +37,8 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c)
     const double p_cut = c.cutoff_pressure_fraction * target;
     const auto& law = *cut.law;
     const double lo = cut.floor_half_gap_m, hi = 1e-5;
-    cut.cutoff_half_gap_m = law.pressure_pa(hi) >= p_cut
-                                ? hi
-                                : pb::half_gap_for_pressure(law, p_cut, lo, hi, 1e-6);
+    cut.cutoff_half_gap_m =
+        law.pressure_pa(hi) >= p_cut ? hi : pb::half_gap_for_pressure(law, p_cut, lo, hi, 1e-6);
     r.cutoff_half_gap_m = cut.cutoff_half_gap_m;
     r.cutoff_pressure_pa = law.pressure_pa(cut.cutoff_half_gap_m);
     w.set_double_layer(cut);

@@ -11,9 +11,9 @@
 namespace claydem::dem {
 
 struct StageControl {
-  double servo_tolerance = 0.01;            // |sigma_yy / target - 1|
-  double max_unbalanced_force_ratio = 1e-3; // mean |F_i| / (target x mean L)
-  double max_kinetic_energy_ratio = 1e-9;   // kinetic energy / (target x cell area)
+  double servo_tolerance = 0.01;             // |sigma_yy / target - 1|
+  double max_unbalanced_force_ratio = 1e-3;  // mean |F_i| / (target x mean L)
+  double max_kinetic_energy_ratio = 1e-9;    // kinetic energy / (target x cell area)
   long max_steps = 200000;
   long min_steps = 1000;
   long check_every = 200;

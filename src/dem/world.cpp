@@ -67,8 +67,9 @@ void World::update_time_step() {
     dt_ = dt_contact_;
     return;
   }
-  const double omega = std::sqrt(12.0 * ddl_stiffness_over_mass_ *
-                                 (1.0 + 0.25 * max_length_ * max_length_ * min_mass_ / min_inertia_));
+  const double omega =
+      std::sqrt(12.0 * ddl_stiffness_over_mass_ *
+                (1.0 + 0.25 * max_length_ * max_length_ * min_mass_ / min_inertia_));
   dt_ = std::min(dt_contact_, numerics_.time_step_factor * 2.0 / omega);
 }
 
@@ -301,52 +302,82 @@ void World::compute_forces() {
 
 void World::add_double_layer(long a, std::vector<Vec2>& force, std::vector<double>& torque,
                              double& vxx, double& vyy, double& vxy, double& k_over_m) const {
-  static constexpr double kNode[4] = {-0.8611363115940526, -0.3399810435848563,
-                                      0.3399810435848563, 0.8611363115940526};
-  static constexpr double kWeight[4] = {0.3478548451374538, 0.6521451548625461,
-                                        0.6521451548625461, 0.3478548451374538};
+  static constexpr double kNode[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
+                                      0.8611363115940526};
+  static constexpr double kWeight[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
+                                        0.3478548451374538};
   const DoubleLayer& ddl = *ddl_;
   const Vec2 ca = p_.position_m[a], ua = axes_[a];
   const Vec2 na(-ua.y(), ua.x());
   const double la = p_.length_m[a], panel = la / ddl.panels;
+  // Candidates on each side of a, with the span of a's axis they cover and a lower bound on
+  // their distance from a's line (at one of their ends), sorted by that bound: a ray stops
+  // searching once the bound exceeds the nearest hit so far.
+  struct Candidate {
+    long b;
+    Vec2 cb, ub;
+    double half, s_lo, s_hi, d_lo;
+  };
+  thread_local std::vector<Candidate> sides[2];
+  sides[0].clear();
+  sides[1].clear();
+  for (std::uint32_t e = adjacency_offset_[a]; e < adjacency_offset_[a + 1]; ++e) {
+    const long b = adjacency_[e];
+    const Vec2 cb = ca + minimum_image(p_.position_m[b] - ca, cell_.width_m, cell_.height_m);
+    const Vec2 ub = axes_[b];
+    const double half = 0.5 * p_.length_m[b];
+    const Vec2 e1 = cb - half * ub - ca, e2 = cb + half * ub - ca;
+    const double d1 = e1.dot(na), d2 = e2.dot(na);
+    const double s_lo = std::max(-0.5 * la, std::min(e1.dot(ua), e2.dot(ua)));
+    const double s_hi = std::min(0.5 * la, std::max(e1.dot(ua), e2.dot(ua)));
+    if (s_lo > s_hi) continue;  // no part of b faces a
+    const bool crosses = (d1 > 0) != (d2 > 0);
+    const double d_lo = crosses ? 0.0 : std::min(std::abs(d1), std::abs(d2));
+    if (d1 < 0 || d2 < 0) sides[0].push_back({b, cb, ub, half, s_lo, s_hi, d_lo});
+    if (d1 > 0 || d2 > 0) sides[1].push_back({b, cb, ub, half, s_lo, s_hi, d_lo});
+  }
+  for (auto& list : sides) {
+    std::sort(list.begin(), list.end(), [](const Candidate& x, const Candidate& y) {
+      return x.d_lo < y.d_lo || (x.d_lo == y.d_lo && x.b < y.b);
+    });
+  }
   double stiffness = 0.0;
-  for (int side = -1; side <= 1; side += 2) {
-    const Vec2 m = static_cast<double>(side) * na;  // ray direction, away from the face
+  for (int side = 0; side < 2; ++side) {
+    const Vec2 m = (side == 0 ? -1.0 : 1.0) * na;  // ray direction, away from the face
+    const auto& list = sides[side];
+    if (list.empty()) continue;
     for (int q = 0; q < ddl.panels; ++q) {
       for (int g = 0; g < 4; ++g) {
         const double s = -0.5 * la + panel * (q + 0.5 + 0.5 * kNode[g]);
         const Vec2 x = ca + s * ua;
         // The nearest neighbour hit by the ray within its length: it shields the others.
         double best = HUGE_VAL;
-        long hit_b = -1;
-        Vec2 hit_c;
-        for (std::uint32_t e = adjacency_offset_[a]; e < adjacency_offset_[a + 1]; ++e) {
-          const long b = adjacency_[e];
-          const Vec2 cb = ca + minimum_image(p_.position_m[b] - ca, cell_.width_m, cell_.height_m);
-          const Vec2 ub = axes_[b];
-          const double det = cross(m, ub);
+        const Candidate* hit = nullptr;
+        for (const auto& c : list) {
+          if (c.d_lo >= best) break;
+          if (s < c.s_lo || s > c.s_hi) continue;
+          const double det = cross(m, c.ub);
           if (std::abs(det) < 1e-9) continue;  // b lies along the ray
-          const Vec2 r = cb - x;
-          const double lambda = cross(r, ub) / det, mu = cross(r, m) / det;
-          if (lambda > 0.0 && lambda < best && std::abs(mu) <= 0.5 * p_.length_m[b]) {
+          const Vec2 r = c.cb - x;
+          const double lambda = cross(r, c.ub) / det, mu = cross(r, m) / det;
+          if (lambda > 0.0 && lambda < best && std::abs(mu) <= c.half) {
             best = lambda;
-            hit_b = b;
-            hit_c = cb;
+            hit = &c;
           }
         }
-        if (hit_b < 0) continue;
+        if (!hit) continue;
         const double h = 0.5 * (best - thickness_m_);
         if (h > ddl.cutoff_half_gap_m) continue;
         const pb::PressureSample ps = ddl.law->evaluate(std::max(h, ddl.floor_half_gap_m));
         // Half weight: the neighbour samples the same gap from its side.
         const double w = 0.5 * 0.5 * panel * kWeight[g];
         const Vec2 f = -(ps.pressure_pa * w) * m;  // on a, pushed away from b
-        const Vec2 hit = x + best * m;
+        const Vec2 point_b = x + best * m;
         force[a] += f;
         torque[a] += cross(x - ca, f);
-        force[hit_b] -= f;
-        torque[hit_b] -= cross(hit - hit_c, f);
-        const Vec2 branch = hit_c - ca;  // Love-Weber, as for pairs
+        force[hit->b] -= f;
+        torque[hit->b] -= cross(point_b - hit->cb, f);
+        const Vec2 branch = hit->cb - ca;  // Love-Weber, as for pairs
         vxx -= f.x() * branch.x();
         vyy -= f.y() * branch.y();
         vxy -= 0.5 * (f.x() * branch.y() + f.y() * branch.x());

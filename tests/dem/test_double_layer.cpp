@@ -1,12 +1,13 @@
-// The double layer in the DEM against the PB module: a parallel stack of long platelets set at
-// the Gouy-Chapman spacing, Pi(d) = sigma_v, must carry sigma_v through its double layers
-// (virial stress) and hold the void ratio e = 2d/t, within 0.5 %. (The full loading path
-// through stages is issue 4's remaining work: see docs/dem.md.)
+// The double layer in the DEM against the PB module (issue 4, verification 1): an ordered,
+// periodic, frictionless stack of parallel platelets loaded through the stress stages 10 kPa
+// .. 10 MPa (doubling) must reproduce the Gouy-Chapman void ratio e = 2d/t, Pi(d) = sigma_v,
+// within 0.5 % at every stage.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <vector>
 
 #include "dem/oedometer.hpp"
 #include "pb/pressure_law.hpp"
@@ -15,17 +16,18 @@ using namespace claydem;
 using namespace claydem::dem;
 
 namespace {
-constexpr double kT = 1e-9, kL = 1e-6, kRho = 2750.0;
+constexpr double kT = 1e-9, kL = 2e-6, kRho = 2750.0;
 
 struct StackCase {
   const char* electrolyte;
   double eps_r;
 };
 
-// rows of three platelets of length L end to end (1.5 t gaps), alternate rows offset by L/2,
+// rows of three platelets of length L = 2 um end to end (1.1 t gaps: the uncovered share of a
+// row, 0.06 %, is the geometric error of the check), alternate rows offset by L/2,
 // rows 2 d0 + t apart.
 World parallel_stack(int rows, double d0, std::shared_ptr<const pb::PressureLaw> law) {
-  const double gap = 1.5 * kT, width = 3 * (kL + gap);
+  const double gap = 1.1 * kT, width = 3 * (kL + gap);
   Platelets p;
   p.resize(3 * rows);
   for (int r = 0; r < rows; ++r)
@@ -36,8 +38,10 @@ World parallel_stack(int rows, double d0, std::shared_ptr<const pb::PressureLaw>
     }
   ContactLaw contact;
   contact.friction = 0.0;  // the verification switches friction off
-  contact.normal_stiffness_pa = 1e7;  // never engaged: the double layer keeps the plates apart
-  contact.tangential_stiffness_pa = 5e6;
+  // Never engaged (the double layer keeps the plates apart); soft, so that the time step is
+  // set by the double layer.
+  contact.normal_stiffness_pa = 1e5;
+  contact.tangential_stiffness_pa = 5e4;
   contact.damping_ratio = 0.3;
   Numerics num;
   num.damping = Damping::local;
@@ -59,36 +63,159 @@ TEST_P(ParallelStack, ReproducesGouyChapmanVoidRatio) {
   fluid.eps_r = GetParam().eps_r;
   fluid.ions = pb::parse_electrolyte(GetParam().electrolyte, 0.0);
   const pb::Surface surface = pb::Surface::from_cec(1.0, 800.0);
-  auto table = std::make_shared<pb::TabulatedPressureLaw>(pb::TabulatedPressureLaw::exact(fluid, surface));
+  auto table =
+      std::make_shared<pb::TabulatedPressureLaw>(pb::TabulatedPressureLaw::exact(fluid, surface));
   auto theory_d = [&](double sigma) {
-    return pb::half_gap_for_pressure(*table, sigma, table->min_half_gap_m(), table->max_half_gap_m());
+    return pb::half_gap_for_pressure(*table, sigma, table->min_half_gap_m(),
+                                     table->max_half_gap_m());
   };
-  for (double sigma : {1e4, 1e6}) {
-    const double d = theory_d(sigma);
-    // Enough rows that the cell is more than twice the double layer's reach at this stage's
-    // cutoff (where Pi falls to 1e-3 sigma).
+  std::vector<double> stages;
+  for (double sigma = 1e4; sigma < 1.1e7; sigma *= 2) stages.push_back(sigma);
+  // Rows enough that the cell is more than twice the double layer's reach at every stage's
+  // cutoff (where Pi falls to 1e-3 sigma): the highest stage needs most.
+  int rows = 16;
+  for (double sigma : stages) {
     const double reach = 2 * theory_d(1e-3 * sigma) + 2.5 * kT;
-    const int rows = std::max(16, static_cast<int>(std::ceil(2.2 * reach / (2 * d + kT))));
-    World w = parallel_stack(rows, d, table);
-    // The double layers alone carry the load: the virial stress is Pi(d) up to the end gaps
-    // (3 gaps of 1.5 t per 3 L of row: 0.15 %).
-    EXPECT_NEAR(w.stress().yy / sigma, 1.0, 0.005) << GetParam().electrolyte << " at " << sigma;
-    StageControl control;
-    control.min_steps = 400;
-    control.max_steps = 2000;
-    control.check_every = 200;
-    control.servo_tolerance = 0.005;
-    const StageRecord r = run_stage(w, 0, sigma, control);
-    EXPECT_TRUE(r.converged) << GetParam().electrolyte << " at " << sigma << " Pa";
-    EXPECT_NEAR(r.void_ratio / (2 * d / kT), 1.0, 0.005)
-        << GetParam().electrolyte << " eps " << GetParam().eps_r << " at " << sigma << " Pa";
-    EXPECT_LT(r.contact_share, 1e-9);
-    EXPECT_NEAR(r.sigma_h_pa, 0.0, 1e-6 * sigma);  // no lateral stress in a flat stack
-    for (double g : r.face_gaps_m) EXPECT_GT(g, 1.9 * d * 0.99);  // nearest gaps are 2d
+    rows = std::max(rows, static_cast<int>(std::ceil(2.2 * reach / (2 * theory_d(sigma) + kT))));
   }
+  World w = parallel_stack(rows, theory_d(stages.front()), table);
+  StageControl control;
+  control.servo_strain_per_step = 1e-3;
+  control.servo_tolerance = 0.002;
+  control.min_steps = 500;
+  control.check_every = 250;
+  control.max_steps = 40000;
+  double worst = 0.0;
+  for (size_t k = 0; k < stages.size(); ++k) {
+    const double sigma = stages[k];
+    const StageRecord r = run_stage(w, static_cast<int>(k), sigma, control);
+    const double e_theory = 2 * theory_d(sigma) / kT;
+    worst = std::max(worst, std::abs(r.void_ratio / e_theory - 1));
+    EXPECT_TRUE(r.converged) << GetParam().electrolyte << " at " << sigma << " Pa after "
+                             << r.steps;
+    EXPECT_NEAR(r.void_ratio / e_theory, 1.0, 0.005)
+        << GetParam().electrolyte << " eps " << GetParam().eps_r << " at " << sigma << " Pa";
+    EXPECT_LT(r.contact_share, 1e-9);              // the double layer carries the load
+    EXPECT_NEAR(r.sigma_h_pa, 0.0, 1e-6 * sigma);  // no lateral stress in a flat stack
+  }
+  RecordProperty("worst_relative_void_ratio_error", std::to_string(worst));
 }
 
 INSTANTIATE_TEST_SUITE_P(Fluids, ParallelStack,
-                         ::testing::Values(StackCase{"NaCl:1e-4", 78.54}, StackCase{"NaCl:1e-3", 78.54},
-                                           StackCase{"NaCl:1e-2", 78.54}, StackCase{"CaCl2:1e-3", 78.54},
+                         ::testing::Values(StackCase{"NaCl:1e-4", 78.54},
+                                           StackCase{"NaCl:1e-3", 78.54},
+                                           StackCase{"NaCl:1e-2", 78.54},
+                                           StackCase{"CaCl2:1e-3", 78.54},
                                            StackCase{"NaCl:1e-3", 40.0}));
+
+namespace {
+// Two parallel platelets of length L, the lower one 1e12 times heavier, in a cell big enough
+// that no image interacts; the upper one is pushed down by force_n_per_m.
+struct Pair {
+  std::shared_ptr<pb::TabulatedPressureLaw> law;
+  std::unique_ptr<World> world;
+};
+// The upper one may be tilted anticlockwise by tilt_rad, with its lower (left) end kept at the
+// given half-gap: the closest approach stays fixed.
+Pair two_platelets(double half_gap_m, double tilt_rad, const char* salt = "NaCl:1e-3") {
+  pb::Fluid fluid;
+  fluid.ions = pb::parse_electrolyte(salt, 0.0);
+  auto law = std::make_shared<pb::TabulatedPressureLaw>(
+      pb::TabulatedPressureLaw::exact(fluid, pb::Surface::from_cec(1.0, 800.0)));
+  const double length = 200e-9;
+  Platelets p;
+  p.resize(2);
+  p.position_m = {Vec2(400e-9, 400e-9),
+                  Vec2(400e-9, 400e-9 + kT + 2 * half_gap_m + 0.5 * length * std::sin(tilt_rad))};
+  p.angle_rad = {0.0, tilt_rad};
+  p.length_m = {length, length};
+  ContactLaw contact;
+  contact.friction = 0.0;
+  Numerics num;
+  num.damping = Damping::local;
+  num.damping_coefficient = 0.7;
+  auto w = std::make_unique<World>(p, PeriodicCell{800e-9, 800e-9}, kT, kRho, contact, num);
+  DoubleLayer ddl;
+  ddl.law = law;
+  ddl.cutoff_half_gap_m = 60e-9;
+  ddl.floor_half_gap_m = 0.05e-9;
+  ddl.panels = 16;
+  w->set_double_layer(ddl);
+  return {law, std::move(w)};
+}
+}  // namespace
+
+// Verification 2: under a normal force per length F, two platelets settle at the half-gap the
+// PB module gives for the pressure F / L.
+TEST(DoubleLayerPair, SettlesAtThePbHalfGap) {
+  for (double pressure : {2e4, 1e6}) {  // soft and stiff double layer
+    const double length = 200e-9;
+    auto pair = two_platelets(5e-9, 0.0);
+    World& w = *pair.world;
+    w.platelets().mass_kg_per_m[0] *= 1e12;
+    w.platelets().inertia_kg_m[0] *= 1e12;
+    w.platelets().external_force_n_per_m[1] = Vec2(0.0, -pressure * length);
+    w.refresh_forces();
+    for (int k = 0; k < 400 && !(w.platelets().kinetic_energy_j_per_m() < 1e-40 && k > 20); ++k) {
+      w.run(500);
+    }
+    const double gap = w.platelets().position_m[1].y() - w.platelets().position_m[0].y() - kT;
+    const double expected = pb::half_gap_for_pressure(
+        *pair.law, pressure, pair.law->min_half_gap_m(), pair.law->max_half_gap_m());
+    EXPECT_NEAR(0.5 * gap / expected, 1.0, 0.005) << pressure << " Pa";
+    EXPECT_NEAR(w.platelets().angle_rad[1], 0.0, 1e-9);
+  }
+}
+
+// Inclined platelets at the same closest approach: the repulsion falls with the inclination and
+// its line of action moves toward the closer ends (Anandarajah & Lu 1991).
+TEST(DoubleLayerPair, InclinationLowersTheForceAndMovesItTowardTheCloserEnds) {
+  double last_force = HUGE_VAL, last_arm = -1.0;
+  for (double degrees : {0.0, 1.0, 2.0, 4.0}) {
+    auto pair = two_platelets(3e-9, degrees * M_PI / 180.0);
+    const World& w = *pair.world;
+    // Tilted anticlockwise about its centre, the upper platelet's left end is the closer one.
+    const double force = w.platelets().force_n_per_m[1].y();
+    const double arm =
+        -w.platelets().torque_n[1] / force;  // lever of the resultant from the centre
+    EXPECT_GT(force, 0.0);
+    EXPECT_LT(force, last_force) << degrees;
+    if (degrees == 0.0) {
+      EXPECT_NEAR(arm, 0.0, 1e-12);
+    } else {
+      EXPECT_GT(arm, last_arm) << degrees;  // the resultant moves toward the closer (left) end
+    }
+    // Equal and opposite, and the moments balance about any point (one line of action).
+    EXPECT_NEAR((w.platelets().force_n_per_m[0] + w.platelets().force_n_per_m[1]).norm(), 0.0,
+                1e-12 * force);
+    const Vec2 c0 = w.platelets().position_m[0], c1 = w.platelets().position_m[1];
+    const double total_moment = w.platelets().torque_n[0] + w.platelets().torque_n[1] +
+                                cross(c1 - c0, w.platelets().force_n_per_m[1]);
+    EXPECT_NEAR(total_moment, 0.0, 1e-9 * force * 200e-9);
+    last_force = force;
+    last_arm = arm;
+  }
+}
+
+// The time step follows the double layer's stiffness: as the gap closes dPi/dh grows and dt
+// falls below the contact law's, to factor x 2 / omega of the stiffest sampled mode.
+TEST(DoubleLayerPair, TimeStepFollowsTheDoubleLayerStiffness) {
+  auto far = two_platelets(20e-9, 0.0);
+  auto near = two_platelets(0.3e-9, 0.0);
+  EXPECT_LT(near.world->time_step_s(), 0.7 * far.world->time_step_s());
+  // Independent bound: the pair's stiffness from the law's slope, k = |dPi/dh| L / 2 per
+  // platelet side, sampled twice; omega^2 = 12 (2k/m)(1 + 3) for a rod.
+  const double length = 200e-9, m = kRho * length * kT;
+  const double k = 0.5 * std::abs(near.law->evaluate(0.3e-9).dpressure_dh_pa_per_m) * length * 0.5;
+  const double omega = std::sqrt(12.0 * 2.0 * k / m * 4.0);
+  EXPECT_NEAR(near.world->time_step_s() / (0.5 * 2.0 / omega), 1.0, 0.02);
+  // And it is stable: pushed hard at a small gap, the pair settles instead of blowing up.
+  World& w = *near.world;
+  w.platelets().mass_kg_per_m[0] *= 1e12;
+  w.platelets().inertia_kg_m[0] *= 1e12;
+  w.platelets().external_force_n_per_m[1] = Vec2(0.0, -near.law->pressure_pa(0.2e-9) * length);
+  w.refresh_forces();
+  EXPECT_NO_THROW(w.run(20000));
+  const double gap = w.platelets().position_m[1].y() - w.platelets().position_m[0].y() - kT;
+  EXPECT_NEAR(0.5 * gap / 0.2e-9, 1.0, 0.01);
+}
