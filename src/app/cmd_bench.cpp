@@ -4,12 +4,31 @@
 
 #include <chrono>
 #include <memory>
+#include <string>
 
 #include "app/commands.hpp"
 #include "dem/scenes.hpp"
 #include "pb/error.hpp"
 
 namespace claydem::app {
+
+namespace {
+void report(dem::World& world, const char* scene, int n, long steps, int threads, long warmup) {
+  world.run(warmup);  // untimed: the lattice's initial tilts relax first
+  const long builds0 = world.neighbors().builds;
+  const auto start = std::chrono::steady_clock::now();
+  world.run(steps);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double rate = static_cast<double>(n) * static_cast<double>(steps) / seconds;
+  fmt::print("scene: {}, {} platelets, {} steps, {} thread(s)\n", scene, n, steps, threads);
+  fmt::print("dt {:.4g} s, sigma_yy {:.4g} Pa, coordination {:.3f}, list pairs {}, rebuilds {}\n",
+             world.time_step_s(), world.stress().yy, world.coordination(),
+             world.neighbors().pairs.size(), world.neighbors().builds - builds0);
+  fmt::print("wall {:.4f} s\n", seconds);
+  fmt::print("platelet_steps_per_s={:.6g}\n", rate);
+}
+}  // namespace
 
 void add_bench_command(CLI::App& app) {
   auto* bench = app.add_subcommand("bench", "timed benchmark scenes");
@@ -28,21 +47,28 @@ void add_bench_command(CLI::App& app) {
     if (*threads < 1) throw InputError("--threads must be at least 1");
     if (*warmup < 0) throw InputError("--warmup must be at least 0");
     auto world = dem::contact_benchmark_scene(*n, *threads);
-    // Untimed warm-up: the lattice's initial tilts relax in the first few hundred steps, with
-    // list rebuilds that are not the steady state being measured.
-    world->run(*warmup);
-    const long builds0 = world->neighbors().builds;
-    const auto start = std::chrono::steady_clock::now();
-    world->run(*steps);
-    const double seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const double rate = static_cast<double>(*n) * static_cast<double>(*steps) / seconds;
-    fmt::print("scene: contact, {} platelets, {} steps, {} thread(s)\n", *n, *steps, *threads);
-    fmt::print("dt {:.4g} s, sigma_yy {:.4g} Pa, coordination {:.3f}, list pairs {}, rebuilds {}\n",
-               world->time_step_s(), world->stress().yy, world->coordination(),
-               world->neighbors().pairs.size(), world->neighbors().builds - builds0);
-    fmt::print("wall {:.4f} s\n", seconds);
-    fmt::print("platelet_steps_per_s={:.6g}\n", rate);
+    report(*world, "contact", *n, *steps, *threads, *warmup);
+  });
+
+  auto* ddl = bench->add_subcommand("ddl", "the lattice at a mid-stage density with the double layer");
+  auto dn = std::make_shared<int>(1000), dthreads = std::make_shared<int>(1);
+  auto dsteps = std::make_shared<long>(500), dwarm = std::make_shared<long>(100);
+  auto with = std::make_shared<std::string>("on");
+  ddl->add_option("--platelets", *dn, "number of platelets")->capture_default_str();
+  ddl->add_option("--steps", *dsteps, "time steps to time")->capture_default_str();
+  ddl->add_option("--threads", *dthreads, "OpenMP threads")->capture_default_str();
+  ddl->add_option("--warmup", *dwarm, "untimed steps before timing")->capture_default_str();
+  ddl->add_option("--double-layer", *with, "on, or off for the contact-only cost of the same scene")
+      ->check(CLI::IsMember({"on", "off"}))
+      ->capture_default_str();
+  ddl->callback([=] {
+    if (*dn < 32) throw InputError("--platelets must be at least 32");
+    if (*dsteps < 1) throw InputError("--steps must be at least 1");
+    if (*dthreads < 1) throw InputError("--threads must be at least 1");
+    if (*dwarm < 0) throw InputError("--warmup must be at least 0");
+    auto world = dem::ddl_benchmark_scene(*dn, *dthreads, *with == "on");
+    report(*world, *with == "on" ? "ddl" : "ddl scene, contact only", *dn, *dsteps, *dthreads,
+           *dwarm);
   });
 }
 

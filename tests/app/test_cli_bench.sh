@@ -13,6 +13,10 @@ out=$("$exe" bench contact --platelets 256 --steps 20 --warmup 0 --threads 2)
 rc=$?
 check "bench runs" test "$rc" -eq 0
 check "last line" bash -c "printf '%s\n' \"\$1\" | tail -1 | grep -Eq '^platelet_steps_per_s=[0-9.e+]+$'" _ "$out"
+out=$("$exe" bench ddl --platelets 1000 --steps 2 --warmup 0)
+check "ddl bench last line" bash -c "printf '%s\n' \"\$1\" | tail -1 | grep -Eq '^platelet_steps_per_s=[0-9.e+]+$'" _ "$out"
+"$exe" bench ddl --double-layer maybe >/dev/null 2>&1
+check "ddl bad switch exits 2" test $? -eq 2
 "$exe" bench contact --platelets 10 >/dev/null 2>&1
 check "too few platelets exits 2" test $? -eq 2
 "$exe" bench contact --threads 0 >/dev/null 2>&1
