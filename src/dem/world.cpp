@@ -496,7 +496,70 @@ void get_vec(std::istream& in, std::vector<T>& v) {
   v.resize(n);
   in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
 }
+
+struct Writer {
+  std::ostream& o;
+  template <class T>
+  void value(T& v) {
+    put(o, v);
+  }
+  template <class T>
+  void array(std::vector<T>& v) {
+    put_vec(o, v);
+  }
+};
+struct Reader {
+  std::istream& in;
+  template <class T>
+  void value(T& v) {
+    get(in, v);
+  }
+  template <class T>
+  void array(std::vector<T>& v) {
+    get_vec(in, v);
+  }
+};
 }  // namespace
+
+// The one list of what a checkpoint holds, for writing and reading alike.
+template <class Archive>
+void World::serialize_state(Archive& ar) {
+  ar.value(step_);
+  ar.value(time_s_);
+  ar.value(dt_);
+  ar.value(cell_);
+  ar.value(control_);
+  ar.value(servo_);
+  ar.array(p_.position_m);
+  ar.array(p_.angle_rad);
+  ar.array(p_.length_m);
+  ar.array(p_.velocity_m_per_s);
+  ar.array(p_.angular_velocity_rad_per_s);
+  ar.array(p_.force_n_per_m);
+  ar.array(p_.torque_n);
+  ar.array(p_.external_force_n_per_m);
+  ar.array(p_.mass_kg_per_m);
+  ar.array(p_.inertia_kg_m);
+  ar.array(neighbors_.pairs);
+  ar.array(neighbors_.reference_position_m);
+  ar.array(neighbors_.reference_angle_rad);
+  ar.value(neighbors_.reference_height_m);
+  ar.value(neighbors_.range_m);
+  ar.value(neighbors_.skin_m);
+  ar.value(neighbors_.reach_x_m);
+  ar.value(neighbors_.reach_y_m);
+  ar.value(neighbors_.builds);
+  ar.value(virial_xx_);
+  ar.value(virial_yy_);
+  ar.value(virial_xy_);
+  ar.value(coordination_);
+  ar.value(max_overlap_m_);
+  ar.value(sum_normal_force_);
+  ar.value(contacts_);
+  ar.value(contact_virial_yy_);
+  ar.value(ddl_virial_yy_);
+  ar.value(ddl_stiffness_over_mass_);
+}
 
 void World::save_checkpoint(const std::string& path) const {
   const std::string tmp = path + ".tmp";
@@ -504,41 +567,9 @@ void World::save_checkpoint(const std::string& path) const {
     std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
     if (!o) throw InputError(fmt::format("{}: cannot open for writing", tmp));
     o.write(kMagic, sizeof kMagic);
-    put(o, step_);
-    put(o, time_s_);
-    put(o, dt_);
-    put(o, cell_);
-    put(o, control_);
-    put(o, servo_);
-    put_vec(o, p_.position_m);
-    put_vec(o, p_.angle_rad);
-    put_vec(o, p_.length_m);
-    put_vec(o, p_.velocity_m_per_s);
-    put_vec(o, p_.angular_velocity_rad_per_s);
-    put_vec(o, p_.force_n_per_m);
-    put_vec(o, p_.torque_n);
-    put_vec(o, p_.external_force_n_per_m);
-    put_vec(o, p_.mass_kg_per_m);
-    put_vec(o, p_.inertia_kg_m);
-    put_vec(o, neighbors_.pairs);
-    put_vec(o, neighbors_.reference_position_m);
-    put_vec(o, neighbors_.reference_angle_rad);
-    put(o, neighbors_.reference_height_m);
-    put(o, neighbors_.range_m);
-    put(o, neighbors_.skin_m);
-    put(o, neighbors_.reach_x_m);
-    put(o, neighbors_.reach_y_m);
-    put(o, neighbors_.builds);
-    put(o, virial_xx_);
-    put(o, virial_yy_);
-    put(o, virial_xy_);
-    put(o, coordination_);
-    put(o, max_overlap_m_);
-    put(o, sum_normal_force_);
-    put(o, contacts_);
-    put(o, contact_virial_yy_);
-    put(o, ddl_virial_yy_);
-    put(o, ddl_stiffness_over_mass_);
+    Writer writer{o};
+    // serialize_state only reads the world when given a Writer.
+    const_cast<World*>(this)->serialize_state(writer);
     std::ostringstream rng_text;
     rng_text << rng_;
     const std::string r = rng_text.str();
@@ -560,41 +591,8 @@ void World::load_checkpoint(const std::string& path) {
   if (std::string(magic, 15) != std::string(kMagic, 15)) {
     throw InputError(fmt::format("{}: not a claydem checkpoint (version 3)", path));
   }
-  get(in, step_);
-  get(in, time_s_);
-  get(in, dt_);
-  get(in, cell_);
-  get(in, control_);
-  get(in, servo_);
-  get_vec(in, p_.position_m);
-  get_vec(in, p_.angle_rad);
-  get_vec(in, p_.length_m);
-  get_vec(in, p_.velocity_m_per_s);
-  get_vec(in, p_.angular_velocity_rad_per_s);
-  get_vec(in, p_.force_n_per_m);
-  get_vec(in, p_.torque_n);
-  get_vec(in, p_.external_force_n_per_m);
-  get_vec(in, p_.mass_kg_per_m);
-  get_vec(in, p_.inertia_kg_m);
-  get_vec(in, neighbors_.pairs);
-  get_vec(in, neighbors_.reference_position_m);
-  get_vec(in, neighbors_.reference_angle_rad);
-  get(in, neighbors_.reference_height_m);
-  get(in, neighbors_.range_m);
-  get(in, neighbors_.skin_m);
-  get(in, neighbors_.reach_x_m);
-  get(in, neighbors_.reach_y_m);
-  get(in, neighbors_.builds);
-  get(in, virial_xx_);
-  get(in, virial_yy_);
-  get(in, virial_xy_);
-  get(in, coordination_);
-  get(in, max_overlap_m_);
-  get(in, sum_normal_force_);
-  get(in, contacts_);
-  get(in, contact_virial_yy_);
-  get(in, ddl_virial_yy_);
-  get(in, ddl_stiffness_over_mass_);
+  Reader reader{in};
+  serialize_state(reader);
   std::uint64_t n = 0;
   get(in, n);
   std::string r(n, '\0');

@@ -120,6 +120,8 @@ class World {
 
  private:
   void compute_forces();
+  template <class Archive>
+  void serialize_state(Archive& ar);  // everything a checkpoint holds
   void update_time_step();
   void add_double_layer(long a, std::vector<Vec2>& force, std::vector<double>& torque, double& vxx,
                         double& vyy, double& vxy, double& k_over_m) const;
