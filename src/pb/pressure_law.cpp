@@ -2,10 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <exception>
 #include <mutex>
+#include <unordered_map>
 
 #include "pb/constants.hpp"
 #include "pb/error.hpp"
@@ -25,6 +28,34 @@ PressureSample ExactPressureLaw::evaluate(double half_gap_m) const {
 
 std::string ExactPressureLaw::describe() const {
   return fmt::format("exact PB (CVODE), {}", solver_->surface().describe());
+}
+
+// ---------------------------------------------------------------------------------------------
+DirectPressureLaw::DirectPressureLaw(const Fluid& fluid, const Surface& surface,
+                                     SolverOptions options)
+    : fluid_(fluid), surface_(surface), options_(options) {
+  static std::atomic<std::uint64_t> next_id{1};
+  id_ = next_id++;
+  const PlatePairSolver probe(fluid_, surface_, options_);  // validates, and gives the range
+  h_min_m_ = probe.min_half_gap_m();
+  h_max_m_ = probe.max_half_gap_m();
+  kappa_per_m_ = probe.kappa_per_m();
+}
+
+PressureSample DirectPressureLaw::evaluate(double half_gap_m) const {
+  // One solver per thread and law; ids are never reused, so a dead law's entry is never hit.
+  thread_local std::unordered_map<std::uint64_t, std::unique_ptr<PlatePairSolver>> solvers;
+  auto& solver = solvers[id_];
+  if (!solver) solver = std::make_unique<PlatePairSolver>(fluid_, surface_, options_);
+  const double h = std::clamp(half_gap_m, h_min_m_, h_max_m_);
+  const auto r = solver->solve(h);
+  if (half_gap_m <= h_max_m_) return {r.pressure_pa, r.dpressure_dhalf_gap_pa_per_m};
+  const double decay = std::exp(-2.0 * kappa_per_m_ * (half_gap_m - h_max_m_));
+  return {r.pressure_pa * decay, -2.0 * kappa_per_m_ * r.pressure_pa * decay};
+}
+
+std::string DirectPressureLaw::describe() const {
+  return fmt::format("pb-direct: exact PB (CVODE) at every call, {}", surface_.describe());
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -232,15 +263,15 @@ TableError TabulatedPressureLaw::verify(
 }
 
 // ---------------------------------------------------------------------------------------------
-double half_gap_for_pressure(const PressureLaw& law, double pressure_pa, double h_min,
-                             double h_max, double rel_tol) {
+double half_gap_for_pressure(const PressureLaw& law, double pressure_pa, double h_min, double h_max,
+                             double rel_tol) {
   const PressureSample lo_s = law.evaluate(h_min), hi_s = law.evaluate(h_max);
   if (!(pressure_pa <= lo_s.pressure_pa && pressure_pa >= hi_s.pressure_pa)) {
-    throw InputError(fmt::format("pressure {:.6g} Pa is outside what the double layer gives on "
-                                 "the supported half-gaps: {:.6g} Pa (at {:.4g} nm) .. {:.6g} Pa "
-                                 "(at {:.4g} nm)",
-                                 pressure_pa, hi_s.pressure_pa, h_max * 1e9, lo_s.pressure_pa,
-                                 h_min * 1e9));
+    throw InputError(
+        fmt::format("pressure {:.6g} Pa is outside what the double layer gives on "
+                    "the supported half-gaps: {:.6g} Pa (at {:.4g} nm) .. {:.6g} Pa "
+                    "(at {:.4g} nm)",
+                    pressure_pa, hi_s.pressure_pa, h_max * 1e9, lo_s.pressure_pa, h_min * 1e9));
   }
   // f(x) = ln Pi(e^x) - ln P is close to linear in x = ln h at both ends.
   double lo = std::log(h_min), hi = std::log(h_max);

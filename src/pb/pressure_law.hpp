@@ -42,6 +42,23 @@ class ExactPressureLaw final : public PressureLaw {
   std::unique_ptr<PlatePairSolver> solver_;
 };
 
+// An exact CVODE solve at every call, safe to call from several threads at once (each thread
+// keeps its own solver). For `pb-direct` reference runs of the DEM. Beyond the solver's
+// largest half-gap (50 Debye lengths) the pressure decays as exp(-2 K (h - h_max)).
+class DirectPressureLaw final : public PressureLaw {
+ public:
+  DirectPressureLaw(const Fluid& fluid, const Surface& surface, SolverOptions options = {});
+  PressureSample evaluate(double half_gap_m) const override;
+  std::string describe() const override;
+
+ private:
+  Fluid fluid_;
+  Surface surface_;
+  SolverOptions options_;
+  std::uint64_t id_;  // names this law's per-thread solvers
+  double h_min_m_, h_max_m_, kappa_per_m_;
+};
+
 // A u-Kd law applied to a symmetric z:z fluid: Pi = 4 n k_B T sinh^2(u/2). Under constant charge
 // the surface potential follows from u (docs/theory.md, eq. 3.6), solved by fixed-point iteration
 // when the law depends on zs. The slope is a central difference in Kd.

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <vector>
 
@@ -218,4 +219,55 @@ TEST(DoubleLayerPair, TimeStepFollowsTheDoubleLayerStiffness) {
   EXPECT_NO_THROW(w.run(20000));
   const double gap = w.platelets().position_m[1].y() - w.platelets().position_m[0].y() - kT;
   EXPECT_NEAR(0.5 * gap / 0.2e-9, 1.0, 0.01);
+}
+
+// The tabulated law against `pb-direct` (a CVODE solve at every ray) in the loaded stack: at each
+// stage's configuration the two give the same stress to 1e-8, so the stage's void ratio moves
+// by |d ln e / d ln sigma| times that, far below the 1e-6 asked for.
+TEST(DoubleLayerDirect, TabulatedLawMatchesDirectSolvesInTheStack) {
+  pb::Fluid fluid;
+  fluid.ions = pb::parse_electrolyte("NaCl:1e-3", 0.0);
+  const pb::Surface surface = pb::Surface::from_cec(1.0, 800.0);
+  auto table =
+      std::make_shared<pb::TabulatedPressureLaw>(pb::TabulatedPressureLaw::exact(fluid, surface));
+  auto direct = std::make_shared<pb::DirectPressureLaw>(fluid, surface);
+  auto theory_d = [&](double sigma) {
+    return pb::half_gap_for_pressure(*table, sigma, table->min_half_gap_m(),
+                                     table->max_half_gap_m());
+  };
+  const std::vector<double> stages = {1e4, 1e5, 1e6, 1e7};
+  int rows = 16;
+  for (double sigma : stages) {
+    const double reach = 2 * theory_d(1e-3 * sigma) + 2.5 * kT;
+    rows = std::max(rows, static_cast<int>(std::ceil(2.2 * reach / (2 * theory_d(sigma) + kT))));
+  }
+  World w = parallel_stack(rows, theory_d(stages.front()), table);
+  StageControl control;
+  control.servo_strain_per_step = 1e-3;
+  control.servo_tolerance = 0.002;
+  control.min_steps = 500;
+  control.check_every = 250;
+  control.max_steps = 40000;
+  double worst = 0.0;
+  for (size_t k = 0; k < stages.size(); ++k) {
+    const StageRecord r = run_stage(w, static_cast<int>(k), stages[k], control);
+    ASSERT_TRUE(r.converged);
+    DoubleLayer ddl = *w.double_layer();
+    const double with_table = w.stress().yy;
+    const double e_table = w.void_ratio();
+    ddl.law = direct;
+    w.set_double_layer(ddl);  // same configuration, forces from direct solves
+    const double with_direct = w.stress().yy;
+    EXPECT_NEAR(with_direct / with_table, 1.0, 1e-8) << stages[k];
+    worst = std::max(worst, std::abs(with_direct / with_table - 1.0));
+    // |d ln e / d ln sigma| of the theory at this stage, by a finite difference.
+    const double slope =
+        std::abs(std::log(theory_d(1.01 * stages[k]) / theory_d(stages[k])) / std::log(1.01));
+    EXPECT_LT(slope * std::abs(with_direct / with_table - 1.0), 1e-6);
+    EXPECT_EQ(w.void_ratio(), e_table);
+    ddl.law = table;
+    w.set_double_layer(ddl);
+  }
+  RecordProperty("worst_relative_stress_difference", std::to_string(worst));
+  std::printf("tabulated vs pb-direct: worst relative stress difference %.3g\n", worst);
 }
