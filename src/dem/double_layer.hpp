@@ -1,26 +1,60 @@
 #pragma once
 // Double-layer repulsion between platelets (docs/dem.md, "Double layer"). Along each face of a
 // platelet, at Gauss points, a ray along the face normal finds the nearest neighbouring
-// platelet on that side (the others are shielded by it: the double layers of a stack do not
-// reach through a platelet). The local surface gap along the ray gives the half-gap h, and the
-// parallel-plate pressure Pi(h) from the PB module acts along the ray on both platelets, equal
-// and opposite on one line (so momentum and angular momentum are conserved). Both platelets of
-// a gap sample it, each with half weight: for parallel plates the two samplings are identical
-// and sum to Pi times the facing length.
+// platelet on that side; it shields the ones behind it (the double layers of a stack do not
+// reach through a platelet). The local half-gap h = (lambda - t)/2 follows from the distance
+// lambda along the ray, and the sample's energy is w W V(h), with V(h) the integral of 2 Pi
+// from h to the cutoff (the parallel-plate gap energy per unit area) and W a smooth window
+// that fades the sample out at the hit platelet's ends and at steep inclinations. Forces and
+// torques are the exact gradient of that energy, so the interaction conserves energy,
+// momentum and angular momentum. Both platelets of a gap sample it, each with half weight: for
+// parallel plates the two samplings are identical and sum to Pi times the facing length.
 #include <memory>
+#include <vector>
 
 #include "dem/geometry.hpp"
 #include "pb/pressure_law.hpp"
 
 namespace claydem::dem {
 
+// V(h) = integral from h to the cutoff of 2 Pi(h') dh' (J/m^2), from a pressure law: Gauss
+// quadrature between log-spaced nodes, cubic Hermite (V' = -2 Pi) between them. Below the
+// floor Pi is held at Pi(floor), so V grows linearly; beyond the cutoff V = 0.
+class GapEnergy {
+ public:
+  GapEnergy(const pb::PressureLaw& law, double floor_half_gap_m, double cutoff_half_gap_m,
+            int nodes = 400);
+  double operator()(double half_gap_m) const;
+  double cutoff_half_gap_m() const { return cutoff_m_; }
+
+ private:
+  double floor_m_, cutoff_m_, log_floor_, inv_log_step_;
+  std::vector<double> h_, v_, dv_;  // nodes, V, dV/dh
+};
+
 struct DoubleLayer {
   std::shared_ptr<const pb::PressureLaw> law;
   double cutoff_half_gap_m = 0.0;  // no pressure beyond this half-gap
   double floor_half_gap_m = 0.0;   // below this the pressure is held at Pi(floor)
   int panels = 8;                  // per platelet face; 4 Gauss-Legendre points each
+  // Fade-out of a sample near the hit platelet's end (over this length along its axis;
+  // see end_taper_m) and between these |cos| of the inclination (fully on above the upper).
+  double end_taper_m = 0.0;  // 0: half the thickness
+  double inclination_cos_off = 0.25, inclination_cos_on = 0.5;
+  std::shared_ptr<const GapEnergy> energy;  // built by World::set_double_layer
   // Largest segment distance at which it acts: t + 2 cutoff.
   double range_m(double thickness_m) const { return thickness_m + 2.0 * cutoff_half_gap_m; }
 };
+
+// Quintic smoothstep on [0, 1] (0 below, 1 above) and its derivative.
+inline double smoothstep(double z) {
+  if (z <= 0.0) return 0.0;
+  if (z >= 1.0) return 1.0;
+  return z * z * z * (10.0 - 15.0 * z + 6.0 * z * z);
+}
+inline double smoothstep_slope(double z) {
+  if (z <= 0.0 || z >= 1.0) return 0.0;
+  return 30.0 * z * z * (1.0 - z) * (1.0 - z);
+}
 
 }  // namespace claydem::dem

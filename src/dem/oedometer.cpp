@@ -26,7 +26,8 @@ double mean_length(const Platelets& p) {
 }
 }  // namespace
 
-StageRecord run_stage(World& w, int index, double target, const StageControl& c) {
+StageRecord run_stage(World& w, int index, double target, const StageControl& c,
+                      const StageMonitor& monitor) {
   if (!(target > 0.0)) throw InputError("stage stress must be positive");
   StageRecord r;
   r.stage = index;
@@ -43,16 +44,23 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c)
     r.cutoff_pressure_pa = law.pressure_pa(cut.cutoff_half_gap_m);
     w.set_double_layer(cut);
   }
+  if (c.contact_stiffness_to_stress > 0.0) {
+    ContactLaw law = w.contact_law();
+    const double ratio = law.tangential_stiffness_pa / law.normal_stiffness_pa;
+    law.normal_stiffness_pa = c.contact_stiffness_to_stress * target;
+    law.tangential_stiffness_pa = ratio * law.normal_stiffness_pa;
+    w.set_contact_law(law);
+  }
   w.set_height_control(HeightControl::stress_servo);
   auto& servo = w.servo();
   servo.target_sigma_yy_pa = target;
   servo.integral_error_s = 0.0;
   const double l_mean = mean_length(w.platelets());
+  servo.max_strain_rate_per_s =
+      c.inertial_number * std::sqrt(target / c.solid_density_kg_per_m3) / l_mean;
+  servo.proportional_per_s = servo.max_strain_rate_per_s / c.servo_band;
   long steps = 0;
   while (steps < c.max_steps) {
-    // Gains per step, so they follow the adaptive time step.
-    servo.proportional_per_s = c.servo_strain_per_step / w.time_step_s();
-    servo.max_strain_rate_per_s = 10.0 * servo.proportional_per_s;
     w.run(c.check_every);
     steps += c.check_every;
     double unbalanced = 0.0;
@@ -65,6 +73,15 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c)
         r.kinetic_energy_ratio < c.max_kinetic_energy_ratio) {
       r.converged = true;
       break;
+    }
+    if (monitor) {
+      r.steps = steps;
+      r.sigma_v_pa = w.stress().yy;
+      r.void_ratio = w.void_ratio();
+      if (monitor(w, r)) {
+        r.interrupted = true;
+        break;
+      }
     }
   }
   r.steps = steps;

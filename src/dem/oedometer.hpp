@@ -17,7 +17,15 @@ struct StageControl {
   long max_steps = 200000;
   long min_steps = 1000;
   long check_every = 200;
-  double servo_strain_per_step = 1e-5;  // strain per step at 100 % stress error
+  // Loading rate: the servo's largest strain rate is inertial_number x sqrt(sigma_v / rho_s) /
+  // mean L, with the true (unscaled) solid density, reached at servo_band relative stress error.
+  // Halving it, or the mass scale, shows whether the loading is quasi-static.
+  double inertial_number = 1e-3;
+  double servo_band = 0.05;
+  double solid_density_kg_per_m3 = 2750.0;
+  // Contact stiffness kn = this x sigma_v per stage (kt keeps its ratio to kn); 0 keeps the law.
+  // Overlaps stay near (L / t) / ratio of the thickness at every stage.
+  double contact_stiffness_to_stress = 0.0;
   // Double layer: drop pairs whose pressure is below this fraction of the stage's target.
   double cutoff_pressure_fraction = 1e-3;
 };
@@ -32,12 +40,18 @@ struct StageRecord {
   double cutoff_half_gap_m = 0.0, cutoff_pressure_pa = 0.0;
   std::vector<double> face_gaps_m;  // surface gaps of near-parallel facing neighbours
   bool converged = false;
+  bool interrupted = false;  // stopped by the caller's stop test
   long steps = 0;
   double unbalanced_force_ratio = 0.0, kinetic_energy_ratio = 0.0;
 };
 
-// Runs one stage; when `ddl_law` is set, re-cuts the double layer for this stage's target.
-StageRecord run_stage(World& world, int index, double target_pa, const StageControl& control);
+// Called every check_every steps with the stage so far; returning true stops the stage
+// (recorded as interrupted, not converged).
+using StageMonitor = std::function<bool(const World&, const StageRecord&)>;
+
+// Runs one stage; with a double layer, re-cuts it for this stage's target.
+StageRecord run_stage(World& world, int index, double target_pa, const StageControl& control,
+                      const StageMonitor& monitor = {});
 
 // Fabric: S = |<exp(2 i theta)>| and the principal direction (1/2) arg <exp(2 i theta)>.
 void orientation_fabric(const Platelets& p, double& order, double& angle_rad);

@@ -49,12 +49,23 @@ void World::add_law(std::shared_ptr<const PairLaw> law) {
   refresh_forces();
 }
 
+void World::set_contact_law(const ContactLaw& contact) {
+  contact_ = contact;
+  laws_.front() = std::make_shared<ContactPairLaw>(contact_, thickness_m_);
+  dt_contact_ = contact_time_step_s(contact_, min_mass_, min_inertia_, max_length_,
+                                    numerics_.time_step_factor);
+  refresh_forces();
+  update_time_step();
+}
+
 void World::set_double_layer(DoubleLayer ddl) {
   if (!ddl.law) throw InputError("double layer: no pressure law");
   if (!(ddl.cutoff_half_gap_m > 0.0) || ddl.panels < 1) {
     throw InputError("double layer: the cutoff half-gap must be positive and panels >= 1");
   }
   ddl_ = std::move(ddl);
+  ddl_->energy = std::make_shared<GapEnergy>(*ddl_->law, ddl_->floor_half_gap_m,
+                                             ddl_->cutoff_half_gap_m);
   neighbors_.reference_position_m.clear();  // the range has grown
   refresh_forces();
   update_time_step();
@@ -300,13 +311,35 @@ void World::compute_forces() {
   coordination_ = 2.0 * static_cast<double>(contacts) / static_cast<double>(n);
 }
 
+namespace {
+// One ray hit of a double-layer sample: the ray from x = c_a + s u_a along m = side n_a meets
+// b's axis at x + lambda m = c_b + mu u_b; det = m x u_b (|det| = |cos| of the inclination).
+// The gradients of lambda, mu and det with respect to c_b (those with respect to c_a are the
+// negatives), theta_a and theta_b are closed forms of these (docs/dem.md, "Double layer").
+struct RayHit {
+  long b = -1;
+  Vec2 cb, ub;
+  double half = 0.0, lambda = 0.0, mu = 0.0, det = 0.0;
+  double window = 0.0, d_window_d_mu = 0.0, d_window_d_det = 0.0;
+};
+
+struct Gradient {  // of a scalar with respect to c_b, theta_a, theta_b
+  Vec2 cb = Vec2::Zero();
+  double ta = 0.0, tb = 0.0;
+};
+}  // namespace
+
 void World::add_double_layer(long a, std::vector<Vec2>& force, std::vector<double>& torque,
-                             double& vxx, double& vyy, double& vxy, double& k_over_m) const {
+                             double& vxx, double& vyy, double& vxy, double& k_over_m,
+                             double* energy) const {
   static constexpr double kNode[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
                                       0.8611363115940526};
   static constexpr double kWeight[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
                                         0.3478548451374538};
   const DoubleLayer& ddl = *ddl_;
+  const GapEnergy& gap_energy = *ddl.energy;
+  const double taper = ddl.end_taper_m > 0.0 ? ddl.end_taper_m : 0.5 * thickness_m_;
+  const double cos_off = ddl.inclination_cos_off, cos_span = ddl.inclination_cos_on - cos_off;
   const Vec2 ca = p_.position_m[a], ua = axes_[a];
   const Vec2 na(-ua.y(), ua.x());
   const double la = p_.length_m[a], panel = la / ddl.panels;
@@ -326,6 +359,7 @@ void World::add_double_layer(long a, std::vector<Vec2>& force, std::vector<doubl
     const Vec2 cb = ca + minimum_image(p_.position_m[b] - ca, cell_.width_m, cell_.height_m);
     const Vec2 ub = axes_[b];
     const double half = 0.5 * p_.length_m[b];
+    if (std::abs(ub.dot(ua)) <= cos_off) continue;  // too steep: its window is zero
     const Vec2 e1 = cb - half * ub - ca, e2 = cb + half * ub - ca;
     const double d1 = e1.dot(na), d2 = e2.dot(na);
     const double s_lo = std::max(-0.5 * la, std::min(e1.dot(ua), e2.dot(ua)));
@@ -341,52 +375,115 @@ void World::add_double_layer(long a, std::vector<Vec2>& force, std::vector<doubl
       return x.d_lo < y.d_lo || (x.d_lo == y.d_lo && x.b < y.b);
     });
   }
-  double stiffness = 0.0;
+  double stiffness = 0.0, e_sum = 0.0;
   for (int side = 0; side < 2; ++side) {
-    const Vec2 m = (side == 0 ? -1.0 : 1.0) * na;  // ray direction, away from the face
+    const double sg = side == 0 ? -1.0 : 1.0;
+    const Vec2 m = sg * na;  // ray direction, away from the face
     const auto& list = sides[side];
     if (list.empty()) continue;
+    // The nearest hit beyond lambda_min, excluding platelet `skip`.
+    auto nearest = [&](const Vec2& x, double s, double lambda_min, long skip) {
+      RayHit hit;
+      double best = HUGE_VAL;
+      for (const auto& c : list) {
+        if (c.d_lo >= best) break;
+        if (c.b == skip || s < c.s_lo || s > c.s_hi) continue;
+        const double det = cross(m, c.ub);
+        const Vec2 r = c.cb - x;
+        const double lambda = cross(r, c.ub) / det, mu = cross(r, m) / det;
+        if (lambda > lambda_min && lambda < best && std::abs(mu) < c.half) {
+          best = lambda;
+          hit = {c.b, c.cb, c.ub, c.half, lambda, mu, det};
+        }
+      }
+      if (hit.b >= 0) {
+        // W = S((half - |mu|) / taper) S((|det| - cos_off) / span), and its slopes.
+        const double ze = (hit.half - std::abs(hit.mu)) / std::min(taper, hit.half);
+        const double zi = (std::abs(hit.det) - cos_off) / cos_span;
+        const double we = smoothstep(ze), wi = smoothstep(zi);
+        hit.window = we * wi;
+        hit.d_window_d_mu = -wi * smoothstep_slope(ze) * (hit.mu > 0 ? 1.0 : -1.0) /
+                            std::min(taper, hit.half);
+        hit.d_window_d_det = we * smoothstep_slope(zi) * (hit.det > 0 ? 1.0 : -1.0) / cos_span;
+      }
+      return hit;
+    };
     for (int q = 0; q < ddl.panels; ++q) {
       for (int g = 0; g < 4; ++g) {
         const double s = -0.5 * la + panel * (q + 0.5 + 0.5 * kNode[g]);
         const Vec2 x = ca + s * ua;
-        // The nearest neighbour hit by the ray within its length: it shields the others.
-        double best = HUGE_VAL;
-        const Candidate* hit = nullptr;
-        for (const auto& c : list) {
-          if (c.d_lo >= best) break;
-          if (s < c.s_lo || s > c.s_hi) continue;
-          const double det = cross(m, c.ub);
-          if (std::abs(det) < 1e-9) continue;  // b lies along the ray
-          const Vec2 r = c.cb - x;
-          const double lambda = cross(r, c.ub) / det, mu = cross(r, m) / det;
-          if (lambda > 0.0 && lambda < best && std::abs(mu) <= c.half) {
-            best = lambda;
-            hit = &c;
-          }
-        }
-        if (!hit) continue;
-        const double h = 0.5 * (best - thickness_m_);
-        if (h > ddl.cutoff_half_gap_m) continue;
-        const pb::PressureSample ps = ddl.law->evaluate(std::max(h, ddl.floor_half_gap_m));
+        RayHit hits[2];
+        hits[0] = nearest(x, s, 0.0, -1);
+        if (hits[0].b < 0) continue;
+        // Where the nearest fades out (near its end), the one behind shows through:
+        // e = w [W1 V1 + (1 - W1) W2 V2], continuous as the ray slides off an end.
+        if (hits[0].window < 1.0) hits[1] = nearest(x, s, hits[0].lambda, hits[0].b);
         // Half weight: the neighbour samples the same gap from its side.
         const double w = 0.5 * 0.5 * panel * kWeight[g];
-        const Vec2 f = -(ps.pressure_pa * w) * m;  // on a, pushed away from b
-        const Vec2 point_b = x + best * m;
-        force[a] += f;
-        torque[a] += cross(x - ca, f);
-        force[hit->b] -= f;
-        torque[hit->b] -= cross(point_b - hit->cb, f);
-        const Vec2 branch = hit->cb - ca;  // Love-Weber, as for pairs
-        vxx -= f.x() * branch.x();
-        vyy -= f.y() * branch.y();
-        vxy -= 0.5 * (f.x() * branch.y() + f.y() * branch.x());
-        if (h > ddl.floor_half_gap_m) stiffness += 0.5 * std::abs(ps.dpressure_dh_pa_per_m) * w;
+        double pressure[2] = {0.0, 0.0}, v[2] = {0.0, 0.0}, dpdh[2] = {0.0, 0.0};
+        for (int k = 0; k < 2; ++k) {
+          if (hits[k].b < 0) continue;
+          const double h = 0.5 * (hits[k].lambda - thickness_m_);
+          if (h >= ddl.cutoff_half_gap_m) continue;
+          const pb::PressureSample ps = ddl.law->evaluate(std::max(h, ddl.floor_half_gap_m));
+          pressure[k] = ps.pressure_pa;
+          if (h > ddl.floor_half_gap_m) dpdh[k] = ps.dpressure_dh_pa_per_m;
+          if (hits[0].window < 1.0 || energy) v[k] = gap_energy(h);  // for the dW terms
+        }
+        const double w1 = hits[0].window, w2 = hits[1].b >= 0 ? hits[1].window : 0.0;
+        // de = A dW + B dlambda for each hit (dV/dlambda = -Pi).
+        const double coef_w[2] = {w * (v[0] - w2 * v[1]), w * (1.0 - w1) * v[1]};
+        const double coef_l[2] = {-w * w1 * pressure[0], -w * (1.0 - w1) * w2 * pressure[1]};
+        if (energy) e_sum += w * (w1 * v[0] + (1.0 - w1) * w2 * v[1]);
+        for (int k = 0; k < 2; ++k) {
+          const RayHit& hk = hits[k];
+          if (hk.b < 0 || (coef_w[k] == 0.0 && coef_l[k] == 0.0)) continue;
+          const Vec2 nb(-hk.ub.y(), hk.ub.x());
+          const Vec2 r = hk.cb - x;
+          const double inv = 1.0 / hk.det;
+          const double cab = cross(ua, hk.ub), cnb = cross(na, hk.ub), cmn = cross(m, nb);
+          Gradient dl, dm, dd;  // of lambda, mu, det
+          dl.cb = -inv * nb;
+          dl.ta = inv * (-s * cnb + hk.lambda * sg * cab);
+          dl.tb = -inv * hk.mu;
+          dm.cb = inv * Vec2(m.y(), -m.x());
+          dm.ta = inv * sg * (-cross(r, ua) + hk.mu * cab);
+          dm.tb = -inv * hk.mu * cmn;
+          dd.ta = -sg * cab;
+          dd.tb = cmn;
+          const double cm = coef_w[k] * hk.d_window_d_mu, cd = coef_w[k] * hk.d_window_d_det;
+          const Vec2 de_dcb = coef_l[k] * dl.cb + cm * dm.cb;
+          const double de_dta = coef_l[k] * dl.ta + cm * dm.ta + cd * dd.ta;
+          const double de_dtb = coef_l[k] * dl.tb + cm * dm.tb + cd * dd.tb;
+          const Vec2 f = de_dcb;  // on a: -de/dc_a = +de/dc_b
+          force[a] += f;
+          force[hk.b] -= f;
+          torque[a] -= de_dta;
+          torque[hk.b] -= de_dtb;
+          const Vec2 branch = hk.cb - ca;  // Love-Weber, as for pairs
+          vxx -= f.x() * branch.x();
+          vyy -= f.y() * branch.y();
+          vxy -= 0.5 * (f.x() * branch.y() + f.y() * branch.x());
+          const double wk = k == 0 ? w1 : (1.0 - w1) * w2;
+          stiffness += 0.5 * std::abs(dpdh[k]) * w * wk * inv * inv;
+        }
       }
     }
   }
+  if (energy) *energy += e_sum;
   // Both samplings of a gap load the same pair: count the stiffness twice.
   k_over_m = 2.0 * stiffness / p_.mass_kg_per_m[a];
+}
+
+double World::double_layer_energy_j_per_m() const {
+  if (!ddl_) return 0.0;
+  std::vector<Vec2> f(p_.size(), Vec2::Zero());
+  std::vector<double> t(p_.size(), 0.0);
+  double e = 0.0, xx = 0, yy = 0, xy = 0, k = 0;
+  for (long a = 0; a < static_cast<long>(p_.size()); ++a) {
+    add_double_layer(a, f, t, xx, yy, xy, k, &e);
+  }
+  return e;
 }
 
 void World::observe() {

@@ -76,6 +76,10 @@ class World {
   World(Platelets platelets, PeriodicCell cell, double thickness_m, double density_kg_per_m3,
         ContactLaw contact, Numerics numerics);
   void add_law(std::shared_ptr<const PairLaw> law);
+  // Replaces the contact law (stiffness scaled to a stage's stress, say); the contact time step
+  // follows it.
+  void set_contact_law(const ContactLaw& contact);
+  const ContactLaw& contact_law() const { return contact_; }
   // Switches on the double layer; the time step then adapts to its stiffness every step.
   void set_double_layer(DoubleLayer ddl);
   const DoubleLayer* double_layer() const { return ddl_ ? &*ddl_ : nullptr; }
@@ -104,6 +108,8 @@ class World {
   const StressTensor& stress() const { return stress_; }
   // Contact potential energy (J/m) at the current positions.
   double potential_energy_j_per_m() const;
+  // Double-layer energy (J/m) at the current positions: sum of w W V(h) over the samples.
+  double double_layer_energy_j_per_m() const;
   double void_ratio() const;  // (cell area - sum L t) / sum L t
   double coordination() const { return coordination_; }
   double max_overlap_m() const { return max_overlap_m_; }
@@ -124,7 +130,8 @@ class World {
   void serialize_state(Archive& ar);  // everything a checkpoint holds
   void update_time_step();
   void add_double_layer(long a, std::vector<Vec2>& force, std::vector<double>& torque, double& vxx,
-                        double& vyy, double& vxy, double& k_over_m) const;
+                        double& vyy, double& vxy, double& k_over_m,
+                        double* energy = nullptr) const;
   void kick_one(long i, double half_dt);
   std::array<double, 3> kinetic_part(long lo, long hi) const;  // sum m v v over [lo, hi)
   void observe();

@@ -10,6 +10,7 @@
 #include <memory>
 #include <vector>
 
+#include "dem/generation.hpp"
 #include "dem/oedometer.hpp"
 #include "pb/pressure_law.hpp"
 
@@ -81,7 +82,8 @@ TEST_P(ParallelStack, ReproducesGouyChapmanVoidRatio) {
   }
   World w = parallel_stack(rows, theory_d(stages.front()), table);
   StageControl control;
-  control.servo_strain_per_step = 1e-3;
+  control.inertial_number = 20.0;  // a stack has no inertial path to lose: load it fast
+  control.servo_band = 0.1;
   control.servo_tolerance = 0.002;
   control.min_steps = 500;
   control.check_every = 250;
@@ -243,7 +245,8 @@ TEST(DoubleLayerDirect, TabulatedLawMatchesDirectSolvesInTheStack) {
   }
   World w = parallel_stack(rows, theory_d(stages.front()), table);
   StageControl control;
-  control.servo_strain_per_step = 1e-3;
+  control.inertial_number = 20.0;  // a stack has no inertial path to lose: load it fast
+  control.servo_band = 0.1;
   control.servo_tolerance = 0.002;
   control.min_steps = 500;
   control.check_every = 250;
@@ -270,4 +273,119 @@ TEST(DoubleLayerDirect, TabulatedLawMatchesDirectSolvesInTheStack) {
   }
   RecordProperty("worst_relative_stress_difference", std::to_string(worst));
   std::printf("tabulated vs pb-direct: worst relative stress difference %.3g\n", worst);
+}
+
+namespace {
+// A random isotropic assembly with the double layer on and no contact engaged: the force
+// oracle is the energy itself.
+std::unique_ptr<World> random_ddl_world(unsigned seed, double clearance_fraction,
+                                        std::shared_ptr<const pb::PressureLaw> law,
+                                        Damping damping = Damping::none) {
+  const int n = 120;
+  LengthDistribution lengths;
+  lengths.kind = LengthDistribution::Kind::uniform;
+  lengths.a = 20 * kT;
+  lengths.b = 50 * kT;
+  const double side = std::sqrt(n * 35 * kT * kT * 12.0);
+  PeriodicCell cell{side, side};
+  std::mt19937_64 rng(seed);
+  Platelets p = random_sequential(n, cell, kT, lengths, Orientation{}, rng, clearance_fraction);
+  ContactLaw contact;  // elastic and frictionless: the energy check includes its springs
+  contact.friction = 0.0;
+  contact.damping_ratio = 0.0;
+  Numerics num;
+  num.damping = damping;
+  num.damping_coefficient = damping == Damping::none ? 0.0 : 0.7;
+  auto w = std::make_unique<World>(p, cell, kT, kRho, contact, num);
+  DoubleLayer ddl;
+  ddl.law = std::move(law);
+  ddl.cutoff_half_gap_m = 15e-9;
+  ddl.floor_half_gap_m = 0.05e-9;
+  ddl.panels = 4;
+  w->set_double_layer(ddl);
+  return w;
+}
+
+std::shared_ptr<pb::TabulatedPressureLaw> nacl_table(double conc) {
+  pb::Fluid fluid;
+  fluid.ions = pb::parse_electrolyte("NaCl", conc);
+  return std::make_shared<pb::TabulatedPressureLaw>(
+      pb::TabulatedPressureLaw::exact(fluid, pb::Surface::from_cec(1.0, 800.0)));
+}
+}  // namespace
+
+// Forces and torques are the exact gradient of the double-layer energy: central differences of
+// the energy in every coordinate of every platelet, in a random assembly where samples sit on
+// the end tapers, the inclination window and shielded second hits.
+TEST(DoubleLayerEnergy, ForcesAreTheGradientOfTheEnergy) {
+  auto w = random_ddl_world(3, 3.0, nacl_table(1e-3));
+  ASSERT_EQ(w->contact_count(), 0);
+  const Platelets ref = w->platelets();
+  double worst = 0.0, scale = 0.0;
+  for (size_t i = 0; i < ref.size(); ++i) scale = std::max(scale, ref.force_n_per_m[i].norm());
+  int checked = 0;
+  for (size_t i = 0; i < ref.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      const double base = std::getenv("CLAYDEM_STEP") ? std::atof(std::getenv("CLAYDEM_STEP")) : 1e-13;
+      const double step = c < 2 ? base : base / ref.length_m[i];
+      double e[2];
+      for (int sgn = 0; sgn < 2; ++sgn) {
+        w->platelets() = ref;
+        const double d = sgn == 0 ? step : -step;
+        if (c < 2) w->platelets().position_m[i][c] += d; else w->platelets().angle_rad[i] += d;
+        w->refresh_forces();
+        e[sgn] = w->double_layer_energy_j_per_m();
+      }
+      const double numeric = -(e[0] - e[1]) / (2 * step);
+      const double analytic = c < 2 ? ref.force_n_per_m[i][c] : ref.torque_n[i];
+      const double unit = c < 2 ? scale : scale * ref.length_m[i];
+      if (std::getenv("CLAYDEM_DEBUG") && std::abs(numeric - analytic) / unit > 1e-5)
+        std::printf("platelet %zu coord %d numeric %g analytic %g\n", i, c, numeric, analytic);
+      worst = std::max(worst, std::abs(numeric - analytic) / unit);
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 360);
+  EXPECT_LT(worst, 1e-5);
+  RecordProperty("worst_gradient_error", std::to_string(worst));
+}
+
+// Without damping the total energy (kinetic plus double layer) is conserved: the interaction
+// does no net work round a cycle, however platelets slide past ends and shield each other.
+// A non-conservative scheme (force along one face's normal, samples switching on and off at
+// the ends) heats the sample without bound instead.
+TEST(DoubleLayerEnergy, UndampedAssemblyConservesEnergy) {
+  auto w = random_ddl_world(5, 1.5, nacl_table(1e-3));
+  auto total = [&] {
+    return w->double_layer_energy_j_per_m() + w->potential_energy_j_per_m() +
+           w->platelets().kinetic_energy_j_per_m();
+  };
+  const double e0 = total();
+  double worst = 0.0, peak_kinetic = 0.0;
+  for (int k = 0; k < 40; ++k) {
+    w->run(500);
+    const double ke = w->platelets().kinetic_energy_j_per_m();
+    peak_kinetic = std::max(peak_kinetic, ke);
+    worst = std::max(worst, std::abs(total() - e0));
+    if (std::getenv("CLAYDEM_DEBUG"))
+      std::printf("%d total/e0 %.6f ke/e0 %.4f contacts %ld dt %.3g\n", k, total() / e0, ke / e0,
+                  w->contact_count(), w->time_step_s());
+  }
+  EXPECT_GT(peak_kinetic, 0.3 * e0);  // the energy did move into motion
+  EXPECT_LT(worst, 2e-3 * e0);
+  RecordProperty("relative_energy_drift", std::to_string(worst / e0));
+}
+
+// With local damping the same assembly comes to rest at fixed volume: its kinetic energy falls
+// below 1e-3 of the double-layer energy and stays there (the old, non-conservative scheme kept
+// it at several per cent, however long it ran).
+TEST(DoubleLayerEnergy, DampedAssemblyComesToRest) {
+  auto w = random_ddl_world(5, 1.5, nacl_table(1e-3), Damping::local);
+  w->run(30000);
+  double peak = 0.0;
+  for (int k = 0; k < 5; ++k) {
+    w->run(2000);
+    peak = std::max(peak, w->platelets().kinetic_energy_j_per_m());
+  }
+  EXPECT_LT(peak, 1e-3 * w->double_layer_energy_j_per_m());
 }

@@ -1,0 +1,51 @@
+#include "dem/double_layer.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "pb/error.hpp"
+
+namespace claydem::dem {
+
+GapEnergy::GapEnergy(const pb::PressureLaw& law, double floor, double cutoff, int nodes)
+    : floor_m_(floor), cutoff_m_(cutoff) {
+  if (!(floor > 0.0 && cutoff > floor) || nodes < 2) {
+    throw InputError("double layer: need 0 < floor half-gap < cutoff half-gap");
+  }
+  static constexpr double kNode[4] = {-0.8611363115940526, -0.3399810435848563,
+                                      0.3399810435848563, 0.8611363115940526};
+  static constexpr double kWeight[4] = {0.3478548451374538, 0.6521451548625461,
+                                        0.6521451548625461, 0.3478548451374538};
+  log_floor_ = std::log(floor);
+  const double step = (std::log(cutoff) - log_floor_) / (nodes - 1);
+  inv_log_step_ = 1.0 / step;
+  h_.resize(nodes);
+  v_.assign(nodes, 0.0);
+  dv_.resize(nodes);
+  for (int k = 0; k < nodes; ++k) {
+    h_[k] = k == nodes - 1 ? cutoff : std::exp(log_floor_ + k * step);
+    dv_[k] = -2.0 * law.pressure_pa(h_[k]);
+  }
+  // From the cutoff inward, 4-point Gauss-Legendre per interval (relative error ~1e-10 here).
+  for (int k = nodes - 2; k >= 0; --k) {
+    const double a = h_[k], b = h_[k + 1], half = 0.5 * (b - a), mid = 0.5 * (a + b);
+    double sum = 0.0;
+    for (int g = 0; g < 4; ++g) sum += kWeight[g] * law.pressure_pa(mid + half * kNode[g]);
+    v_[k] = v_[k + 1] + 2.0 * half * sum;
+  }
+}
+
+double GapEnergy::operator()(double h) const {
+  if (h >= cutoff_m_) return 0.0;
+  if (h <= floor_m_) return v_.front() - dv_.front() * (floor_m_ - h);
+  const int last = static_cast<int>(h_.size()) - 2;
+  int k = std::clamp(static_cast<int>((std::log(h) - log_floor_) * inv_log_step_), 0, last);
+  while (k > 0 && h < h_[k]) --k;
+  while (k < last && h > h_[k + 1]) ++k;
+  const double dh = h_[k + 1] - h_[k], s = (h - h_[k]) / dh;
+  const double s2 = s * s, s3 = s2 * s;
+  return (2 * s3 - 3 * s2 + 1) * v_[k] + (s3 - 2 * s2 + s) * dh * dv_[k] +
+         (-2 * s3 + 3 * s2) * v_[k + 1] + (s3 - s2) * dh * dv_[k + 1];
+}
+
+}  // namespace claydem::dem
