@@ -16,9 +16,9 @@ target_link_libraries(claydem_pb
           SUNDIALS::sunnonlinsolfixedpoint_shared GSL::gsl PkgConfig::MUPARSER)
 
 # src/io: CSV reading and atomic result files.
-add_library(claydem_io io/csv.cpp io/atomic_file.cpp)
+add_library(claydem_io io/csv.cpp io/atomic_file.cpp io/hdf5.cpp io/python.cpp)
 target_include_directories(claydem_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(claydem_io PUBLIC fmt::fmt claydem_pb)
+target_link_libraries(claydem_io PUBLIC fmt::fmt claydem_pb PRIVATE PkgConfig::HDF5)
 
 # src/dem: the discrete-element model. It sees the double layer only through pair laws.
 add_library(claydem_dem
@@ -38,7 +38,19 @@ target_include_directories(claydem_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(claydem_dem PUBLIC Eigen3::Eigen fmt::fmt OpenMP::OpenMP_CXX claydem_io claydem_pb
   PRIVATE PkgConfig::HDF5)
 
+# src/case: case folders (case.toml), the theory of a case, and the run with its results.
+add_library(claydem_case case/reader.cpp case/model.cpp case/runner.cpp)
+target_include_directories(claydem_case PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(claydem_case PUBLIC claydem_dem claydem_pb claydem_io fmt::fmt
+  PRIVATE PkgConfig::TOMLPP)
+# The plotting script travels inside the binary: nothing to find at run time.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/case/plot_case.py CLAYDEM_PLOT_CASE_PY)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/case/plot_case_py.hpp.in
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/case/plot_case_py.hpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS case/plot_case.py)
+target_include_directories(claydem_case PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+
 # src/app: the command line, thin.
-add_executable(claydem app/main.cpp app/cmd_pb.cpp app/cmd_bench.cpp)
-target_link_libraries(claydem PRIVATE claydem_pb claydem_io claydem_dem CLI11::CLI11 fmt::fmt)
+add_executable(claydem app/main.cpp app/cmd_pb.cpp app/cmd_bench.cpp app/cmd_case.cpp)
+target_link_libraries(claydem PRIVATE claydem_pb claydem_io claydem_dem claydem_case CLI11::CLI11 fmt::fmt)
 set_target_properties(claydem PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "app/commands.hpp"
+#include "io/python.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv.hpp"
 #include "pb/constants.hpp"
@@ -342,7 +343,7 @@ void run_check_fit(const std::string& fit, const std::string& z_range, const std
   }
   out.commit();
   fmt::print("table: {}\n", output);
-  if (!plot.empty() && run_python_plot(kCheckFitPlot, {output, plot, law->name()})) {
+  if (!plot.empty() && io::run_python_plot(kCheckFitPlot, {output, plot, law->name()})) {
     fmt::print("plot: {}\n", plot);
   }
 }
@@ -374,33 +375,6 @@ void run_profile(const FluidArgs& args, double half_gap_nm, int points, const st
 }
 
 }  // namespace
-
-bool run_python_plot(const char* script, const std::vector<std::string>& args) {
-  std::vector<std::string> candidates;
-  if (const char* env = std::getenv("CLAYDEM_PYTHON")) candidates.emplace_back(env);
-  candidates.insert(candidates.end(), {"/usr/bin/python3", "python3"});
-  for (const auto& py : candidates) {
-    if (std::system(fmt::format("{} -c 'import matplotlib' >/dev/null 2>&1", py).c_str()) != 0)
-      continue;
-    std::string cmd = py + " -";
-    for (const auto& a : args) {
-      std::string quoted = "'";
-      for (char c : a) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-      cmd += " " + quoted + "'";
-    }
-    FILE* pipe = popen(cmd.c_str(), "w");
-    if (!pipe) break;
-    std::fputs(script, pipe);
-    if (pclose(pipe) == 0) return true;
-    fmt::print(stderr,
-               "claydem: warning: the plotting script failed; the data files are complete\n");
-    return false;
-  }
-  fmt::print(stderr,
-             "claydem: warning: no Python with matplotlib found (install python3-matplotlib "
-             "or set CLAYDEM_PYTHON); skipping the plot\n");
-  return false;
-}
 
 void add_pb_command(CLI::App& app) {
   auto* pb = app.add_subcommand("pb", "Poisson-Boltzmann: pressure between two parallel plates");

@@ -7,7 +7,6 @@ namespace claydem::app {
 void add_pb_command(CLI::App& app);
 // `claydem bench ...`: timed benchmark scenes.
 void add_bench_command(CLI::App& app);
-// Runs a plotting script with a Python that has matplotlib; returns false (after a warning) when
-// there is none.
-bool run_python_plot(const char* script, const std::vector<std::string>& args);
+// `claydem run | theory | validate CASE_DIR`: case folders.
+void add_case_commands(CLI::App& app);
 }  // namespace claydem::app

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "claydem 0.1.0");
   claydem::app::add_pb_command(app);
   claydem::app::add_bench_command(app);
+  claydem::app::add_case_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

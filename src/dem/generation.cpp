@@ -52,6 +52,15 @@ double Orientation::sample(std::mt19937_64& rng) const {
 Platelets random_sequential(size_t n, const PeriodicCell& cell, double thickness,
                             const LengthDistribution& lengths, const Orientation& orientation,
                             std::mt19937_64& rng, double gap_fraction, int max_attempts) {
+  std::vector<double> drawn(n);
+  for (auto& l : drawn) l = lengths.sample(rng);
+  return random_sequential(drawn, cell, thickness, orientation, rng, gap_fraction, max_attempts);
+}
+
+Platelets random_sequential(const std::vector<double>& drawn, const PeriodicCell& cell,
+                            double thickness, const Orientation& orientation,
+                            std::mt19937_64& rng, double gap_fraction, int max_attempts) {
+  const size_t n = drawn.size();
   Platelets p;
   std::uniform_real_distribution<double> ux(0.0, cell.width_m), uy(0.0, cell.height_m);
   const double clearance = thickness * (1.0 + gap_fraction);
@@ -59,7 +68,7 @@ Platelets random_sequential(size_t n, const PeriodicCell& cell, double thickness
   placed.reserve(n);
   std::vector<double> lengths_placed;
   for (size_t k = 0; k < n; ++k) {
-    const double len = lengths.sample(rng);
+    const double len = drawn[k];
     bool ok = false;
     for (int attempt = 0; attempt < max_attempts && !ok; ++attempt) {
       Segment s{{ux(rng), uy(rng)}, axis_of(orientation.sample(rng)), 0.5 * len};
@@ -106,6 +115,22 @@ Platelets aligned_lattice(int columns, int rows, double length, double dx, doubl
   }
   cell.width_m = columns * dx;
   cell.height_m = rows * dy;
+  return p;
+}
+
+Platelets parallel_stack(int rows, int columns, double length, double t, double d0,
+                         double end_gap, PeriodicCell& cell) {
+  Platelets p;
+  p.resize(static_cast<size_t>(rows) * columns);
+  for (int r = 0; r < rows; ++r) {
+    for (int c = 0; c < columns; ++c) {
+      const size_t k = static_cast<size_t>(columns) * r + c;
+      p.position_m[k] = {(c + 0.5 + 0.5 * (r % 2)) * (length + end_gap), (r + 0.5) * (t + 2 * d0)};
+      p.length_m[k] = length;
+    }
+  }
+  cell.width_m = columns * (length + end_gap);
+  cell.height_m = rows * (t + 2 * d0);
   return p;
 }
 

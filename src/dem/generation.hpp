@@ -3,6 +3,7 @@
 // scene), or a configuration read from CSV (docs/dem.md, "Samples").
 #include <random>
 #include <string>
+#include <vector>
 
 #include "dem/cell.hpp"
 #include "dem/platelets.hpp"
@@ -34,10 +35,22 @@ Platelets random_sequential(size_t n, const PeriodicCell& cell, double thickness
                             std::mt19937_64& rng, double gap_fraction = 0.05,
                             int max_attempts = 10000);
 
+// The same with the lengths given, one per platelet.
+Platelets random_sequential(const std::vector<double>& lengths_m, const PeriodicCell& cell,
+                            double thickness_m, const Orientation& orientation,
+                            std::mt19937_64& rng, double gap_fraction = 0.05,
+                            int max_attempts = 10000);
+
 // rows x columns of platelets of one length, spaced dx along and dy across, each tilted by a
 // normal spread (radians); returns the platelets and sets the cell to fit them.
 Platelets aligned_lattice(int columns, int rows, double length_m, double dx_m, double dy_m,
                           double spread_rad, std::mt19937_64& rng, PeriodicCell& cell);
+
+// An ordered stack of parallel platelets of one length: `columns` end to end per row with
+// end_gap_m between them, alternate rows offset by half a platelet, rows 2 half_gap + t apart.
+// Sets the cell to fit.
+Platelets parallel_stack(int rows, int columns, double length_m, double thickness_m,
+                         double half_gap_m, double end_gap_m, PeriodicCell& cell);
 
 // Columns x_m, y_m, angle_rad, length_m; errors name the file, line and column.
 Platelets read_configuration_csv(const std::string& path);

@@ -75,7 +75,7 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c,
       break;
     }
     if (monitor) {
-      r.steps = steps;
+      r.steps = steps;  // with the ratios above: the stage so far
       r.sigma_v_pa = w.stress().yy;
       r.void_ratio = w.void_ratio();
       if (monitor(w, r)) {

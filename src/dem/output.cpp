@@ -6,28 +6,21 @@
 #include <cmath>
 #include <fstream>
 
+#include "io/hdf5.hpp"
 #include "pb/error.hpp"
 
 namespace claydem::dem {
 namespace {
 
+using io::h5::attribute;
+
 void write_dataset(hid_t group, const char* name, const void* data, hid_t type, hsize_t rows,
                    hsize_t cols) {
-  hsize_t dims[2] = {rows, cols};
-  const hid_t space = H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr);
-  const hid_t set = H5Dcreate2(group, name, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
-  if (set < 0) throw InputError(fmt::format("HDF5: cannot create dataset {}", name));
-  if (rows > 0) H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
-  H5Dclose(set);
-  H5Sclose(space);
-}
-
-void write_attribute(hid_t object, const char* name, double value) {
-  const hid_t space = H5Screate(H5S_SCALAR);
-  const hid_t attr = H5Acreate2(object, name, H5T_NATIVE_DOUBLE, space, H5P_DEFAULT, H5P_DEFAULT);
-  H5Awrite(attr, H5T_NATIVE_DOUBLE, &value);
-  H5Aclose(attr);
-  H5Sclose(space);
+  if (type == H5T_NATIVE_INT) {
+    io::h5::write(group, name, static_cast<const int*>(data), rows, cols);
+  } else {
+    io::h5::write(group, name, static_cast<const double*>(data), rows, cols);
+  }
 }
 
 std::string group_name(long step) {
@@ -86,13 +79,13 @@ void SnapshotWriter::write(const World& w) {
   write_dataset(g, "force_n_per_m", force.data(), H5T_NATIVE_DOUBLE, n, 2);
   write_dataset(g, "torque_n", p.torque_n.data(), H5T_NATIVE_DOUBLE, n, 1);
   write_dataset(g, "contacts", contacts.data(), H5T_NATIVE_INT, contacts.size() / 2, 2);
-  write_attribute(g, "time_s", w.time_s());
-  write_attribute(g, "step", static_cast<double>(w.step_count()));
-  write_attribute(g, "cell_width_m", w.cell().width_m);
-  write_attribute(g, "cell_height_m", w.cell().height_m);
-  write_attribute(g, "sigma_yy_pa", w.stress().yy);
-  write_attribute(g, "sigma_xx_pa", w.stress().xx);
-  write_attribute(g, "thickness_m", w.thickness_m());
+  attribute(g, "time_s", w.time_s());
+  attribute(g, "step", static_cast<double>(w.step_count()));
+  attribute(g, "cell_width_m", w.cell().width_m);
+  attribute(g, "cell_height_m", w.cell().height_m);
+  attribute(g, "sigma_yy_pa", w.stress().yy);
+  attribute(g, "sigma_xx_pa", w.stress().xx);
+  attribute(g, "thickness_m", w.thickness_m());
   H5Gclose(g);
   H5Fflush(file_, H5F_SCOPE_GLOBAL);
   entries_.push_back({w.step_count(), w.time_s(), n});

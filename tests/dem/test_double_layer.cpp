@@ -29,15 +29,8 @@ struct StackCase {
 // row, 0.06 %, is the geometric error of the check), alternate rows offset by L/2,
 // rows 2 d0 + t apart.
 World parallel_stack(int rows, double d0, std::shared_ptr<const pb::PressureLaw> law) {
-  const double gap = 1.1 * kT, width = 3 * (kL + gap);
-  Platelets p;
-  p.resize(3 * rows);
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < 3; ++c) {
-      const size_t k = 3 * r + c;
-      p.position_m[k] = {(c + 0.5 + 0.5 * (r % 2)) * (kL + gap), (r + 0.5) * (kT + 2 * d0)};
-      p.length_m[k] = kL;
-    }
+  PeriodicCell cell;
+  Platelets p = dem::parallel_stack(rows, 3, kL, kT, d0, 1.1 * kT, cell);
   ContactLaw contact;
   contact.friction = 0.0;  // the verification switches friction off
   // Never engaged (the double layer keeps the plates apart); soft, so that the time step is
@@ -48,7 +41,7 @@ World parallel_stack(int rows, double d0, std::shared_ptr<const pb::PressureLaw>
   Numerics num;
   num.damping = Damping::local;
   num.damping_coefficient = 0.7;
-  World w(p, {width, rows * (kT + 2 * d0)}, kT, kRho, contact, num);
+  World w(p, cell, kT, kRho, contact, num);
   DoubleLayer ddl;
   ddl.law = std::move(law);
   ddl.cutoff_half_gap_m = 3 * d0;

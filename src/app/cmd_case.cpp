@@ -1,0 +1,72 @@
+// `claydem run | theory | validate CASE_DIR`: case folders (docs/user-guide.md).
+#include <fmt/format.h>
+
+#include <cstdlib>
+#include <memory>
+
+#include "app/commands.hpp"
+#include "case/runner.hpp"
+#include "case/spec.hpp"
+#include "io/atomic_file.hpp"
+#include "pb/error.hpp"
+
+namespace claydem::app {
+
+void add_case_commands(CLI::App& app) {
+  {
+    auto* run = app.add_subcommand("run", "Run a case folder: the oedometer stages, results, plots");
+    auto dir = std::make_shared<std::string>();
+    auto opt = std::make_shared<cases::RunOptions>();
+    run->add_option("CASE_DIR", *dir, "folder holding case.toml")->required();
+    run->add_option("--out", opt->out_dir, "result folder (default CASE_DIR/results)");
+    run->add_option("--threads", opt->threads, "threads (default: numerics.threads, else all cores)")
+        ->check(CLI::Range(1, 1024));
+    run->add_flag("--restart", opt->restart, "continue an interrupted run from its checkpoint");
+    run->add_flag("--fresh", opt->fresh, "discard an unfinished run's checkpoint and start over");
+    run->add_flag("-q,--quiet", opt->quiet, "no progress on the terminal (run.log has it)");
+    run->callback([=] {
+      if (opt->restart && opt->fresh) throw InputError("--restart and --fresh exclude each other");
+      const auto variants = cases::load_case(*dir);
+      const int status = cases::run_case(variants, *opt);
+      if (status != 0) std::exit(status);
+    });
+  }
+  {
+    auto* theory = app.add_subcommand(
+        "theory", "The parallel-plate (Gouy-Chapman) e-log p curve of a case, no DEM run");
+    auto dir = std::make_shared<std::string>();
+    auto output = std::make_shared<std::string>();
+    theory->add_option("CASE_DIR", *dir, "folder holding case.toml")->required();
+    theory->add_option("-o,--output", *output, "CSV file (default: standard output)");
+    theory->callback([=] {
+      const std::string csv = cases::theory_csv(cases::load_case(*dir));
+      if (output->empty()) {
+        fmt::print("{}", csv);
+      } else {
+        io::AtomicFile f(*output);
+        f.stream() << csv;
+        f.commit();
+      }
+    });
+  }
+  {
+    auto* validate = app.add_subcommand("validate", "Check a case folder without running it");
+    auto dir = std::make_shared<std::string>();
+    auto keys = std::make_shared<bool>(false);
+    validate->add_option("CASE_DIR", *dir, "folder holding case.toml");
+    validate->add_flag("--keys", *keys, "print the reference of every case.toml key (Markdown)");
+    validate->callback([=] {
+      if (*keys) {
+        fmt::print("{}", cases::key_reference_markdown());
+        return;
+      }
+      if (dir->empty()) throw InputError("validate: give CASE_DIR (or --keys)");
+      const auto variants = cases::load_case(*dir);
+      fmt::print("{}", cases::describe_case(variants));
+      fmt::print("{}: valid ({} variant{})\n", variants.front().file, variants.size(),
+                 variants.size() == 1 ? "" : "s");
+    });
+  }
+}
+
+}  // namespace claydem::app

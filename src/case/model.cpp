@@ -1,0 +1,280 @@
+#include "case/model.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "dem/generation.hpp"
+#include "pb/error.hpp"
+#include "pb/semi_empirical.hpp"
+
+namespace claydem::cases {
+
+namespace {
+std::string at(const CaseSpec& s, const std::string& key) { return fmt::format("{}: {}", s.file, key); }
+
+double theory_half_gap(const pb::PressureLaw& law, double lo, double hi, double sigma) {
+  return pb::half_gap_for_pressure(law, sigma, lo, hi);
+}
+}  // namespace
+
+Model build_model(const CaseSpec& s) {
+  Model m;
+  m.fluid.eps_r = s.fluid.eps_r;
+  m.fluid.temperature_k = s.fluid.temperature_k;
+  try {
+    m.fluid.ions = pb::parse_electrolyte(s.fluid.electrolyte, s.fluid.concentration_mol_per_l);
+    pb::validate(m.fluid);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}: {}", at(s, "fluid.electrolyte"), e.what()));
+  }
+  const ClaySpec& c = s.clay;
+  if (c.surface_potential_mv != 0.0) {
+    m.surface = pb::Surface::potential(c.surface_potential_mv * 1e-3);
+  } else if (c.surface_charge_c_per_m2 != 0.0) {
+    m.surface = pb::Surface::charge(c.surface_charge_c_per_m2);
+  } else {
+    m.surface = pb::Surface::from_cec(c.cec_meq_per_g, c.specific_surface_m2_per_g);
+  }
+  try {
+    pb::validate(m.surface);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}: [clay] {}", s.file, e.what()));
+  }
+  m.exact = std::make_shared<pb::TabulatedPressureLaw>(
+      pb::TabulatedPressureLaw::exact(m.fluid, m.surface));
+  const std::string& name = s.double_layer.law;
+  if (name == "pb") {
+    m.law = m.exact;
+  } else if (name == "pb-direct") {
+    m.law = std::make_shared<pb::DirectPressureLaw>(m.fluid, m.surface);
+  } else if (name != "none") {
+    // u-Kd laws hold muParser state (not thread-safe): tabulate them, one source per thread.
+    const std::string spec = name == "fit" ? s.double_layer.fit : name;
+    std::shared_ptr<const pb::UKdLaw> ukd;
+    try {
+      ukd = pb::make_ukd_law(spec);
+      if (!m.fluid.is_symmetric()) {
+        throw InputError("a u-Kd law needs a symmetric z:z electrolyte");
+      }
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("{}: {}", at(s, name == "fit" ? "double_layer.fit"
+                                                                 : "double_layer.law"),
+                                   e.what()));
+    }
+    auto make = [&]() -> std::unique_ptr<pb::PressureLaw> {
+      return std::make_unique<pb::SemiEmpiricalPressureLaw>(pb::make_ukd_law(spec), m.fluid,
+                                                             m.surface);
+    };
+    m.law = std::make_shared<pb::TabulatedPressureLaw>(pb::TabulatedPressureLaw::build(
+        make, m.exact->min_half_gap_m(), m.exact->max_half_gap_m()));
+  }
+  m.law_description = m.law ? m.law->describe() : "none";
+  const double lo = m.exact->min_half_gap_m(), hi = m.exact->max_half_gap_m();
+  for (double sigma : s.stages_pa) {
+    TheoryPoint p;
+    p.sigma_v_pa = sigma;
+    if (m.exact->pressure_pa(lo) < sigma || m.exact->pressure_pa(hi) > sigma) {
+      throw InputError(fmt::format(
+          "{}: {:g} kPa is outside what the PB module covers for this fluid ({:.3g} to "
+          "{:.3g} kPa)",
+          at(s, "loading"), sigma / 1e3, m.exact->pressure_pa(hi) / 1e3,
+          m.exact->pressure_pa(lo) / 1e3));
+    }
+    p.half_gap_m = theory_half_gap(*m.exact, lo, hi, sigma);
+    p.void_ratio = 2.0 * p.half_gap_m / c.thickness_m;
+    p.void_ratio_law = p.void_ratio;
+    if (m.law && m.law != m.exact && name != "pb-direct") {
+      p.void_ratio_law = 2.0 * theory_half_gap(*m.law, lo, hi, sigma) / c.thickness_m;
+    }
+    m.theory.push_back(p);
+  }
+  return m;
+}
+
+double cutoff_half_gap_m(const CaseSpec& s, const Model& m, double sigma) {
+  const pb::PressureLaw& law = m.law ? *m.law : *m.exact;
+  const double p_cut = s.double_layer.cutoff_pressure_fraction * sigma;
+  const double lo = s.double_layer.floor_half_gap_m, hi = 1e-5;
+  if (law.pressure_pa(hi) >= p_cut) return hi;
+  if (law.pressure_pa(lo) <= p_cut) return lo;
+  return pb::half_gap_for_pressure(law, p_cut, lo, hi, 1e-6);
+}
+
+dem::StageControl stage_control(const CaseSpec& s) {
+  dem::StageControl c;
+  const NumericsSpec& n = s.numerics;
+  c.servo_tolerance = n.servo_tolerance;
+  c.max_unbalanced_force_ratio = n.max_unbalanced_force_ratio;
+  c.max_kinetic_energy_ratio = n.max_kinetic_energy_ratio;
+  c.max_steps = n.max_steps_per_stage;
+  c.min_steps = n.min_steps_per_stage;
+  c.check_every = n.check_every;
+  c.inertial_number = n.inertial_number;
+  c.servo_band = n.servo_band;
+  c.solid_density_kg_per_m3 = s.clay.solid_density_kg_per_m3;
+  c.contact_stiffness_to_stress = s.contact.stiffness_to_stress;
+  c.cutoff_pressure_fraction = s.double_layer.cutoff_pressure_fraction;
+  return c;
+}
+
+std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int threads) {
+  using namespace dem;
+  const double t = s.clay.thickness_m;
+  LengthDistribution lengths;
+  const ClaySpec& c = s.clay;
+  const std::string& ld = c.length_distribution;
+  lengths.kind = ld == "fixed"     ? LengthDistribution::Kind::fixed
+                 : ld == "uniform" ? LengthDistribution::Kind::uniform
+                 : ld == "normal"  ? LengthDistribution::Kind::normal
+                                   : LengthDistribution::Kind::lognormal;
+  lengths.a = c.length_a_m;
+  lengths.b = c.length_b_m;
+  if (lengths.kind != LengthDistribution::Kind::fixed &&
+      lengths.kind != LengthDistribution::Kind::uniform) {
+    lengths.min_m = c.length_min_m;
+    lengths.max_m = c.length_max_m;
+  }
+  const double skin = 0.3 * t;
+  // The reach a pair can have at a stage: longest platelet, thickness, twice the cutoff, skin.
+  double max_length = lengths.max_length_m();
+  auto reach = [&](double sigma) {
+    return max_length + t + 2.0 * (m.law ? cutoff_half_gap_m(s, m, sigma) : 0.0) + skin;
+  };
+  double reach_max = 0.0, reach_at_min_e = 0.0, e_min = HUGE_VAL;
+  for (size_t k = 0; k < s.stages_pa.size(); ++k) {
+    reach_max = std::max(reach_max, reach(s.stages_pa[k]));
+    if (m.theory[k].void_ratio < e_min) {
+      e_min = m.theory[k].void_ratio;
+      reach_at_min_e = reach(s.stages_pa[k]);
+    }
+  }
+  std::mt19937_64 rng(s.sample.seed);
+  PeriodicCell cell;
+  Platelets p;
+  const std::string& gen = s.sample.generation;
+  if (gen == "stack") {
+    // Rows enough that the cell is more than twice the vertical reach (the platelets lie flat:
+    // thickness, twice the cutoff, skin) at every stage.
+    int rows = 4;
+    for (size_t k = 0; k < s.stages_pa.size(); ++k) {
+      const double pitch = t + 2.0 * m.theory[k].half_gap_m;
+      const double up = reach(s.stages_pa[k]) - max_length + 1.5 * t;
+      rows = std::max(rows, static_cast<int>(std::ceil(2.2 * up / pitch)));
+    }
+    const int columns = s.sample.stack_columns;
+    if (s.sample.platelets_given) rows = std::max(rows, (s.sample.platelets + columns - 1) / columns);
+    p = parallel_stack(rows, columns, lengths.a, t, m.theory.front().half_gap_m, 1.1 * t, cell);
+    if (cell.width_m < 2.05 * reach_max) {
+      throw InputError(fmt::format(
+          "{}: sample.stack_columns: a row of {} is {:.4g} nm wide, less than twice the reach "
+          "of the double layer ({:.4g} nm); use more columns or longer platelets",
+          s.file, columns, cell.width_m * 1e9, reach_max * 1e9));
+    }
+  } else if (gen == "csv") {
+    p = read_configuration_csv(s.sample.file);
+    cell = {s.sample.width_m, s.sample.height_m};
+  } else {
+    const int n = s.sample.platelets;
+    std::vector<double> drawn(n);
+    double solid = 0.0;
+    std::mt19937_64 length_rng(s.sample.seed + 7919);
+    for (auto& l : drawn) {
+      l = lengths.sample(length_rng);
+      solid += l * t;
+    }
+    max_length = *std::max_element(drawn.begin(), drawn.end());
+    reach_max = 0.0;
+    for (double sigma : s.stages_pa) reach_max = std::max(reach_max, reach(sigma));
+    reach_at_min_e = 0.0;
+    for (size_t k = 0; k < s.stages_pa.size(); ++k) {
+      if (m.theory[k].void_ratio == e_min) reach_at_min_e = reach(s.stages_pa[k]);
+    }
+    const double e0 = s.sample.initial_void_ratio > 0.0 ? s.sample.initial_void_ratio
+                                                        : 1.5 * m.theory.front().void_ratio;
+    // Width: at least twice the largest reach; the height at the densest stage (theory void
+    // ratio, which a random assembly exceeds) at least twice the reach there.
+    const double w_min = 2.2 * reach_max;
+    const double w_max = (1.0 + e_min) * solid / (2.2 * reach_at_min_e);
+    if (w_min > w_max) {
+      const int need = static_cast<int>(std::ceil(n * w_min / w_max));
+      throw InputError(fmt::format(
+          "{}: sample.platelets: {} platelets are too few for this loading: the cell must be "
+          "at least {:.4g} nm wide for the double layer's reach, but then it would be only "
+          "{:.4g} nm tall at {:g} kPa (e = {:.3g}), less than twice the reach there. Use at "
+          "least {} platelets, shorter platelets, lower stresses or a larger "
+          "double_layer.cutoff_pressure_fraction",
+          s.file, n, w_min * 1e9, (1.0 + e_min) * solid / w_min * 1e9,
+          s.stages_pa.back() / 1e3, e_min, need));
+    }
+    const double width = std::clamp(std::sqrt((1.0 + e_min) * solid), w_min, w_max);
+    cell = {width, (1.0 + e0) * solid / width};
+    Orientation o;
+    o.isotropic = s.sample.orientation == "isotropic";
+    o.mean_angle_rad = s.sample.mean_angle_rad;
+    o.spread_rad = s.sample.spread_rad;
+    const double clearance =
+        s.sample.clearance_m > 0.0 ? s.sample.clearance_m : 0.5 * m.theory.front().half_gap_m;
+    try {
+      p = random_sequential(drawn, cell, t, o, rng, clearance / t);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format(
+          "{}: sample: {} (the placement used e = {:.3g} and a clearance of {:.3g} nm: raise "
+          "sample.initial_void_ratio or lower sample.clearance_nm)",
+          s.file, e.what(), e0, clearance * 1e9));
+    }
+  }
+  ContactLaw contact;
+  contact.normal_stiffness_pa = s.contact.normal_stiffness_pa;
+  contact.tangential_stiffness_pa = s.contact.tangential_to_normal * contact.normal_stiffness_pa;
+  contact.friction = s.contact.friction;
+  contact.damping_ratio = s.contact.damping_ratio;
+  if (s.contact.stiffness_to_stress > 0.0) {
+    contact.normal_stiffness_pa = s.contact.stiffness_to_stress * s.stages_pa.front();
+    contact.tangential_stiffness_pa = s.contact.tangential_to_normal * contact.normal_stiffness_pa;
+  }
+  Numerics num;
+  num.time_step_factor = s.numerics.time_step_factor;
+  num.mass_scale = s.numerics.mass_scale;
+  num.damping = s.numerics.damping == "local"     ? Damping::local
+                : s.numerics.damping == "viscous" ? Damping::viscous
+                                                  : Damping::none;
+  num.damping_coefficient = s.numerics.damping_coefficient;
+  num.threads = threads;
+  auto w = std::make_unique<World>(std::move(p), cell, t, s.clay.solid_density_kg_per_m3, contact,
+                                   num);
+  if (m.law) {
+    DoubleLayer ddl;
+    ddl.law = m.law;
+    ddl.floor_half_gap_m = s.double_layer.floor_half_gap_m;
+    ddl.panels = s.double_layer.panels;
+    ddl.cutoff_half_gap_m = cutoff_half_gap_m(s, m, s.stages_pa.front());
+    w->set_double_layer(ddl);
+  }
+  return w;
+}
+
+double compression_index(const std::vector<double>& sigma, const std::vector<double>& e,
+                         double lo, double hi) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  int n = 0;
+  double peak = 0.0;
+  for (size_t k = 0; k < sigma.size(); ++k) {
+    if (sigma[k] < peak) break;  // the loading branch only
+    peak = sigma[k];
+    if (sigma[k] < lo * (1 - 1e-9) || sigma[k] > hi * (1 + 1e-9)) continue;
+    const double x = std::log10(sigma[k]);
+    sx += x;
+    sy += e[k];
+    sxx += x * x;
+    sxy += x * e[k];
+    ++n;
+  }
+  if (n < 2) return NAN;
+  return -(n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+}  // namespace claydem::cases

@@ -1,0 +1,700 @@
+// case.toml: the schema (one table of every key), strict reading, sweeps (docs/cases.md).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "case/spec.hpp"
+#include "pb/error.hpp"
+
+namespace claydem::cases {
+namespace {
+
+enum class Kind { number, integer, text, boolean, numbers };
+
+struct Key {
+  const char* path;
+  Kind kind;
+  const char* default_text;
+  double lo, hi;           // allowed range (numbers), inclusive unless open
+  bool lo_open, hi_open;
+  const char* choices;     // text keys: allowed values separated by '|', or "" for free text
+  const char* doc;
+};
+
+constexpr double kInf = HUGE_VAL;
+
+// Every key a case file may hold. The reader, the checks and docs/cases.md all use this table.
+const std::vector<Key>& schema() {
+  static const std::vector<Key> keys = {
+      {"title", Kind::text, "the folder name", 0, 0, false, false, "", "a title for reports"},
+      // clay
+      {"clay.specific_surface_m2_per_g", Kind::number, "800", 0, 3000, true, false, "",
+       "total specific surface S (m^2/g)"},
+      {"clay.cec_meq_per_g", Kind::number, "1.0", 0, 5, true, false, "",
+       "cation exchange capacity; sigma = -CEC F / S"},
+      {"clay.surface_charge_c_per_m2", Kind::number, "from CEC", -0.5, 0, false, true, "",
+       "surface charge density (negative); replaces the CEC"},
+      {"clay.surface_potential_mv", Kind::number, "none", -1000, 1000, false, false, "",
+       "constant surface potential instead of constant charge (mV)"},
+      {"clay.solid_density_kg_per_m3", Kind::number, "2750", 1000, 6000, false, false, "",
+       "solid density rho_s"},
+      {"clay.thickness_nm", Kind::number, "2 / (rho_s S)", 0.1, 20, false, false, "",
+       "platelet thickness t"},
+      {"clay.consistency", Kind::text, "check", 0, 0, false, false,
+       "check|thickness|specific_surface",
+       "when t and 2/(rho_s S) differ by more than 5 %: error (check), or which one wins"},
+      {"clay.length_distribution", Kind::text, "uniform", 0, 0, false, false,
+       "fixed|uniform|normal|lognormal", "platelet length distribution"},
+      {"clay.length_nm", Kind::number, "-", 1, 1e5, false, false, "", "fixed: the length"},
+      {"clay.length_min_nm", Kind::number, "20 t (uniform)", 1, 1e5, false, false, "",
+       "uniform: lower bound; normal, lognormal: truncation"},
+      {"clay.length_max_nm", Kind::number, "50 t (uniform)", 1, 1e5, false, false, "",
+       "uniform: upper bound; normal, lognormal: truncation"},
+      {"clay.length_mean_nm", Kind::number, "-", 1, 1e5, false, false, "", "normal: mean"},
+      {"clay.length_sd_nm", Kind::number, "-", 0, 1e5, true, false, "",
+       "normal: standard deviation"},
+      {"clay.length_median_nm", Kind::number, "-", 1, 1e5, false, false, "", "lognormal: median"},
+      {"clay.length_log_sd", Kind::number, "-", 0, 3, true, false, "",
+       "lognormal: standard deviation of ln L"},
+      // fluid
+      {"fluid.electrolyte", Kind::text, "NaCl", 0, 0, false, false, "",
+       "a salt (NaCl KCl LiCl CaCl2 MgCl2 Na2SO4), a mixture 'NaCl:1e-3+CaCl2:1e-4' (mol/L) "
+       "or ions 'Na+:1e-3,Cl-:1e-3'"},
+      {"fluid.concentration_mol_per_l", Kind::number, "1e-3", 0, 5, true, false, "",
+       "concentration of a single named salt"},
+      {"fluid.eps_r", Kind::number, "78.54", 1, 200, false, false, "",
+       "relative permittivity of the pore fluid"},
+      {"fluid.temperature_k", Kind::number, "298.15", 250, 400, false, false, "",
+       "temperature"},
+      // double layer
+      {"double_layer.law", Kind::text, "pb", 0, 0, false, false,
+       "pb|pb-direct|weak-overlap|strong-overlap|fit|none",
+       "pressure law: exact PB (tabulated), a CVODE solve per gap, a u-Kd law, or none"},
+      {"double_layer.fit", Kind::text, "-", 0, 0, false, false, "",
+       "law = fit: 'u = EXPR' or 'log10u = EXPR' pieces, 'for kd in [a, b]' (docs/pb.md)"},
+      {"double_layer.panels", Kind::integer, "4", 1, 64, false, false, "",
+       "panels per face, 4 Gauss points each"},
+      {"double_layer.cutoff_pressure_fraction", Kind::number, "1e-3", 0, 0.1, true, false, "",
+       "drop gaps whose pressure is below this fraction of the stage stress"},
+      {"double_layer.floor_half_gap_nm", Kind::number, "0.05", 0.01, 1, false, false, "",
+       "below this half-gap the pressure is held"},
+      // contact
+      {"contact.normal_stiffness_pa", Kind::number, "1e9", 0, 1e14, true, false, "",
+       "normal spring kn ((N/m)/m), used when stiffness_to_stress = 0"},
+      {"contact.stiffness_to_stress", Kind::number, "1000", 0, 1e7, false, false, "",
+       "kn = this x sigma_v at each stage (overlaps ~ (L/t)/this of t); 0: kn fixed"},
+      {"contact.tangential_to_normal", Kind::number, "0.5", 0, 1, true, false, "", "kt / kn"},
+      {"contact.friction", Kind::number, "0.3", 0, 2, false, false, "", "Coulomb coefficient"},
+      {"contact.damping_ratio", Kind::number, "0.1", 0, 1, false, true, "",
+       "normal dashpot, fraction of critical"},
+      // sample
+      {"sample.generation", Kind::text, "random", 0, 0, false, false, "random|stack|csv",
+       "random placement, an ordered parallel stack, or a CSV file"},
+      {"sample.platelets", Kind::integer, "1000", 2, 1e6, false, false, "",
+       "number of platelets (stack: rounded up to full rows)"},
+      {"sample.seed", Kind::integer, "1", 0, 4294967295.0, false, false, "", "random seed"},
+      {"sample.initial_void_ratio", Kind::number, "1.5 x theory at stage 1", 0.1, 1e4, false,
+       false, "", "random: void ratio of the placed sample"},
+      {"sample.clearance_nm", Kind::number, "d(stage 1) / 2", 0, 1e4, false, false,
+       "", "random: least surface gap between placed platelets (default half the theory half-gap)"},
+      {"sample.orientation", Kind::text, "isotropic", 0, 0, false, false, "isotropic|aligned",
+       "random: orientation of placed platelets"},
+      {"sample.mean_angle_deg", Kind::number, "0", -90, 90, false, false, "",
+       "aligned: mean angle from the horizontal"},
+      {"sample.spread_deg", Kind::number, "0", 0, 90, false, false, "",
+       "aligned: standard deviation of the angle"},
+      {"sample.file", Kind::text, "-", 0, 0, false, false, "",
+       "csv: x_m, y_m, angle_rad, length_m, relative to the case folder"},
+      {"sample.width_nm", Kind::number, "-", 1, 1e7, false, false, "", "csv: cell width"},
+      {"sample.height_nm", Kind::number, "-", 1, 1e7, false, false, "", "csv: cell height"},
+      {"sample.stack_columns", Kind::integer, "3", 1, 1000, false, false, "",
+       "stack: platelets per row"},
+      // loading
+      {"loading.stages_kpa", Kind::numbers, "-", 0, 1e6, true, false, "",
+       "vertical stress of each stage, in order (decreasing values unload)"},
+      {"loading.first_kpa", Kind::number, "-", 0, 1e6, true, false, "",
+       "instead of stages_kpa: a geometric series from first_kpa"},
+      {"loading.last_kpa", Kind::number, "-", 0, 1e6, true, false, "", "... to last_kpa"},
+      {"loading.factor", Kind::number, "2", 1, 100, true, false, "", "... by this factor"},
+      {"loading.unload_kpa", Kind::numbers, "[]", 0, 1e6, true, false, "",
+       "stages appended after the loading, for rebound"},
+      // numerics
+      {"numerics.threads", Kind::integer, "all cores", 0, 1024, false, false, "",
+       "OpenMP threads (--threads overrides)"},
+      {"numerics.time_step_factor", Kind::number, "0.5", 0, 1, true, false, "",
+       "dt over the stability limit of the stiffest mode"},
+      {"numerics.mass_scale", Kind::number, "1", 0, 1e12, true, false, "",
+       "multiplies every mass and inertia"},
+      {"numerics.damping", Kind::text, "local", 0, 0, false, false, "local|viscous|none",
+       "Cundall local damping, viscous, or none"},
+      {"numerics.damping_coefficient", Kind::number, "0.7", 0, 1e12, false, false, "",
+       "local: alpha in [0, 1); viscous: 1/s"},
+      {"numerics.inertial_number", Kind::number, "0.1", 0, 100, true, false, "",
+       "loading rate: largest strain rate = I sqrt(sigma_v/rho_s) / mean L"},
+      {"numerics.servo_band", Kind::number, "0.05", 0, 1, true, false, "",
+       "relative stress error at which the servo runs at full rate"},
+      {"numerics.servo_tolerance", Kind::number, "0.01", 0, 0.5, true, false, "",
+       "stage converged: |sigma_yy / target - 1| below this"},
+      {"numerics.max_unbalanced_force_ratio", Kind::number, "0.01", 0, 1, true, false, "",
+       "stage converged: mean |F| / (target x mean L) below this"},
+      {"numerics.max_kinetic_energy_ratio", Kind::number, "1e-6", 0, 1, true, false, "",
+       "stage converged: kinetic energy / (target x cell area) below this"},
+      {"numerics.max_steps_per_stage", Kind::integer, "200000", 1, 1e12, false, false, "",
+       "step budget of a stage (reported as not converged when spent)"},
+      {"numerics.min_steps_per_stage", Kind::integer, "2000", 0, 1e12, false, false, "",
+       "least steps of a stage"},
+      {"numerics.check_every", Kind::integer, "200", 1, 1e9, false, false, "",
+       "steps between convergence checks"},
+      {"numerics.checkpoint_every_s", Kind::number, "300", 1, 1e7, false, false, "",
+       "wall seconds between checkpoints (also after each stage and on Ctrl-C)"},
+      // output
+      {"output.snapshots", Kind::text, "all", 0, 0, false, false, "all|none",
+       "configuration at the end of every stage into results.h5 (and results.xdmf)"},
+      {"output.pictures", Kind::text, "ends", 0, 0, false, false, "ends|all|none",
+       "PNG pictures of the configuration: first and last stage, every stage, none"},
+      {"output.plots", Kind::boolean, "true", 0, 0, false, false, "", "e_logp.png and pictures"},
+      {"output.experimental_csv", Kind::text, "-", 0, 0, false, false, "",
+       "measured points to plot: columns sigma_v_kPa, void_ratio"},
+  };
+  return keys;
+}
+
+const Key* find_key(std::string_view path) {
+  for (const auto& k : schema()) {
+    if (path == k.path) return &k;
+  }
+  return nullptr;
+}
+
+size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diag = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string closest_key(std::string_view path) {
+  std::string best;
+  size_t best_d = SIZE_MAX;
+  const auto dot = path.rfind('.');
+  const std::string_view leaf = dot == std::string_view::npos ? path : path.substr(dot + 1);
+  for (const auto& k : schema()) {
+    std::string_view kp = k.path;
+    const auto kd = kp.rfind('.');
+    const std::string_view kleaf = kd == std::string_view::npos ? kp : kp.substr(kd + 1);
+    const size_t d = std::min(edit_distance(path, kp), edit_distance(leaf, kleaf) + 1);
+    if (d < best_d) {
+      best_d = d;
+      best = k.path;
+    }
+  }
+  return best;
+}
+
+std::string range_text(const Key& k) {
+  if (k.kind == Kind::text) {
+    if (!*k.choices) return "text";
+    std::string c = k.choices;
+    for (size_t p; (p = c.find('|')) != std::string::npos;) c.replace(p, 1, ", ");
+    return "one of " + c;
+  }
+  if (k.kind == Kind::boolean) return "true or false";
+  const std::string lo = std::isinf(k.lo) ? "-inf" : fmt::format("{:g}", k.lo);
+  const std::string hi = std::isinf(k.hi) ? "inf" : fmt::format("{:g}", k.hi);
+  return fmt::format("{}{}, {}{}", k.lo_open ? "(" : "[", lo, hi, k.hi_open ? ")" : "]");
+}
+
+std::string where(const std::string& file, const toml::source_region& src) {
+  return fmt::format("{}:{}:{}", file, src.begin.line, src.begin.column);
+}
+
+// Reads one variant. In discovery mode (choice empty) an array where a scalar belongs is
+// recorded as a sweep and its first element used; otherwise `choice` picks the element.
+class Reader {
+ public:
+  Reader(const toml::table& root, std::string file, const std::map<std::string, size_t>& choice)
+      : root_(root), file_(std::move(file)), choice_(choice) {}
+
+  std::vector<std::pair<std::string, const toml::array*>> sweeps;  // in order found
+
+  bool has(const std::string& path) const { return lookup(path) != nullptr; }
+  // True when the file gives a list of values for a scalar key.
+  bool swept(const std::string& path) const {
+    const toml::node* n = lookup(path);
+    return n && n->is_array() && key(path).kind != Kind::numbers;
+  }
+
+  std::optional<double> number(const std::string& path) {
+    const toml::node* n = resolve(path);
+    if (!n) return std::nullopt;
+    const Key& k = key(path);
+    double v;
+    if (auto i = n->value_exact<int64_t>()) {
+      v = static_cast<double>(*i);
+    } else if (auto d = n->value_exact<double>()) {
+      v = *d;
+    } else {
+      fail(*n, path, fmt::format("expected a number, got {}", type_name(*n)));
+    }
+    if (k.kind == Kind::integer && v != std::floor(v)) {
+      fail(*n, path, fmt::format("expected a whole number, got {}", v));
+    }
+    check_range(*n, path, k, v);
+    return v;
+  }
+  double number(const std::string& path, double fallback) {
+    return number(path).value_or(fallback);
+  }
+  std::optional<std::string> text(const std::string& path) {
+    const toml::node* n = resolve(path);
+    if (!n) return std::nullopt;
+    const Key& k = key(path);
+    auto s = n->value_exact<std::string>();
+    if (!s) fail(*n, path, fmt::format("expected a string, got {}", type_name(*n)));
+    if (*k.choices) {
+      bool ok = false;
+      std::stringstream list(k.choices);
+      for (std::string c; std::getline(list, c, '|');) ok = ok || c == *s;
+      if (!ok) fail(*n, path, fmt::format("'{}' is not allowed: {}", *s, range_text(k)));
+    }
+    return *s;
+  }
+  std::string text(const std::string& path, const std::string& fallback) {
+    return text(path).value_or(fallback);
+  }
+  bool boolean(const std::string& path, bool fallback) {
+    const toml::node* n = resolve(path);
+    if (!n) return fallback;
+    auto b = n->value_exact<bool>();
+    if (!b) fail(*n, path, fmt::format("expected true or false, got {}", type_name(*n)));
+    return *b;
+  }
+  std::optional<std::vector<double>> numbers(const std::string& path) {
+    const toml::node* n = resolve(path);
+    if (!n) return std::nullopt;
+    const Key& k = key(path);
+    const toml::array* a = n->as_array();
+    if (!a) fail(*n, path, fmt::format("expected a list of numbers, got {}", type_name(*n)));
+    std::vector<double> out;
+    for (const auto& e : *a) {
+      double v;
+      if (auto i = e.value_exact<int64_t>()) {
+        v = static_cast<double>(*i);
+      } else if (auto d = e.value_exact<double>()) {
+        v = *d;
+      } else {
+        fail(e, path, fmt::format("expected numbers in the list, got {}", type_name(e)));
+      }
+      check_range(e, path, k, v);
+      out.push_back(v);
+    }
+    return out;
+  }
+  [[noreturn]] void fail_at(const std::string& path, const std::string& what) const {
+    if (const toml::node* n = lookup(path)) fail(*n, path, what);
+    throw InputError(fmt::format("{}: {}: {}", file_, path, what));
+  }
+  [[noreturn]] void fail(const toml::node& n, const std::string& path,
+                         const std::string& what) const {
+    throw InputError(fmt::format("{}: {}: {}", where(file_, n.source()), path, what));
+  }
+  const std::string& file() const { return file_; }
+
+ private:
+  const Key& key(const std::string& path) const {
+    const Key* k = find_key(path);
+    if (!k) throw std::logic_error("case reader: key missing from the schema: " + path);
+    return *k;
+  }
+  const toml::node* lookup(const std::string& path) const {
+    return root_.at_path(path).node();
+  }
+  // The node for a key, with the sweep resolved.
+  const toml::node* resolve(const std::string& path) {
+    const toml::node* n = lookup(path);
+    if (!n) return nullptr;
+    const Key& k = key(path);
+    const toml::array* a = n->as_array();
+    const bool sweep = a && (k.kind != Kind::numbers || (!a->empty() && (*a)[0].is_array()));
+    if (!sweep) return n;
+    if (a->empty()) fail(*n, path, "an empty list of values to sweep");
+    if (k.kind == Kind::numbers) {
+      for (const auto& e : *a) {
+        if (!e.is_array()) fail(e, path, "a sweep of lists must hold only lists");
+      }
+    }
+    auto it = choice_.find(path);
+    if (it == choice_.end()) {
+      sweeps.emplace_back(path, a);
+      return &(*a)[0];
+    }
+    return &(*a)[it->second];
+  }
+  void check_range(const toml::node& n, const std::string& path, const Key& k, double v) const {
+    const bool low = k.lo_open ? v <= k.lo : v < k.lo;
+    const bool high = k.hi_open ? v >= k.hi : v > k.hi;
+    if (!std::isfinite(v) || low || high) {
+      fail(n, path, fmt::format("{} is out of range: allowed {}", v, range_text(k)));
+    }
+  }
+  static std::string type_name(const toml::node& n) {
+    switch (n.type()) {
+      case toml::node_type::string:
+        return "a string";
+      case toml::node_type::integer:
+      case toml::node_type::floating_point:
+        return "a number";
+      case toml::node_type::boolean:
+        return "a boolean";
+      case toml::node_type::array:
+        return "a list";
+      case toml::node_type::table:
+        return "a table";
+      default:
+        return "a date or time";
+    }
+  }
+  const toml::table& root_;
+  std::string file_;
+  const std::map<std::string, size_t>& choice_;
+};
+
+// Every key in the file must be in the schema: else the closest valid name.
+void check_known_keys(const toml::table& t, const std::string& prefix, const std::string& file) {
+  for (const auto& [k, node] : t) {
+    const std::string path = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (const toml::table* sub = node.as_table()) {
+      bool section = false;
+      for (const auto& key : schema()) section = section || std::string_view(key.path).starts_with(path + ".");
+      if (!section) {
+        throw InputError(fmt::format("{}: unknown section [{}] (did you mean '{}'?)",
+                                     where(file, node.source()), path, closest_key(path)));
+      }
+      check_known_keys(*sub, path, file);
+    } else if (!find_key(path)) {
+      throw InputError(fmt::format("{}: unknown key '{}' (did you mean '{}'?)",
+                                   where(file, k.source()), path, closest_key(path)));
+    }
+  }
+}
+
+std::string value_text(const toml::node& n) {
+  if (auto s = n.value_exact<std::string>()) return *s;
+  if (auto i = n.value_exact<int64_t>()) return std::to_string(*i);
+  if (auto d = n.value_exact<double>()) return fmt::format("{:g}", *d);
+  if (const toml::array* a = n.as_array()) {
+    std::string out;
+    for (const auto& e : *a) out += (out.empty() ? "" : "-") + value_text(e);
+    return out;
+  }
+  return "?";
+}
+
+void reject_unused(Reader& r, const std::string& path, const std::string& why) {
+  if (r.has(path)) r.fail_at(path, fmt::format("not used {}", why));
+}
+
+CaseSpec read_variant(Reader& r, const std::string& dir) {
+  CaseSpec c;
+  c.directory = dir;
+  c.file = r.file();
+  c.title = r.text("title", std::filesystem::path(dir).filename().string());
+  if (c.title.empty()) c.title = std::filesystem::absolute(dir).parent_path().filename().string();
+  // clay
+  ClaySpec& clay = c.clay;
+  clay.specific_surface_m2_per_g = r.number("clay.specific_surface_m2_per_g", 800.0);
+  clay.cec_meq_per_g = r.number("clay.cec_meq_per_g", 1.0);
+  const auto sigma = r.number("clay.surface_charge_c_per_m2");
+  const auto psi = r.number("clay.surface_potential_mv");
+  if (sigma && r.has("clay.cec_meq_per_g")) {
+    r.fail_at("clay.surface_charge_c_per_m2",
+              "give the surface charge or the CEC, not both (the CEC sets the charge)");
+  }
+  if (psi && (sigma || r.has("clay.cec_meq_per_g"))) {
+    r.fail_at("clay.surface_potential_mv",
+              "a constant surface potential excludes a surface charge or CEC");
+  }
+  if (sigma) clay.surface_charge_c_per_m2 = *sigma;
+  if (psi) {
+    if (*psi == 0.0) r.fail_at("clay.surface_potential_mv", "must be nonzero");
+    clay.surface_potential_mv = *psi;
+  }
+  clay.solid_density_kg_per_m3 = r.number("clay.solid_density_kg_per_m3", 2750.0);
+  const double t_bolt =
+      2.0 / (clay.solid_density_kg_per_m3 * clay.specific_surface_m2_per_g * 1e3);
+  const std::string consistency = r.text("clay.consistency", "check");
+  if (auto t_nm = r.number("clay.thickness_nm")) {
+    clay.thickness_m = *t_nm * 1e-9;
+    const double mismatch = std::abs(clay.thickness_m / t_bolt - 1.0);
+    if (consistency == "check" && mismatch > 0.05) {
+      r.fail_at("clay.thickness_nm",
+                fmt::format("{:g} nm disagrees with 2 / (rho_s S) = {:.4g} nm by {:.0f} % "
+                            "(allowed 5 %); set clay.consistency = \"thickness\" or "
+                            "\"specific_surface\" to say which one wins",
+                            *t_nm, t_bolt * 1e9, 100 * mismatch));
+    }
+    if (consistency == "specific_surface") clay.thickness_m = t_bolt;
+  } else {
+    clay.thickness_m = t_bolt;
+  }
+  const double t = clay.thickness_m;
+  clay.length_distribution = r.text("clay.length_distribution", "uniform");
+  const std::string& ld = clay.length_distribution;
+  auto need = [&](const std::string& path) {
+    auto v = r.number(path);
+    if (!v) r.fail_at("clay.length_distribution", fmt::format("'{}' needs {}", ld, path));
+    return *v * 1e-9;
+  };
+  const std::string why = fmt::format("with length_distribution = '{}'", ld);
+  if (ld == "fixed") {
+    clay.length_a_m = need("clay.length_nm");
+    for (auto k : {"clay.length_min_nm", "clay.length_max_nm", "clay.length_mean_nm",
+                   "clay.length_sd_nm", "clay.length_median_nm", "clay.length_log_sd"})
+      reject_unused(r, k, why);
+  } else if (ld == "uniform") {
+    clay.length_a_m = r.number("clay.length_min_nm", 20.0 * t * 1e9) * 1e-9;
+    clay.length_b_m = r.number("clay.length_max_nm", 50.0 * t * 1e9) * 1e-9;
+    if (clay.length_b_m < clay.length_a_m) {
+      r.fail_at("clay.length_max_nm", "must not be below clay.length_min_nm");
+    }
+    for (auto k : {"clay.length_nm", "clay.length_mean_nm", "clay.length_sd_nm",
+                   "clay.length_median_nm", "clay.length_log_sd"})
+      reject_unused(r, k, why);
+  } else {
+    if (ld == "normal") {
+      clay.length_a_m = need("clay.length_mean_nm");
+      clay.length_b_m = need("clay.length_sd_nm");
+      for (auto k : {"clay.length_nm", "clay.length_median_nm", "clay.length_log_sd"})
+        reject_unused(r, k, why);
+    } else {
+      clay.length_a_m = need("clay.length_median_nm");
+      auto s = r.number("clay.length_log_sd");
+      if (!s) r.fail_at("clay.length_distribution", "'lognormal' needs clay.length_log_sd");
+      clay.length_b_m = *s;
+      for (auto k : {"clay.length_nm", "clay.length_mean_nm", "clay.length_sd_nm"})
+        reject_unused(r, k, why);
+    }
+    clay.length_min_m = r.number("clay.length_min_nm", t * 1e9) * 1e-9;
+    clay.length_max_m = r.number("clay.length_max_nm", 1e5) * 1e-9;
+  }
+  // fluid
+  c.fluid.electrolyte = r.text("fluid.electrolyte", "NaCl");
+  c.fluid.concentration_mol_per_l = r.number("fluid.concentration_mol_per_l", 1e-3);
+  c.fluid.eps_r = r.number("fluid.eps_r", 78.54);
+  c.fluid.temperature_k = r.number("fluid.temperature_k", 298.15);
+  if (c.fluid.electrolyte.find(':') != std::string::npos &&
+      r.has("fluid.concentration_mol_per_l")) {
+    r.fail_at("fluid.concentration_mol_per_l",
+              "not used: the electrolyte lists its own concentrations");
+  }
+  // double layer
+  DoubleLayerSpec& dl = c.double_layer;
+  dl.law = r.text("double_layer.law", "pb");
+  if (dl.law == "fit") {
+    auto f = r.text("double_layer.fit");
+    if (!f) r.fail_at("double_layer.law", "law = \"fit\" needs double_layer.fit = \"u = ...\"");
+    dl.fit = *f;
+  } else if (!r.swept("double_layer.law")) {
+    reject_unused(r, "double_layer.fit", "unless law = \"fit\"");
+  }
+  dl.panels = static_cast<int>(r.number("double_layer.panels", 4));
+  dl.cutoff_pressure_fraction = r.number("double_layer.cutoff_pressure_fraction", 1e-3);
+  dl.floor_half_gap_m = r.number("double_layer.floor_half_gap_nm", 0.05) * 1e-9;
+  // contact
+  c.contact.normal_stiffness_pa = r.number("contact.normal_stiffness_pa", 1e9);
+  c.contact.stiffness_to_stress = r.number("contact.stiffness_to_stress", 1000.0);
+  c.contact.tangential_to_normal = r.number("contact.tangential_to_normal", 0.5);
+  c.contact.friction = r.number("contact.friction", 0.3);
+  c.contact.damping_ratio = r.number("contact.damping_ratio", 0.1);
+  // sample
+  SampleSpec& s = c.sample;
+  s.generation = r.text("sample.generation", "random");
+  s.platelets = static_cast<int>(r.number("sample.platelets", 1000));
+  s.platelets_given = r.has("sample.platelets");
+  s.seed = static_cast<unsigned>(r.number("sample.seed", 1));
+  const std::string gen_why = fmt::format("with generation = '{}'", s.generation);
+  if (s.generation == "random") {
+    s.initial_void_ratio = r.number("sample.initial_void_ratio", 0.0);
+    s.clearance_m = r.number("sample.clearance_nm", 0.0) * 1e-9;
+    s.orientation = r.text("sample.orientation", "isotropic");
+    s.mean_angle_rad = r.number("sample.mean_angle_deg", 0.0) * M_PI / 180.0;
+    s.spread_rad = r.number("sample.spread_deg", 0.0) * M_PI / 180.0;
+    if (s.orientation == "isotropic") {
+      reject_unused(r, "sample.mean_angle_deg", "with orientation = 'isotropic'");
+      reject_unused(r, "sample.spread_deg", "with orientation = 'isotropic'");
+    }
+  } else {
+    for (auto k : {"sample.initial_void_ratio", "sample.clearance_nm", "sample.orientation",
+                   "sample.mean_angle_deg", "sample.spread_deg"})
+      reject_unused(r, k, gen_why);
+  }
+  if (s.generation == "csv") {
+    auto f = r.text("sample.file");
+    if (!f) r.fail_at("sample.generation", "generation = 'csv' needs sample.file");
+    s.file = (std::filesystem::path(dir) / *f).string();
+    if (!std::filesystem::exists(s.file)) {
+      r.fail_at("sample.file", fmt::format("{}: no such file", s.file));
+    }
+    auto w = r.number("sample.width_nm"), h = r.number("sample.height_nm");
+    if (!w || !h) r.fail_at("sample.file", "a CSV sample needs sample.width_nm and height_nm");
+    s.width_m = *w * 1e-9;
+    s.height_m = *h * 1e-9;
+    reject_unused(r, "sample.platelets", "with generation = 'csv' (the file sets the count)");
+  } else {
+    for (auto k : {"sample.file", "sample.width_nm", "sample.height_nm"})
+      reject_unused(r, k, gen_why);
+  }
+  if (s.generation == "stack") {
+    s.stack_columns = static_cast<int>(r.number("sample.stack_columns", 3));
+    if (ld != "fixed") {
+      r.fail_at("clay.length_distribution", "a parallel stack needs length_distribution = "
+                                            "\"fixed\"");
+    }
+  } else {
+    reject_unused(r, "sample.stack_columns", gen_why);
+  }
+  // loading
+  if (auto list = r.numbers("loading.stages_kpa")) {
+    for (auto k : {"loading.first_kpa", "loading.last_kpa", "loading.factor"})
+      reject_unused(r, k, "with loading.stages_kpa (give the list or the series)");
+    if (list->empty()) r.fail_at("loading.stages_kpa", "needs at least one stage");
+    for (double v : *list) c.stages_pa.push_back(v * 1e3);
+  } else {
+    auto first = r.number("loading.first_kpa"), last = r.number("loading.last_kpa");
+    if (!first || !last) {
+      throw InputError(fmt::format(
+          "{}: [loading] needs stages_kpa = [...] or first_kpa, last_kpa (and factor)",
+          r.file()));
+    }
+    const double factor = r.number("loading.factor", 2.0);
+    if (*last < *first) r.fail_at("loading.last_kpa", "must not be below first_kpa");
+    for (double v = *first; v <= *last * (1 + 1e-9); v *= factor) c.stages_pa.push_back(v * 1e3);
+    if (c.stages_pa.size() > 200) r.fail_at("loading.factor", "more than 200 stages");
+  }
+  if (auto un = r.numbers("loading.unload_kpa")) {
+    for (double v : *un) c.stages_pa.push_back(v * 1e3);
+  }
+  // numerics
+  NumericsSpec& n = c.numerics;
+  n.threads = static_cast<int>(r.number("numerics.threads", 0));
+  n.time_step_factor = r.number("numerics.time_step_factor", 0.5);
+  n.mass_scale = r.number("numerics.mass_scale", 1.0);
+  n.damping = r.text("numerics.damping", "local");
+  n.damping_coefficient = r.number("numerics.damping_coefficient", n.damping == "local" ? 0.7 : 0.0);
+  if (n.damping == "local" && n.damping_coefficient >= 1.0) {
+    r.fail_at("numerics.damping_coefficient", "local damping needs alpha in [0, 1)");
+  }
+  n.inertial_number = r.number("numerics.inertial_number", 0.1);
+  n.servo_band = r.number("numerics.servo_band", 0.05);
+  n.servo_tolerance = r.number("numerics.servo_tolerance", 0.01);
+  n.max_unbalanced_force_ratio = r.number("numerics.max_unbalanced_force_ratio", 0.01);
+  n.max_kinetic_energy_ratio = r.number("numerics.max_kinetic_energy_ratio", 1e-6);
+  n.max_steps_per_stage = static_cast<long>(r.number("numerics.max_steps_per_stage", 200000));
+  n.min_steps_per_stage = static_cast<long>(r.number("numerics.min_steps_per_stage", 2000));
+  n.check_every = static_cast<long>(r.number("numerics.check_every", 200));
+  n.checkpoint_every_s = r.number("numerics.checkpoint_every_s", 300.0);
+  if (n.min_steps_per_stage > n.max_steps_per_stage) {
+    r.fail_at("numerics.min_steps_per_stage", "exceeds max_steps_per_stage");
+  }
+  // output
+  c.output.snapshots = r.text("output.snapshots", "all");
+  c.output.pictures = r.text("output.pictures", "ends");
+  c.output.plots = r.boolean("output.plots", true);
+  if (auto e = r.text("output.experimental_csv")) {
+    c.output.experimental_csv = (std::filesystem::path(dir) / *e).string();
+    if (!std::filesystem::exists(c.output.experimental_csv)) {
+      r.fail_at("output.experimental_csv",
+                fmt::format("{}: no such file", c.output.experimental_csv));
+    }
+  }
+  return c;
+}
+
+}  // namespace
+
+std::vector<CaseSpec> load_case(const std::string& directory) {
+  namespace fs = std::filesystem;
+  if (!fs::is_directory(directory)) {
+    throw InputError(fmt::format("{}: not a case folder (no such directory)", directory));
+  }
+  const std::string file = (fs::path(directory) / "case.toml").string();
+  if (!fs::exists(file)) throw InputError(fmt::format("{}: no case.toml in the case folder", file));
+  std::ifstream in(file);
+  std::stringstream text;
+  text << in.rdbuf();
+  toml::table root;
+  try {
+    root = toml::parse(text.str(), file);
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("{}: {}", where(file, e.source()), e.description()));
+  }
+  check_known_keys(root, "", file);
+  const std::map<std::string, size_t> none;
+  Reader discover(root, file, none);
+  CaseSpec first = read_variant(discover, directory);
+  std::vector<CaseSpec> out;
+  if (discover.sweeps.empty()) {
+    first.source_text = text.str();
+    out.push_back(std::move(first));
+    return out;
+  }
+  // The Cartesian product of the swept keys, the first key varying slowest.
+  const auto& sweeps = discover.sweeps;
+  size_t total = 1;
+  for (const auto& s : sweeps) total *= s.second->size();
+  if (total > 1000) throw InputError(fmt::format("{}: the sweeps give {} variants (limit 1000)", file, total));
+  for (size_t v = 0; v < total; ++v) {
+    std::map<std::string, size_t> choice;
+    size_t rest = v;
+    for (size_t k = sweeps.size(); k-- > 0;) {
+      choice[sweeps[k].first] = rest % sweeps[k].second->size();
+      rest /= sweeps[k].second->size();
+    }
+    Reader r(root, file, choice);
+    CaseSpec c = read_variant(r, directory);
+    for (const auto& [path, array] : sweeps) {
+      const std::string value = value_text((*array)[choice[path]]);
+      const std::string leaf = path.substr(path.rfind('.') + 1);
+      c.swept.emplace_back(path, value);
+      c.variant += (c.variant.empty() ? "" : ",") + leaf + "=" + value;
+    }
+    c.source_text = text.str();
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+std::string key_reference_markdown() {
+  std::string out;
+  std::string section = "-";
+  for (const auto& k : schema()) {
+    const std::string p = k.path;
+    const auto dot = p.find('.');
+    const std::string sec = dot == std::string::npos ? "" : p.substr(0, dot);
+    if (sec != section) {
+      section = sec;
+      out += fmt::format("\n### {}\n\n| key | default | allowed | meaning |\n|---|---|---|---|\n",
+                         sec.empty() ? "top level" : "[" + sec + "]");
+    }
+    out += fmt::format("| `{}` | {} | {} | {} |\n", dot == std::string::npos ? p : p.substr(dot + 1),
+                       k.default_text, range_text(k), k.doc);
+  }
+  return out;
+}
+
+}  // namespace claydem::cases

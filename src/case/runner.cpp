@@ -1,0 +1,808 @@
+#include "case/runner.hpp"
+
+#include <fmt/format.h>
+#include <omp.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "case/model.hpp"
+#include "case/plot_case_py.hpp"
+#include "io/atomic_file.hpp"
+#include "io/hdf5.hpp"
+#include "io/python.hpp"
+#include "pb/error.hpp"
+
+namespace claydem::cases {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_interrupt(int) {
+  g_stop = true;
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C kills at once
+}
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// The configuration at the end of a stage, kept for results.h5 and the pictures.
+struct Snapshot {
+  int stage = 0;
+  long step = 0;
+  double time_s = 0, width_m = 0, height_m = 0, sigma_xx_pa = 0, sigma_yy_pa = 0;
+  std::vector<double> x, y, angle, length;
+  std::vector<int> contacts;  // pairs i, j
+};
+
+Snapshot take_snapshot(const dem::World& w, int stage) {
+  Snapshot s;
+  s.stage = stage;
+  s.step = w.step_count();
+  s.time_s = w.time_s();
+  s.width_m = w.cell().width_m;
+  s.height_m = w.cell().height_m;
+  s.sigma_xx_pa = w.stress().xx;
+  s.sigma_yy_pa = w.stress().yy;
+  const auto& p = w.platelets();
+  for (size_t i = 0; i < p.size(); ++i) {
+    s.x.push_back(p.position_m[i].x());
+    s.y.push_back(p.position_m[i].y());
+    s.angle.push_back(p.angle_rad[i]);
+    s.length.push_back(p.length_m[i]);
+  }
+  for (const auto& pair : w.neighbors().pairs) {
+    if (pair.history.active[0] || pair.history.active[1]) {
+      s.contacts.push_back(static_cast<int>(pair.i));
+      s.contacts.push_back(static_cast<int>(pair.j));
+    }
+  }
+  return s;
+}
+
+// ---- progress: the stage records and snapshots a restart needs, beside world.ckpt ----------
+template <class T>
+void put(std::ostream& o, const T& v) {
+  o.write(reinterpret_cast<const char*>(&v), sizeof v);
+}
+template <class T>
+void put(std::ostream& o, const std::vector<T>& v) {
+  put(o, static_cast<std::uint64_t>(v.size()));
+  o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
+}
+template <class T>
+void get(std::istream& in, T& v) {
+  in.read(reinterpret_cast<char*>(&v), sizeof v);
+}
+template <class T>
+void get(std::istream& in, std::vector<T>& v) {
+  std::uint64_t n = 0;
+  get(in, n);
+  if (n > (1ull << 32)) throw InputError("progress file: corrupt");
+  v.resize(n);
+  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+}
+
+struct StageResult {
+  dem::StageRecord record;
+  double wall_s = 0.0;
+};
+
+struct Progress {
+  std::uint64_t case_hash = 0;
+  int next_stage = 0;
+  double wall_s = 0.0;
+  std::vector<StageResult> stages;
+  std::vector<Snapshot> snapshots;
+};
+
+constexpr char kProgressMagic[16] = "claydem-prog-v1";
+
+void save_progress(const Progress& pr, const std::string& path) {
+  io::AtomicFile f(path);
+  auto& o = f.stream();
+  o.write(kProgressMagic, sizeof kProgressMagic);
+  put(o, pr.case_hash);
+  put(o, pr.next_stage);
+  put(o, pr.wall_s);
+  put(o, static_cast<std::uint64_t>(pr.stages.size()));
+  for (const auto& s : pr.stages) {
+    const auto& r = s.record;
+    put(o, r.stage);
+    for (double v : {r.target_pa, r.sigma_v_pa, r.sigma_h_pa, r.void_ratio, r.coordination,
+                     r.order_parameter, r.principal_angle_rad, r.contact_share,
+                     r.cutoff_half_gap_m, r.cutoff_pressure_pa, r.unbalanced_force_ratio,
+                     r.kinetic_energy_ratio, s.wall_s})
+      put(o, v);
+    put(o, static_cast<int>(r.converged));
+    put(o, r.steps);
+    put(o, r.face_gaps_m);
+  }
+  put(o, static_cast<std::uint64_t>(pr.snapshots.size()));
+  for (const auto& s : pr.snapshots) {
+    put(o, s.stage);
+    put(o, s.step);
+    for (double v : {s.time_s, s.width_m, s.height_m, s.sigma_xx_pa, s.sigma_yy_pa}) put(o, v);
+    put(o, s.x);
+    put(o, s.y);
+    put(o, s.angle);
+    put(o, s.length);
+    put(o, s.contacts);
+  }
+  f.commit();
+}
+
+Progress load_progress(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("{}: cannot open the progress file", path));
+  char magic[16] = {};
+  in.read(magic, sizeof magic);
+  if (std::string(magic, 15) != std::string(kProgressMagic, 15)) {
+    throw InputError(fmt::format("{}: not a claydem progress file", path));
+  }
+  Progress pr;
+  get(in, pr.case_hash);
+  get(in, pr.next_stage);
+  get(in, pr.wall_s);
+  std::uint64_t n = 0;
+  get(in, n);
+  for (std::uint64_t k = 0; k < n && in; ++k) {
+    StageResult s;
+    auto& r = s.record;
+    get(in, r.stage);
+    for (double* v : {&r.target_pa, &r.sigma_v_pa, &r.sigma_h_pa, &r.void_ratio, &r.coordination,
+                      &r.order_parameter, &r.principal_angle_rad, &r.contact_share,
+                      &r.cutoff_half_gap_m, &r.cutoff_pressure_pa, &r.unbalanced_force_ratio,
+                      &r.kinetic_energy_ratio, &s.wall_s})
+      get(in, *v);
+    int conv = 0;
+    get(in, conv);
+    r.converged = conv != 0;
+    get(in, r.steps);
+    get(in, r.face_gaps_m);
+    pr.stages.push_back(std::move(s));
+  }
+  get(in, n);
+  for (std::uint64_t k = 0; k < n && in; ++k) {
+    Snapshot s;
+    get(in, s.stage);
+    get(in, s.step);
+    for (double* v : {&s.time_s, &s.width_m, &s.height_m, &s.sigma_xx_pa, &s.sigma_yy_pa}) get(in, *v);
+    get(in, s.x);
+    get(in, s.y);
+    get(in, s.angle);
+    get(in, s.length);
+    get(in, s.contacts);
+    pr.snapshots.push_back(std::move(s));
+  }
+  if (!in) throw InputError(fmt::format("{}: truncated progress file", path));
+  return pr;
+}
+
+std::uint64_t case_hash(const CaseSpec& s) {
+  return std::hash<std::string>{}(s.source_text + "\n#variant " + s.variant);
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double pos = q * (v.size() - 1);
+  const size_t k = static_cast<size_t>(pos);
+  const double f = pos - k;
+  return k + 1 < v.size() ? v[k] * (1 - f) + v[k + 1] * f : v[k];
+}
+
+std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : "nan"; }
+
+std::string csv_field(const std::string& v) {  // RFC 4180 quoting where needed
+  if (v.find_first_of(",\"\n") == std::string::npos) return v;
+  std::string q = "\"";
+  for (char c : v) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+// ---- the files of a result folder ---------------------------------------------------------
+void write_text(const std::string& path, const std::string& text) {
+  io::AtomicFile f(path);
+  f.stream() << text;
+  f.commit();
+}
+
+std::string e_logp_text(const Progress& pr) {
+  std::string t = "stage,sigma_v_kPa,sigma_h_kPa,void_ratio,converged,target_kPa,K0\n";
+  for (const auto& s : pr.stages) {
+    const auto& r = s.record;
+    t += fmt::format("{},{},{},{},{},{},{}\n", r.stage + 1, num(r.sigma_v_pa / 1e3),
+                     num(r.sigma_h_pa / 1e3), num(r.void_ratio), r.converged ? "true" : "false",
+                     num(r.target_pa / 1e3), num(r.sigma_h_pa / r.sigma_v_pa));
+  }
+  return t;
+}
+
+std::string stages_text(const Progress& pr, const Model& m) {
+  std::string t =
+      "stage,target_kPa,sigma_v_kPa,sigma_h_kPa,K0,void_ratio,void_ratio_theory,coordination,"
+      "order_parameter,principal_angle_deg,contact_share,double_layer_share,face_gaps,"
+      "face_gap_p10_nm,face_gap_median_nm,face_gap_p90_nm,cutoff_half_gap_nm,cutoff_pressure_kPa,"
+      "steps,converged,unbalanced_force_ratio,kinetic_energy_ratio,wall_s\n";
+  for (const auto& s : pr.stages) {
+    const auto& r = s.record;
+    t += fmt::format(
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.stage + 1,
+        num(r.target_pa / 1e3), num(r.sigma_v_pa / 1e3), num(r.sigma_h_pa / 1e3),
+        num(r.sigma_h_pa / r.sigma_v_pa), num(r.void_ratio), num(m.theory[r.stage].void_ratio),
+        num(r.coordination), num(r.order_parameter), num(r.principal_angle_rad * 180 / M_PI),
+        num(r.contact_share), num(1.0 - r.contact_share), r.face_gaps_m.size(),
+        num(quantile(r.face_gaps_m, 0.1) * 1e9), num(quantile(r.face_gaps_m, 0.5) * 1e9),
+        num(quantile(r.face_gaps_m, 0.9) * 1e9), num(r.cutoff_half_gap_m * 1e9),
+        num(r.cutoff_pressure_pa / 1e3), r.steps, r.converged ? "true" : "false",
+        num(r.unbalanced_force_ratio), num(r.kinetic_energy_ratio), num(s.wall_s));
+  }
+  return t;
+}
+
+std::string theory_text(const Model& m, bool law_column) {
+  std::string t = "stage,sigma_v_kPa,void_ratio,half_gap_nm";
+  t += law_column ? ",void_ratio_case_law\n" : "\n";
+  for (size_t k = 0; k < m.theory.size(); ++k) {
+    const auto& p = m.theory[k];
+    t += fmt::format("{},{},{},{}", k + 1, num(p.sigma_v_pa / 1e3), num(p.void_ratio),
+                     num(p.half_gap_m * 1e9));
+    t += law_column ? fmt::format(",{}\n", num(p.void_ratio_law)) : "\n";
+  }
+  return t;
+}
+
+void write_results_h5(const std::string& dir, const CaseSpec& spec, const Model& m,
+                      const Progress& pr) {
+  const std::string path = dir + "/results.h5", tmp = path + ".tmp";
+  {
+    namespace h5 = io::h5;
+    const h5::Id f = h5::create_file(tmp);
+    const h5::Id cfg = h5::create_group(f, "configuration");
+    h5::attribute(cfg, "case_toml", spec.source_text);
+    h5::attribute(cfg, "variant", spec.variant);
+    h5::attribute(cfg, "fluid", spec.fluid.electrolyte);
+    h5::attribute(cfg, "double_layer_law", m.law_description);
+    h5::attribute(cfg, "thickness_m", spec.clay.thickness_m);
+    h5::attribute(cfg, "debye_length_m", m.fluid.debye_length_m());
+    h5::close_group(cfg);
+    const h5::Id st = h5::create_group(f, "stages");
+    std::vector<double> cols[9];
+    for (const auto& s : pr.stages) {
+      const auto& r = s.record;
+      for (auto [k, v] : std::initializer_list<std::pair<int, double>>{
+               {0, r.target_pa}, {1, r.sigma_v_pa}, {2, r.sigma_h_pa}, {3, r.void_ratio},
+               {4, r.coordination}, {5, r.order_parameter}, {6, r.contact_share},
+               {7, r.converged ? 1.0 : 0.0}, {8, static_cast<double>(r.steps)}})
+        cols[k].push_back(v);
+    }
+    const char* names[9] = {"target_pa", "sigma_v_pa", "sigma_h_pa", "void_ratio", "coordination",
+                            "order_parameter", "contact_share", "converged", "steps"};
+    for (int k = 0; k < 9; ++k) h5::write(st, names[k], cols[k]);
+    const h5::Id gaps = h5::create_group(st, "face_gaps_m");
+    for (const auto& s : pr.stages) {
+      h5::write(gaps, fmt::format("stage_{:03d}", s.record.stage + 1), s.record.face_gaps_m);
+    }
+    h5::close_group(gaps);
+    h5::close_group(st);
+    const h5::Id th = h5::create_group(f, "theory");
+    std::vector<double> ts, te, td;
+    for (const auto& p : m.theory) {
+      ts.push_back(p.sigma_v_pa);
+      te.push_back(p.void_ratio);
+      td.push_back(p.half_gap_m);
+    }
+    h5::write(th, "sigma_v_pa", ts);
+    h5::write(th, "void_ratio", te);
+    h5::write(th, "half_gap_m", td);
+    h5::close_group(th);
+    // The pressure law the DEM used, sampled where it matters.
+    const h5::Id pbg = h5::create_group(f, "pb_table");
+    std::vector<double> hh, pe, pl;
+    const double lo = m.exact->min_half_gap_m(), hi = std::min(m.exact->max_half_gap_m(), 2e-7);
+    for (int k = 0; k <= 400; ++k) {
+      const double h = lo * std::pow(hi / lo, k / 400.0);
+      hh.push_back(h);
+      pe.push_back(m.exact->pressure_pa(h));
+      pl.push_back(m.law ? m.law->pressure_pa(h) : 0.0);
+    }
+    h5::write(pbg, "half_gap_m", hh);
+    h5::write(pbg, "pressure_exact_pa", pe);
+    h5::write(pbg, "pressure_case_law_pa", pl);
+    h5::attribute(pbg, "law", m.law_description);
+    h5::close_group(pbg);
+    const h5::Id sn = h5::create_group(f, "snapshots");
+    for (const auto& s : pr.snapshots) {
+      const h5::Id g = h5::create_group(sn, fmt::format("stage_{:03d}", s.stage + 1));
+      const size_t n = s.x.size();
+      std::vector<double> ends(4 * n);
+      std::vector<int> seg(2 * n);
+      for (size_t i = 0; i < n; ++i) {
+        const double c = std::cos(s.angle[i]) * 0.5 * s.length[i];
+        const double d = std::sin(s.angle[i]) * 0.5 * s.length[i];
+        ends[4 * i] = s.x[i] - c;
+        ends[4 * i + 1] = s.y[i] - d;
+        ends[4 * i + 2] = s.x[i] + c;
+        ends[4 * i + 3] = s.y[i] + d;
+        seg[2 * i] = static_cast<int>(2 * i);
+        seg[2 * i + 1] = static_cast<int>(2 * i + 1);
+      }
+      h5::write(g, "endpoints_m", ends.data(), 2 * n, 2);
+      h5::write(g, "segments", seg.data(), n, 2);
+      h5::write(g, "x_m", s.x);
+      h5::write(g, "y_m", s.y);
+      h5::write(g, "angle_rad", s.angle);
+      h5::write(g, "length_m", s.length);
+      h5::write(g, "contacts", s.contacts.data(), s.contacts.size() / 2, 2);
+      h5::attribute(g, "step", static_cast<double>(s.step));
+      h5::attribute(g, "time_s", s.time_s);
+      h5::attribute(g, "cell_width_m", s.width_m);
+      h5::attribute(g, "cell_height_m", s.height_m);
+      h5::attribute(g, "sigma_xx_pa", s.sigma_xx_pa);
+      h5::attribute(g, "sigma_yy_pa", s.sigma_yy_pa);
+      h5::attribute(g, "thickness_m", spec.clay.thickness_m);
+      h5::close_group(g);
+    }
+    h5::close_group(sn);
+    h5::close_file(f);
+  }
+  fs::rename(tmp, path);
+  // XDMF for ParaView: one grid per stage snapshot, the platelets as line segments.
+  std::string x =
+      "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+      "  <Grid Name=\"platelets\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const auto& s : pr.snapshots) {
+    const std::string g = fmt::format("snapshots/stage_{:03d}", s.stage + 1);
+    const size_t n = s.x.size();
+    x += fmt::format(
+        "   <Grid Name=\"stage {0}\" GridType=\"Uniform\">\n    <Time Value=\"{0}\"/>\n"
+        "    <Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"{1}\">\n"
+        "     <DataItem Format=\"HDF\" NumberType=\"Int\" Dimensions=\"{1} 2\">results.h5:/{2}/"
+        "segments</DataItem>\n    </Topology>\n    <Geometry GeometryType=\"XY\">\n"
+        "     <DataItem Format=\"HDF\" NumberType=\"Float\" Precision=\"8\" Dimensions=\"{3} 2\">"
+        "results.h5:/{2}/endpoints_m</DataItem>\n    </Geometry>\n"
+        "    <Attribute Name=\"angle_rad\" AttributeType=\"Scalar\" Center=\"Cell\">\n"
+        "     <DataItem Format=\"HDF\" NumberType=\"Float\" Precision=\"8\" Dimensions=\"{1}\">"
+        "results.h5:/{2}/angle_rad</DataItem>\n    </Attribute>\n   </Grid>\n",
+        s.stage + 1, n, g, 2 * n);
+  }
+  x += "  </Grid>\n </Domain>\n</Xdmf>\n";
+  write_text(dir + "/results.xdmf", x);
+}
+
+std::string report_text(const CaseSpec& spec, const Model& m, const Progress& pr,
+                        const dem::World* w, bool complete, const std::vector<int>& pictures) {
+  std::vector<double> sig, e, et;
+  for (const auto& s : pr.stages) {
+    sig.push_back(s.record.sigma_v_pa);
+    e.push_back(s.record.void_ratio);
+    et.push_back(m.theory[s.record.stage].void_ratio);
+  }
+  std::vector<double> tsig, te;
+  for (const auto& p : m.theory) {
+    tsig.push_back(p.sigma_v_pa);
+    te.push_back(p.void_ratio);
+  }
+  int converged = 0;
+  for (const auto& s : pr.stages) converged += s.record.converged;
+  std::string r = fmt::format("# {}{}\n\n", spec.title,
+                              spec.variant.empty() ? "" : " (" + spec.variant + ")");
+  r += complete ? "" : "**Unfinished run**: the stages below are those completed so far.\n\n";
+  r += fmt::format(
+      "| | |\n|---|---|\n| fluid | {} mol/L, eps_r {:g}, {:g} K |\n| Debye length | {:.4g} nm |\n"
+      "| surface | {} |\n| double-layer law | {} |\n| platelets | {} ({}), t = {:.4g} nm |\n"
+      "| stages | {} of {} run, {} converged |\n| wall time | {:.1f} s |\n\n",
+      spec.fluid.electrolyte.find(':') == std::string::npos
+          ? fmt::format("{} {:g}", spec.fluid.electrolyte, spec.fluid.concentration_mol_per_l)
+          : spec.fluid.electrolyte,
+      spec.fluid.eps_r, spec.fluid.temperature_k, m.fluid.debye_length_m() * 1e9,
+      m.surface.describe(), m.law_description, w ? w->platelets().size() : 0,
+      spec.sample.generation, spec.clay.thickness_m * 1e9, pr.stages.size(),
+      spec.stages_pa.size(), converged, pr.wall_s);
+  r += "![e-log p](e_logp.png)\n\n";
+  r += "| stage | sigma_v kPa | e (DEM) | e (theory) | K0 | Z | S | contact share | converged "
+       "| steps |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& s : pr.stages) {
+    const auto& q = s.record;
+    r += fmt::format("| {} | {:.4g} | {:.4g} | {:.4g} | {:.3f} | {:.2f} | {:.3f} | {:.3f} | {} | {} |\n",
+                     q.stage + 1, q.sigma_v_pa / 1e3, q.void_ratio, m.theory[q.stage].void_ratio,
+                     q.sigma_h_pa / q.sigma_v_pa, q.coordination, q.order_parameter,
+                     q.contact_share, q.converged ? "yes" : "**no**", q.steps);
+  }
+  const double cc = compression_index(sig, e), cct = compression_index(tsig, te);
+  r += fmt::format(
+      "\nCompression index Cc over 100-1000 kPa: DEM {}, parallel-plate theory {}.\n\n",
+      std::isfinite(cc) ? fmt::format("{:.3f}", cc) : "n/a (fewer than two stages there)",
+      std::isfinite(cct) ? fmt::format("{:.3f}", cct) : "n/a");
+  if (!pr.stages.empty()) {
+    double worst = 0.0;
+    for (const auto& s : pr.stages) {
+      worst = std::max(worst, s.record.cutoff_pressure_pa / s.record.target_pa);
+    }
+    r += fmt::format(
+        "Double-layer cutoff: gaps whose pressure is below {:g} of the stage stress are "
+        "dropped (at most {:.3g} of sigma_v per dropped gap; the half-gap where it cuts is in "
+        "stages.csv).\n\n",
+        spec.double_layer.cutoff_pressure_fraction, worst);
+  }
+  for (int k : pictures) r += fmt::format("![stage {0}](config_stage_{0:03d}.png)\n", k);
+  r += "\nFiles: `e_logp.csv`, `stages.csv` (every recorded quantity per stage), `theory.csv`, "
+       "`results.h5` (configuration, stage table, face-gap distributions, snapshots, PB table), "
+       "`results.xdmf` (open in ParaView), `run.log`.\n";
+  return r;
+}
+
+// ---- one variant ---------------------------------------------------------------------------
+class Log {
+ public:
+  Log(std::string path, bool quiet, std::string prefix, std::mutex& m)
+      : file_(path, std::ios::app), quiet_(quiet), prefix_(std::move(prefix)), mutex_(m) {}
+  void line(const std::string& s) {
+    std::lock_guard lock(mutex_);
+    file_ << s << '\n';
+    file_.flush();
+    if (!quiet_) fmt::print("{}{}\n", prefix_, s);
+    std::fflush(stdout);
+  }
+
+ private:
+  std::ofstream file_;
+  bool quiet_;
+  std::string prefix_;
+  std::mutex& mutex_;
+};
+
+enum class Outcome { done, interrupted, diverged };
+
+struct VariantRun {
+  const CaseSpec& spec;
+  std::string dir;
+  int threads;
+  bool restart;
+  bool quiet;
+  std::mutex& print_mutex;
+};
+
+Outcome run_variant(const VariantRun& v) {
+  const CaseSpec& spec = v.spec;
+  fs::create_directories(v.dir + "/checkpoint");
+  Log log(v.dir + "/run.log", v.quiet, spec.variant.empty() ? "" : "[" + spec.variant + "] ",
+          v.print_mutex);
+  const std::string ckpt = v.dir + "/checkpoint/world.ckpt";
+  const std::string prog = v.dir + "/checkpoint/progress.bin";
+  const auto t_start = Clock::now();
+  Model m = build_model(spec);
+  auto w = build_world(spec, m, v.threads);
+  Progress pr;
+  pr.case_hash = case_hash(spec);
+  if (v.restart) {
+    pr = load_progress(prog);
+    if (pr.case_hash != case_hash(spec)) {
+      throw InputError(fmt::format("{}: the case changed since the checkpoint in {}; run "
+                                   "without --restart (and with --fresh) to start over",
+                                   spec.file, v.dir));
+    }
+    w->load_checkpoint(ckpt);
+    log.line(fmt::format("restarting at stage {} of {}", pr.next_stage + 1, spec.stages_pa.size()));
+  } else {
+    log.line(fmt::format("{}: {} platelets, {} stages, {} thread(s); law: {}", spec.title,
+                         w->platelets().size(), spec.stages_pa.size(), v.threads,
+                         m.law_description));
+  }
+  write_text(v.dir + "/theory.csv", theory_text(m, spec.double_layer.law != "pb" &&
+                                                        spec.double_layer.law != "pb-direct" &&
+                                                        spec.double_layer.law != "none"));
+  const dem::StageControl control = stage_control(spec);
+  const double wall_before = pr.wall_s;
+  auto checkpoint = [&] {
+    pr.wall_s = wall_before + seconds_since(t_start);
+    w->save_checkpoint(ckpt);
+    save_progress(pr, prog);
+  };
+  auto write_tables = [&] {
+    write_text(v.dir + "/e_logp.csv", e_logp_text(pr));
+    write_text(v.dir + "/stages.csv", stages_text(pr, m));
+    write_results_h5(v.dir, spec, m, pr);
+  };
+  Outcome outcome = Outcome::done;
+  const int n_stages = static_cast<int>(spec.stages_pa.size());
+  try {
+    for (int k = pr.next_stage; k < n_stages; ++k) {
+      const double target = spec.stages_pa[k];
+      const auto t_stage = Clock::now();
+      auto t_print = Clock::now(), t_ckpt = Clock::now();
+      long last_steps = 0;
+      auto t_rate = Clock::now();
+      double rate = 0.0;
+      auto monitor = [&](const dem::World& world, const dem::StageRecord& r) {
+        if (g_stop) return true;
+        if (seconds_since(t_print) > 2.0) {
+          const double dt = seconds_since(t_rate);
+          rate = (r.steps - last_steps) / std::max(dt, 1e-9);
+          last_steps = r.steps;
+          t_rate = Clock::now();
+          const double eta = (control.max_steps - r.steps) / std::max(rate, 1e-9);
+          log.line(fmt::format(
+              "stage {}/{}  target {:.4g} kPa  sigma_v {:.4g} kPa  e {:.4g}  unbalanced {:.2g}  "
+              "{:.0f} steps/s  step {} of at most {} (ETA <= {:.0f} s)",
+              k + 1, n_stages, target / 1e3, world.stress().yy / 1e3, r.void_ratio,
+              r.unbalanced_force_ratio, rate, r.steps, control.max_steps, eta));
+          t_print = Clock::now();
+        }
+        if (seconds_since(t_ckpt) > spec.numerics.checkpoint_every_s) {
+          pr.next_stage = k;  // a restart repeats this stage from the saved state
+          checkpoint();
+          t_ckpt = Clock::now();
+        }
+        return false;
+      };
+      dem::StageRecord r = dem::run_stage(*w, k, target, control, monitor);
+      if (r.interrupted) {
+        pr.next_stage = k;
+        checkpoint();
+        write_tables();
+        log.line(fmt::format("interrupted in stage {}: checkpoint written to {}; continue with "
+                             "claydem run {} --restart",
+                             k + 1, v.dir + "/checkpoint", spec.directory));
+        return Outcome::interrupted;
+      }
+      StageResult sr{r, seconds_since(t_stage)};
+      pr.stages.push_back(sr);
+      if (spec.output.snapshots == "all" || spec.output.pictures != "none") {
+        pr.snapshots.push_back(take_snapshot(*w, k));
+      }
+      pr.next_stage = k + 1;
+      checkpoint();
+      write_tables();
+      log.line(fmt::format(
+          "stage {}/{} {}: sigma_v {:.4g} kPa, e {:.4g} (theory {:.4g}), K0 {:.3f}, Z {:.2f}, "
+          "contact share {:.3f}, {} steps, {:.1f} s",
+          k + 1, n_stages, r.converged ? "converged" : "NOT converged (budget spent)",
+          r.sigma_v_pa / 1e3, r.void_ratio, m.theory[k].void_ratio, r.sigma_h_pa / r.sigma_v_pa,
+          r.coordination, r.contact_share, r.steps, sr.wall_s));
+    }
+  } catch (const dem::DivergenceError& e) {
+    write_tables();
+    log.line(fmt::format("the run diverged and was stopped: {}; the last good checkpoint (end "
+                         "of stage {}) is in {}",
+                         e.what(), pr.next_stage, v.dir + "/checkpoint"));
+    outcome = Outcome::diverged;
+  }
+  pr.wall_s = wall_before + seconds_since(t_start);
+  // Pictures: first and last stage, every stage, or none.
+  std::vector<int> pictures;
+  if (spec.output.plots && spec.output.pictures != "none" && !pr.snapshots.empty()) {
+    for (const auto& s : pr.snapshots) {
+      const bool end = &s == &pr.snapshots.front() || &s == &pr.snapshots.back();
+      if (spec.output.pictures == "all" || end) pictures.push_back(s.stage + 1);
+    }
+  }
+  if (spec.output.plots) {
+    std::string list;
+    for (int k : pictures) list += (list.empty() ? "" : ",") + std::to_string(k);
+    io::run_python_plot(kPlotCaseScript,
+                        {"variant", v.dir, spec.title, spec.output.experimental_csv, list},
+                        "matplotlib, h5py");
+  }
+  write_text(v.dir + "/report.md",
+             report_text(spec, m, pr, w.get(), outcome == Outcome::done, pictures));
+  if (outcome == Outcome::done) {
+    log.line(fmt::format("done in {:.1f} s: {}/report.md", pr.wall_s, v.dir));
+  }
+  return outcome;
+}
+
+std::string variant_dir(const std::string& out, const CaseSpec& s) {
+  if (s.variant.empty()) return out;
+  // key=value pairs joined by "__", with characters awkward in a path made '_'.
+  std::string name;
+  for (const auto& [key, value] : s.swept) {
+    std::string part = key.substr(key.rfind('.') + 1) + "=" + value;
+    for (char& c : part) {
+      if (c == '/' || c == ' ' || c == ':' || c == '+' || c == ',' || c == '\'' || c == '"') c = '_';
+    }
+    name += (name.empty() ? "" : "__") + part;
+  }
+  return out + "/" + name;
+}
+
+}  // namespace
+
+int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
+  const CaseSpec& first = variants.front();
+  const std::string out = o.out_dir.empty() ? first.directory + "/results" : o.out_dir;
+  // Build every model before writing anything: a bad case leaves no folder behind.
+  for (const auto& v : variants) build_model(v);
+  for (const auto& v : variants) {
+    const std::string dir = variant_dir(out, v);
+    const std::string prog = dir + "/checkpoint/progress.bin";
+    const bool has = fs::exists(prog);
+    if (o.restart && !has) {
+      throw InputError(fmt::format("--restart: no checkpoint in {}", dir + "/checkpoint"));
+    }
+    if (!o.restart && !o.fresh && has && load_progress(prog).next_stage <
+                                             static_cast<int>(v.stages_pa.size())) {
+      throw InputError(fmt::format(
+          "{} holds an unfinished run; continue it with --restart, or start over with --fresh",
+          dir));
+    }
+  }
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int threads = o.threads > 0 ? o.threads
+                      : first.numerics.threads > 0 ? first.numerics.threads
+                                                   : cores;
+  g_stop = false;
+  std::signal(SIGINT, on_interrupt);
+  fs::create_directories(out);
+  if (!o.restart) {
+    // A new run replaces the variant folders of an earlier one (those holding a claydem
+    // checkpoint), so no stale variant of another sweep is left beside the new ones.
+    for (const auto& entry : fs::directory_iterator(out)) {
+      if (entry.is_directory() && fs::exists(entry.path() / "checkpoint" / "progress.bin")) {
+        fs::remove_all(entry.path());
+      }
+    }
+    fs::remove_all(out + "/checkpoint");
+    fs::remove(out + "/run.log");
+  }
+  std::mutex print_mutex;
+  std::vector<Outcome> outcomes(variants.size(), Outcome::done);
+  std::vector<std::string> errors(variants.size());
+  // Independent variants in parallel: as many at once as there are threads, each on its share.
+  const int workers = std::min<int>(threads, static_cast<int>(variants.size()));
+  const int each = std::max(1, threads / workers);
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t k; (k = next++) < variants.size();) {
+      if (g_stop) {
+        outcomes[k] = Outcome::interrupted;
+        continue;
+      }
+      const std::string dir = variant_dir(out, variants[k]);
+      const bool resume = o.restart && load_progress(dir + "/checkpoint/progress.bin").next_stage <
+                                           static_cast<int>(variants[k].stages_pa.size());
+      if (o.restart && !resume) continue;  // finished before
+      try {
+        outcomes[k] = run_variant({variants[k], dir, each, resume, o.quiet, print_mutex});
+      } catch (const std::exception& e) {
+        errors[k] = e.what();
+        outcomes[k] = Outcome::diverged;
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < workers; ++k) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  std::signal(SIGINT, SIG_DFL);
+  int status = 0;
+  for (size_t k = 0; k < variants.size(); ++k) {
+    if (!errors[k].empty()) {
+      fmt::print(stderr, "claydem: {}{}\n",
+                 variants[k].variant.empty() ? "" : "[" + variants[k].variant + "] ", errors[k]);
+      status = std::max(status, 2);
+    }
+    if (outcomes[k] == Outcome::diverged) status = std::max(status, 3);
+  }
+  for (auto oc : outcomes) {
+    if (oc == Outcome::interrupted) status = 130;
+  }
+  if (variants.size() > 1) {
+    // The sweep's combined table and plot.
+    std::string t = "variant";
+    for (const auto& kv : first.swept) t += "," + kv.first;
+    t += ",stage,sigma_v_kPa,void_ratio,converged,void_ratio_theory\n";
+    for (const auto& v : variants) {
+      const std::string dir = variant_dir(out, v);
+      if (!fs::exists(dir + "/checkpoint/progress.bin")) continue;
+      const Progress pr = load_progress(dir + "/checkpoint/progress.bin");
+      const Model m = build_model(v);
+      for (const auto& s : pr.stages) {
+        t += csv_field(fs::path(dir).filename().string());
+        for (const auto& kv : v.swept) t += "," + csv_field(kv.second);
+        t += fmt::format(",{},{},{},{},{}\n", s.record.stage + 1, num(s.record.sigma_v_pa / 1e3),
+                         num(s.record.void_ratio), s.record.converged ? "true" : "false",
+                         num(m.theory[s.record.stage].void_ratio));
+      }
+    }
+    write_text(out + "/sweep.csv", t);
+    if (first.output.plots) {
+      io::run_python_plot(kPlotCaseScript, {"sweep", out, first.title, first.output.experimental_csv, ""},
+                          "matplotlib, h5py");
+    }
+    std::string r = fmt::format("# {}: sweep of {} variants\n\n![e-log p](e_logp.png)\n\n",
+                                first.title, variants.size());
+    r += "| variant | stages converged | Cc 100-1000 kPa (DEM) | Cc (theory) | report |\n"
+         "|---|---|---|---|---|\n";
+    for (const auto& v : variants) {
+      const std::string dir = variant_dir(out, v);
+      if (!fs::exists(dir + "/checkpoint/progress.bin")) continue;
+      const Progress pr = load_progress(dir + "/checkpoint/progress.bin");
+      const Model m = build_model(v);
+      std::vector<double> s, e, ts, te;
+      int conv = 0;
+      for (const auto& q : pr.stages) {
+        s.push_back(q.record.sigma_v_pa);
+        e.push_back(q.record.void_ratio);
+        conv += q.record.converged;
+      }
+      for (const auto& p : m.theory) {
+        ts.push_back(p.sigma_v_pa);
+        te.push_back(p.void_ratio);
+      }
+      const std::string name = fs::path(dir).filename().string();
+      r += fmt::format("| {} | {} of {} | {} | {} | [report]({}/report.md) |\n", v.variant, conv,
+                       v.stages_pa.size(), num(compression_index(s, e)),
+                       num(compression_index(ts, te)), name);
+    }
+    write_text(out + "/report.md", r);
+  }
+  if (status == 130) {
+    fmt::print(stderr, "claydem: interrupted; continue with: claydem run {} --restart{}\n",
+               first.directory, o.out_dir.empty() ? "" : " --out " + o.out_dir);
+  }
+  return status;
+}
+
+std::string theory_csv(const std::vector<CaseSpec>& variants) {
+  std::string t;
+  for (const auto& v : variants) {
+    const Model m = build_model(v);
+    std::string part = theory_text(m, false);
+    if (variants.size() > 1) {
+      // A variant column in front of every row.
+      std::string out;
+      size_t pos = 0;
+      bool header = true;
+      while (pos < part.size()) {
+        const size_t end = part.find('\n', pos);
+        const std::string line = part.substr(pos, end - pos);
+        if (header) {
+          if (t.empty()) out += "variant," + line + "\n";
+        } else {
+          out += csv_field(v.variant) + "," + line + "\n";
+        }
+        header = false;
+        pos = end + 1;
+      }
+      part = out;
+    } else if (!t.empty()) {
+      part = part.substr(part.find('\n') + 1);
+    }
+    t += part;
+  }
+  return t;
+}
+
+std::string describe_case(const std::vector<CaseSpec>& variants) {
+  std::string out;
+  for (const auto& v : variants) {
+    const Model m = build_model(v);
+    auto w = build_world(v, m, 1);
+    out += fmt::format(
+        "{}{}: {} platelets ({}), t = {:.4g} nm, cell {:.4g} x {:.4g} nm, {} stages "
+        "{:g}..{:g} kPa, law {}, Debye length {:.4g} nm\n",
+        v.title, v.variant.empty() ? "" : " [" + v.variant + "]", w->platelets().size(),
+        v.sample.generation, v.clay.thickness_m * 1e9, w->cell().width_m * 1e9,
+        w->cell().height_m * 1e9, v.stages_pa.size(), v.stages_pa.front() / 1e3,
+        v.stages_pa.back() / 1e3, m.law_description, m.fluid.debye_length_m() * 1e9);
+  }
+  return out;
+}
+
+}  // namespace claydem::cases

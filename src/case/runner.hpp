@@ -1,0 +1,28 @@
+#pragma once
+// `claydem run`: a case's variants through their stages, with progress, checkpoints, Ctrl-C,
+// restart, and the result folder (docs/user-guide.md, "Reading the results").
+#include <string>
+#include <vector>
+
+#include "case/spec.hpp"
+
+namespace claydem::cases {
+
+struct RunOptions {
+  std::string out_dir;  // "": CASE_DIR/results
+  int threads = 0;      // 0: the case's numerics.threads, else all cores
+  bool restart = false;
+  bool fresh = false;  // discard an unfinished run's checkpoint
+  bool quiet = false;
+};
+
+// Returns the exit status: 0 done, 130 interrupted (checkpoint written), 3 diverged.
+int run_case(const std::vector<CaseSpec>& variants, const RunOptions& options);
+
+// The parallel-plate theory at the stages of every variant, as CSV text.
+std::string theory_csv(const std::vector<CaseSpec>& variants);
+
+// A short account of what a case will run (for `claydem validate`).
+std::string describe_case(const std::vector<CaseSpec>& variants);
+
+}  // namespace claydem::cases
