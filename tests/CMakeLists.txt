@@ -24,3 +24,5 @@ add_test(NAME cli_pb COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_pb.sh
 set_tests_properties(cli_pb PROPERTIES LABELS app)
 add_test(NAME cli_bench COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_bench.sh $<TARGET_FILE:claydem>)
 set_tests_properties(cli_bench PROPERTIES LABELS app)
+add_test(NAME cli_case COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_case.sh $<TARGET_FILE:claydem> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_case PROPERTIES LABELS app)

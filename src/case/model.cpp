@@ -194,7 +194,7 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
       if (m.theory[k].void_ratio == e_min) reach_at_min_e = reach(s.stages_pa[k]);
     }
     const double e0 = s.sample.initial_void_ratio > 0.0 ? s.sample.initial_void_ratio
-                                                        : 1.5 * m.theory.front().void_ratio;
+                                                        : std::max(10.0, 1.5 * m.theory.front().void_ratio);
     // Width: at least twice the largest reach; the height at the densest stage (theory void
     // ratio, which a random assembly exceeds) at least twice the reach there.
     const double w_min = 2.2 * reach_max;

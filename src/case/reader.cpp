@@ -89,7 +89,7 @@ const std::vector<Key>& schema() {
       {"contact.normal_stiffness_pa", Kind::number, "1e9", 0, 1e14, true, false, "",
        "normal spring kn ((N/m)/m), used when stiffness_to_stress = 0"},
       {"contact.stiffness_to_stress", Kind::number, "1000", 0, 1e7, false, false, "",
-       "kn = this x sigma_v at each stage (overlaps ~ (L/t)/this of t); 0: kn fixed"},
+       "kn = this x sigma_v at each stage (overlaps ~ (L/t)/this of t); 0 when normal_stiffness_pa is given"},
       {"contact.tangential_to_normal", Kind::number, "0.5", 0, 1, true, false, "", "kt / kn"},
       {"contact.friction", Kind::number, "0.3", 0, 2, false, false, "", "Coulomb coefficient"},
       {"contact.damping_ratio", Kind::number, "0.1", 0, 1, false, true, "",
@@ -100,7 +100,7 @@ const std::vector<Key>& schema() {
       {"sample.platelets", Kind::integer, "1000", 2, 1e6, false, false, "",
        "number of platelets (stack: rounded up to full rows)"},
       {"sample.seed", Kind::integer, "1", 0, 4294967295.0, false, false, "", "random seed"},
-      {"sample.initial_void_ratio", Kind::number, "1.5 x theory at stage 1", 0.1, 1e4, false,
+      {"sample.initial_void_ratio", Kind::number, "max(10, 1.5 x theory at stage 1)", 0.1, 1e4, false,
        false, "", "random: void ratio of the placed sample"},
       {"sample.clearance_nm", Kind::number, "d(stage 1) / 2", 0, 1e4, false, false,
        "", "random: least surface gap between placed platelets (default half the theory half-gap)"},
@@ -517,7 +517,13 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
   dl.floor_half_gap_m = r.number("double_layer.floor_half_gap_nm", 0.05) * 1e-9;
   // contact
   c.contact.normal_stiffness_pa = r.number("contact.normal_stiffness_pa", 1e9);
-  c.contact.stiffness_to_stress = r.number("contact.stiffness_to_stress", 1000.0);
+  // A fixed kn given alone switches the stress-proportional stiffness off; both is a conflict.
+  c.contact.stiffness_to_stress =
+      r.number("contact.stiffness_to_stress", r.has("contact.normal_stiffness_pa") ? 0.0 : 1000.0);
+  if (r.has("contact.normal_stiffness_pa") && c.contact.stiffness_to_stress > 0.0) {
+    r.fail_at("contact.stiffness_to_stress",
+              "give a fixed contact.normal_stiffness_pa or a stiffness_to_stress, not both");
+  }
   c.contact.tangential_to_normal = r.number("contact.tangential_to_normal", 0.5);
   c.contact.friction = r.number("contact.friction", 0.3);
   c.contact.damping_ratio = r.number("contact.damping_ratio", 0.1);

@@ -1,0 +1,151 @@
+#!/usr/bin/env bash
+# Case folders as a user drives them: validation errors (file:line:column, closest key, exit 2,
+# nothing written), the theory against the published Gouy-Chapman curve, sweeps, a run and its
+# files, Ctrl-C with a checkpoint and --restart. Usage: test_cli_case.sh CLAYDEM SOURCE_DIR
+set -u
+exe=$1
+src=$2
+pass=0
+fail=0
+check() {
+  local name=$1; shift
+  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAILED: $name"; fi
+}
+contains() { printf '%s' "$1" | grep -qF -- "$2"; }
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+
+# The shipped cases are valid.
+for c in "$src"/cases/*/; do
+  [ -f "$c/case.toml" ] || continue
+  "$exe" validate "$c" >/dev/null 2>"$tmp/err"
+  check "shipped case $(basename "$c") validates" test $? -eq 0
+done
+
+# Every key of the schema is documented in docs/cases.md.
+keys=$("$exe" validate --keys | sed -n 's/^| `\([a-z_0-9]*\)`.*/\1/p')
+check "keys listed" test "$(printf '%s\n' "$keys" | wc -l)" -gt 50
+missing=0
+for k in $keys; do grep -q "\`$k\`" "$src/docs/cases.md" || { echo "undocumented key: $k"; missing=1; }; done
+check "docs/cases.md lists every key" test "$missing" -eq 0
+
+# A base case and its broken variants.
+base() {
+  mkdir -p "$1"
+  cat > "$1/case.toml" <<TOML
+[clay]
+length_distribution = "fixed"
+length_nm = 2000
+[fluid]
+electrolyte = "NaCl"
+concentration_mol_per_l = 1e-3
+[contact]
+normal_stiffness_pa = 1e5
+friction = 0.0
+[sample]
+generation = "stack"
+[loading]
+stages_kpa = [10, 100, 1000, 10000]
+[numerics]
+inertial_number = 20
+servo_band = 0.1
+servo_tolerance = 0.002
+max_unbalanced_force_ratio = 1e-3
+max_kinetic_energy_ratio = 1e-9
+min_steps_per_stage = 500
+check_every = 250
+max_steps_per_stage = 40000
+[output]
+pictures = "none"
+plots = false
+TOML
+}
+bad() {  # name, sed expression, expected text
+  local d="$tmp/bad_$1"
+  base "$d"
+  sed -i "$2" "$d/case.toml"
+  local err
+  err=$("$exe" run "$d" --out "$d/out" 2>&1 >/dev/null)
+  local rc=$?
+  check "$1 exits 2" test "$rc" -eq 2
+  check "$1 message" contains "$err" "$3"
+  check "$1 writes nothing" test ! -e "$d/out"
+}
+bad typo 's/concentration_mol_per_l/concentraton_mol_per_l/' \
+  "case.toml:6:1: unknown key 'fluid.concentraton_mol_per_l' (did you mean 'fluid.concentration_mol_per_l'?)"
+bad range 's/concentration_mol_per_l = 1e-3/concentration_mol_per_l = -1/' \
+  "case.toml:6:27: fluid.concentration_mol_per_l: -1 is out of range: allowed (0, 5]"
+bad type 's/generation = "stack"/generation = 3/' "sample.generation: expected a string, got a number"
+bad choice 's/generation = "stack"/generation = "heap"/' "'heap' is not allowed: one of random, stack, csv"
+bad thickness 's/^\[clay\]/[clay]\nthickness_nm = 2/' "disagrees with 2 / (rho_s S) = 0.9091 nm"
+bad charge 's/^\[clay\]/[clay]\nsurface_charge_c_per_m2 = -0.1\ncec_meq_per_g = 1/' "not both"
+bad section 's/^\[loading\]/[loadin]/' "unknown section [loadin] (did you mean"
+bad syntax 's/^\[loading\]/[loading/' "case.toml:12:"
+bad salt 's/electrolyte = "NaCl"/electrolyte = "NaBr"/' "fluid.electrolyte"
+bad unused 's/^\[sample\]/[sample]\nclearance_nm = 3/' "sample.clearance_nm: not used with generation = 'stack'"
+bad stiffness 's/friction = 0.0/friction = 0.0\nstiffness_to_stress = 100/' "not both"
+"$exe" run "$tmp/nonexistent" >/dev/null 2>&1
+check "missing folder exits 2" test $? -eq 2
+
+# The theory against the reference Gouy-Chapman curve (constant charge, S 800 m^2/g, CEC
+# 1 meq/g, rho_s 2.75 g/cm^3, NaCl 1e-3 M: e = 27.0, 9.58, 2.67, 0.531 at 10 kPa .. 10 MPa).
+base "$tmp/ok"
+out=$("$exe" theory "$tmp/ok")
+check "theory exits 0" test $? -eq 0
+check "theory header" contains "$out" "stage,sigma_v_kPa,void_ratio,half_gap_nm"
+check "theory values" python3 - "$out" <<'PY'
+import csv, io, sys
+rows = list(csv.DictReader(io.StringIO(sys.argv[1])))
+ref = {10: 27.0, 100: 9.58, 1000: 2.67, 10000: 0.531}
+ok = len(rows) == 4 and all(abs(float(r["void_ratio"]) / ref[round(float(r["sigma_v_kPa"]))] - 1) < 0.01 for r in rows)
+sys.exit(0 if ok else 1)
+PY
+"$exe" theory "$tmp/ok" --output "$tmp/theory.csv"
+check "theory to a file" test -s "$tmp/theory.csv"
+
+# A sweep: two variants, a variant column in the theory.
+base "$tmp/sweep"
+sed -i 's/concentration_mol_per_l = 1e-3/concentration_mol_per_l = [1e-3, 1e-2]/' "$tmp/sweep/case.toml"
+out=$("$exe" validate "$tmp/sweep")
+check "sweep has two variants" contains "$out" "valid (2 variants)"
+out=$("$exe" theory "$tmp/sweep")
+check "sweep theory has a variant column" contains "$out" "concentration_mol_per_l=0.01,4,10000"
+
+# A run: the files, their columns, and the stack on the theory within 0.5 %.
+"$exe" run "$tmp/ok" --out "$tmp/ok/out" -q
+check "run exits 0" test $? -eq 0
+for f in e_logp.csv stages.csv theory.csv results.h5 results.xdmf report.md run.log; do
+  check "run wrote $f" test -s "$tmp/ok/out/$f"
+done
+check "e_logp columns" contains "$(head -1 "$tmp/ok/out/e_logp.csv")" "stage,sigma_v_kPa,sigma_h_kPa,void_ratio,converged"
+check "stack matches theory" python3 - "$tmp/ok/out" <<'PY'
+import csv, sys
+e = list(csv.DictReader(open(sys.argv[1] + "/e_logp.csv")))
+t = list(csv.DictReader(open(sys.argv[1] + "/theory.csv")))
+ok = len(e) == 4 and all(a["converged"] == "true" and abs(float(a["void_ratio"]) / float(b["void_ratio"]) - 1) < 0.005 for a, b in zip(e, t))
+sys.exit(0 if ok else 1)
+PY
+
+# Ctrl-C: a checkpoint and exit 130; --restart finishes the run; a plain rerun is refused.
+base "$tmp/long"
+sed -i 's/servo_tolerance = 0.002/servo_tolerance = 1e-9/; s/max_kinetic_energy_ratio = 1e-9/max_kinetic_energy_ratio = 1e-300/; s/max_steps_per_stage = 40000/max_steps_per_stage = 6000/' "$tmp/long/case.toml"
+"$exe" run "$tmp/long" -q &
+pid=$!
+for _ in $(seq 600); do [ -e "$tmp/long/results/checkpoint/progress.bin" ] && break; sleep 0.1; done
+kill -INT "$pid"
+wait "$pid"
+rc=$?
+check "interrupted run exits 130" test "$rc" -eq 130
+check "checkpoint written" test -s "$tmp/long/results/checkpoint/world.ckpt"
+"$exe" run "$tmp/long" -q >/dev/null 2>"$tmp/err"
+check "unfinished run needs --restart" test $? -eq 2
+check "says how" contains "$(cat "$tmp/err")" "--restart"
+"$exe" run "$tmp/long" -q --restart
+check "restart exits 0" test $? -eq 0
+check "restart completes all stages" test "$(tail -n +2 "$tmp/long/results/e_logp.csv" | wc -l)" -eq 4
+check "budget-limited stages are not converged" contains "$(cat "$tmp/long/results/e_logp.csv")" ",false,"
+"$exe" run "$tmp/ok" --out "$tmp/none" --restart >/dev/null 2>&1
+check "restart without checkpoint exits 2" test $? -eq 2
+
+echo "$pass passed, $fail failed"
+[ "$fail" -eq 0 ]
