@@ -20,6 +20,7 @@
 #include "case/model.hpp"
 #include "case/plot_case_py.hpp"
 #include "io/atomic_file.hpp"
+#include "io/binary.hpp"
 #include "io/hdf5.hpp"
 #include "io/python.hpp"
 #include "pb/error.hpp"
@@ -75,26 +76,15 @@ Snapshot take_snapshot(const dem::World& w, int stage) {
 }
 
 // ---- progress: the stage records and snapshots a restart needs, beside world.ckpt ----------
-template <class T>
-void put(std::ostream& o, const T& v) {
-  o.write(reinterpret_cast<const char*>(&v), sizeof v);
-}
+using io::get;
+using io::put;
 template <class T>
 void put(std::ostream& o, const std::vector<T>& v) {
-  put(o, static_cast<std::uint64_t>(v.size()));
-  o.write(reinterpret_cast<const char*>(v.data()), static_cast<std::streamsize>(v.size() * sizeof(T)));
-}
-template <class T>
-void get(std::istream& in, T& v) {
-  in.read(reinterpret_cast<char*>(&v), sizeof v);
+  io::put_vec(o, v);
 }
 template <class T>
 void get(std::istream& in, std::vector<T>& v) {
-  std::uint64_t n = 0;
-  get(in, n);
-  if (n > (1ull << 32)) throw InputError("progress file: corrupt");
-  v.resize(n);
-  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+  io::get_vec(in, v);
 }
 
 struct StageResult {

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "io/binary.hpp"
 #include "pb/error.hpp"
 
 namespace claydem::dem {
@@ -571,28 +572,10 @@ double World::unbalanced_force_ratio() const {
 namespace {
 constexpr char kMagic[16] = "claydem-ckpt-v3";
 
-template <class T>
-void put(std::ostream& o, const T& v) {
-  o.write(reinterpret_cast<const char*>(&v), sizeof(T));
-}
-template <class T>
-void get(std::istream& in, T& v) {
-  in.read(reinterpret_cast<char*>(&v), sizeof(T));
-}
-template <class T>
-void put_vec(std::ostream& o, const std::vector<T>& v) {
-  put(o, static_cast<std::uint64_t>(v.size()));
-  o.write(reinterpret_cast<const char*>(v.data()),
-          static_cast<std::streamsize>(v.size() * sizeof(T)));
-}
-template <class T>
-void get_vec(std::istream& in, std::vector<T>& v) {
-  std::uint64_t n = 0;
-  get(in, n);
-  if (n > (1ull << 32)) throw InputError("checkpoint: corrupt array length");
-  v.resize(n);
-  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
-}
+using io::get;
+using io::get_vec;
+using io::put;
+using io::put_vec;
 
 struct Writer {
   std::ostream& o;
