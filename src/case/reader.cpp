@@ -11,6 +11,7 @@
 #include <toml++/toml.h>
 
 #include "case/spec.hpp"
+#include "io/csv.hpp"
 #include "pb/error.hpp"
 
 namespace claydem::cases {
@@ -159,6 +160,8 @@ const std::vector<Key>& schema() {
        "configuration at the end of every stage into results.h5 (and results.xdmf)"},
       {"output.pictures", Kind::text, "ends", 0, 0, false, false, "ends|all|none",
        "PNG pictures of the configuration: first and last stage, every stage, none"},
+      {"output.picture_stages", Kind::numbers, "-", 1, 1e6, false, false, "",
+       "stage numbers (from 1) to picture; overrides output.pictures"},
       {"output.plots", Kind::boolean, "true", 0, 0, false, false, "", "e_logp.png and pictures"},
       {"output.experimental_csv", Kind::text, "-", 0, 0, false, false, "",
        "measured points to plot: columns sigma_v_kPa, void_ratio"},
@@ -626,6 +629,22 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
     if (!std::filesystem::exists(c.output.experimental_csv)) {
       r.fail_at("output.experimental_csv",
                 fmt::format("{}: no such file", c.output.experimental_csv));
+    }
+    // Read it now: a bad row is an error before anything runs (file:line:column).
+    const auto t = io::read_csv(c.output.experimental_csv);
+    const int cs = t.column("sigma_v_kPa"), ce = t.column("void_ratio");
+    for (const auto& row : t.rows) {
+      if (!(t.number(row, cs) > 0.0)) t.fail(row, cs, "must be a positive stress (kPa)");
+      if (!(t.number(row, ce) >= 0.0)) t.fail(row, ce, "must be a void ratio >= 0");
+    }
+  }
+  if (auto list = r.numbers("output.picture_stages")) {
+    for (double k : *list) {
+      if (k != std::floor(k) || k > static_cast<double>(c.stages_pa.size())) {
+        r.fail_at("output.picture_stages",
+                  fmt::format("{:g} is not a stage number (1 to {})", k, c.stages_pa.size()));
+      }
+      c.output.picture_stages.push_back(static_cast<int>(k));
     }
   }
   return c;

@@ -553,7 +553,8 @@ Outcome run_variant(const VariantRun& v) {
       }
       StageResult sr{r, seconds_since(t_stage)};
       pr.stages.push_back(sr);
-      if (spec.output.snapshots == "all" || spec.output.pictures != "none") {
+      if (spec.output.snapshots == "all" || spec.output.pictures != "none" ||
+          !spec.output.picture_stages.empty()) {
         pr.snapshots.push_back(take_snapshot(*w, k));
       }
       pr.next_stage = k + 1;
@@ -576,10 +577,14 @@ Outcome run_variant(const VariantRun& v) {
   pr.wall_s = wall_before + seconds_since(t_start);
   // Pictures: first and last stage, every stage, or none.
   std::vector<int> pictures;
-  if (spec.output.plots && spec.output.pictures != "none" && !pr.snapshots.empty()) {
+  if (spec.output.plots && (spec.output.pictures != "none" || !spec.output.picture_stages.empty())) {
     for (const auto& s : pr.snapshots) {
       const bool end = &s == &pr.snapshots.front() || &s == &pr.snapshots.back();
-      if (spec.output.pictures == "all" || end) pictures.push_back(s.stage + 1);
+      const auto& chosen = spec.output.picture_stages;
+      const bool pick = chosen.empty()
+                            ? spec.output.pictures == "all" || end
+                            : std::find(chosen.begin(), chosen.end(), s.stage + 1) != chosen.end();
+      if (pick) pictures.push_back(s.stage + 1);
     }
   }
   if (spec.output.plots) {

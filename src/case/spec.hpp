@@ -76,6 +76,7 @@ struct NumericsSpec {
 struct OutputSpec {
   std::string snapshots = "all";  // all | none
   std::string pictures = "ends";  // ends | all | none
+  std::vector<int> picture_stages;  // from 1; overrides `pictures` when given
   bool plots = true;
   std::string experimental_csv;  // sigma_v_kPa, void_ratio (resolved to a path)
 };

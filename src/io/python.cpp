@@ -9,9 +9,13 @@ namespace claydem::io {
 
 bool run_python_plot(const std::string& script, const std::vector<std::string>& args,
                      const std::string& modules) {
+  // $CLAYDEM_PYTHON, when set, is the only one tried.
   std::vector<std::string> candidates;
-  if (const char* env = std::getenv("CLAYDEM_PYTHON")) candidates.emplace_back(env);
-  candidates.insert(candidates.end(), {"/usr/bin/python3", "python3"});
+  if (const char* env = std::getenv("CLAYDEM_PYTHON")) {
+    candidates.emplace_back(env);
+  } else {
+    candidates = {"/usr/bin/python3", "python3"};
+  }
   for (const auto& py : candidates) {
     if (std::system(fmt::format("{} -c 'import {}' >/dev/null 2>&1", py, modules).c_str()) != 0)
       continue;

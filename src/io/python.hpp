@@ -7,7 +7,7 @@
 namespace claydem::io {
 
 // Runs `script` (its text, fed on standard input) with the first Python that imports the
-// modules: $CLAYDEM_PYTHON, /usr/bin/python3, python3. Returns false after a warning when none
+// modules: $CLAYDEM_PYTHON when set, else /usr/bin/python3 or python3. Returns false after a warning when none
 // does or the script fails.
 bool run_python_plot(const std::string& script, const std::vector<std::string>& args,
                      const std::string& modules = "matplotlib");

@@ -84,6 +84,15 @@ bad syntax 's/^\[loading\]/[loading/' "case.toml:12:"
 bad salt 's/electrolyte = "NaCl"/electrolyte = "NaBr"/' "fluid.electrolyte"
 bad unused 's/^\[sample\]/[sample]\nclearance_nm = 3/' "sample.clearance_nm: not used with generation = 'stack'"
 bad stiffness 's/friction = 0.0/friction = 0.0\nstiffness_to_stress = 100/' "not both"
+bad pictures 's/^pictures = "none"/picture_stages = [2, 9]/' "output.picture_stages: 9 is not a stage number (1 to 4)"
+bad experiment 's/^plots = false/plots = false\nexperimental_csv = "exp.csv"/' "exp.csv: no such file"
+d="$tmp/bad_rows"
+base "$d"
+printf 'sigma_v_kPa,void_ratio\n100,3.1\n200,abc\n' > "$d/exp.csv"
+sed -i 's/^plots = false/plots = false\nexperimental_csv = "exp.csv"/' "$d/case.toml"
+err=$("$exe" validate "$d" 2>&1)
+check "bad experimental row exits 2" test $? -eq 2
+check "bad experimental row names line and column" contains "$err" "exp.csv:3: column 'void_ratio'"
 "$exe" run "$tmp/nonexistent" >/dev/null 2>&1
 check "missing folder exits 2" test $? -eq 2
 
@@ -125,6 +134,22 @@ t = list(csv.DictReader(open(sys.argv[1] + "/theory.csv")))
 ok = len(e) == 4 and all(a["converged"] == "true" and abs(float(a["void_ratio"]) / float(b["void_ratio"]) - 1) < 0.005 for a, b in zip(e, t))
 sys.exit(0 if ok else 1)
 PY
+
+# Plots: PNGs when a Python with matplotlib and h5py is there; without one, a warning and the
+# data files all the same.
+base "$tmp/plots"
+sed -i 's/^pictures = "none"/picture_stages = [1, 4]/; s/^plots = false/plots = true/' "$tmp/plots/case.toml"
+CLAYDEM_PYTHON=/bin/false "$exe" run "$tmp/plots" -q 2>"$tmp/err"
+check "no plotting Python still exits 0" test $? -eq 0
+check "no plotting Python warns" contains "$(cat "$tmp/err")" "warning: no Python with matplotlib"
+check "no plotting Python keeps the data" test -s "$tmp/plots/results/e_logp.csv"
+check "no plotting Python draws nothing" test ! -e "$tmp/plots/results/e_logp.png"
+if /usr/bin/python3 -c 'import matplotlib, h5py' 2>/dev/null; then
+  "$exe" run "$tmp/plots" -q --fresh 2>"$tmp/err"
+  check "plots drawn" test -s "$tmp/plots/results/e_logp.png"
+  check "pictures of the chosen stages" test -s "$tmp/plots/results/config_stage_004.png"
+  check "no picture of other stages" test ! -e "$tmp/plots/results/config_stage_002.png"
+fi
 
 # Ctrl-C: a checkpoint and exit 130; --restart finishes the run; a plain rerun is refused.
 base "$tmp/long"
