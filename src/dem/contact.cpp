@@ -48,6 +48,13 @@ void point_force(const ContactLaw& law, double t, double dt, const PairState& s,
 
 void contact_force(const ContactLaw& law, double t, double dt, const PairState& s,
                    ContactHistory& h, PairForce& out) {
+  // Most listed pairs are there for the double layer's longer reach: centres farther apart
+  // than the half-lengths plus t cannot touch (the exact test below would say the same).
+  const double reach = s.a.half_length_m + s.b.half_length_m + t;
+  if ((s.b.center - s.a.center).squaredNorm() >= reach * reach) {
+    h = ContactHistory{};
+    return;
+  }
   const double sine = std::abs(cross(s.a.axis, s.b.axis));
   bool touched[2] = {false, false};
   const FacingRegion face = facing_region(s.a, s.b);

@@ -48,10 +48,21 @@ struct FacingRegion {
 FacingRegion facing_region(const Segment& a, const Segment& b);
 
 // The periodic image of a separation closest to zero in a width x height cell.
-inline Vec2 minimum_image(Vec2 d, double width_m, double height_m) {
-  d.x() -= width_m * std::nearbyint(d.x() / width_m);
-  d.y() -= height_m * std::nearbyint(d.y() / height_m);
+// One periodic coordinate into [-w/2, w/2]. Positions live in the cell, so differences are
+// within one period and a compare-and-shift does (no rounding call in the hot loops).
+inline double nearest_image(double d, double w) {
+  if (d > 0.5 * w) {
+    d -= w;
+    if (d > 0.5 * w) d -= w * std::nearbyint(d / w);
+  } else if (d < -0.5 * w) {
+    d += w;
+    if (d < -0.5 * w) d -= w * std::nearbyint(d / w);
+  }
   return d;
+}
+
+inline Vec2 minimum_image(Vec2 d, double width_m, double height_m) {
+  return {nearest_image(d.x(), width_m), nearest_image(d.y(), height_m)};
 }
 
 }  // namespace claydem::dem

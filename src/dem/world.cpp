@@ -212,6 +212,8 @@ void World::compute_forces() {
   if (ddl_ && adjacency_build_ != neighbors_.builds) build_adjacency();
   auto& pairs = neighbors_.pairs;
   const long npairs = static_cast<long>(pairs.size());
+  double law_range = 0.0;
+  for (const auto& law : laws_) law_range = std::max(law_range, law->range_m());
   const long count = static_cast<long>(n);
   // One parallel region for the whole force computation: axes, pairs, reduction.
 #pragma omp parallel num_threads(threads)
@@ -232,11 +234,17 @@ void World::compute_forces() {
     for (long k = 0; k < npairs; ++k) {
       NeighborPair& pair = pairs[k];
       const size_t i = pair.i, j = pair.j;
+      const Vec2 branch = minimum_image(p_.position_m[j] - p_.position_m[i], cell_.width_m,
+                                        cell_.height_m);
+      // Pairs listed for the double layer's longer reach, beyond every pair law's: nothing acts.
+      const double reach = 0.5 * (p_.length_m[i] + p_.length_m[j]) + law_range;
+      if (branch.squaredNorm() >= reach * reach) {
+        pair.history = ContactHistory{};
+        continue;
+      }
       PairState s;
       s.a = {p_.position_m[i], axes_[i], 0.5 * p_.length_m[i]};
-      s.b = {p_.position_m[j], axes_[j], 0.5 * p_.length_m[j]};
-      const Vec2 branch = minimum_image(s.b.center - s.a.center, cell_.width_m, cell_.height_m);
-      s.b.center = s.a.center + branch;
+      s.b = {p_.position_m[i] + branch, axes_[j], 0.5 * p_.length_m[j]};
       s.velocity_a = p_.velocity_m_per_s[i];
       // The cell's affine velocity differs between a and the image of b.
       s.velocity_b = p_.velocity_m_per_s[j] + Vec2(0.0, cell_.strain_rate_per_s * branch.y());
@@ -344,6 +352,7 @@ void World::add_double_layer(long a, std::vector<Vec2>& force, std::vector<doubl
   const Vec2 ca = p_.position_m[a], ua = axes_[a];
   const Vec2 na(-ua.y(), ua.x());
   const double la = p_.length_m[a], panel = la / ddl.panels;
+  const double lambda_max = thickness_m_ + 2.0 * ddl.cutoff_half_gap_m;
   // Candidates on each side of a, with the span of a's axis they cover and a lower bound on
   // their distance from a's line (at one of their ends), sorted by that bound: a ray stops
   // searching once the bound exceeds the nearest hit so far.
@@ -368,6 +377,8 @@ void World::add_double_layer(long a, std::vector<Vec2>& force, std::vector<doubl
     if (s_lo > s_hi) continue;  // no part of b faces a
     const bool crosses = (d1 > 0) != (d2 > 0);
     const double d_lo = crosses ? 0.0 : std::min(std::abs(d1), std::abs(d2));
+    // Every ray meets b beyond the cutoff: b adds nothing, and what it shields is farther.
+    if (d_lo >= lambda_max) continue;
     if (d1 < 0 || d2 < 0) sides[0].push_back({b, cb, ub, half, s_lo, s_hi, d_lo});
     if (d1 > 0 || d2 > 0) sides[1].push_back({b, cb, ub, half, s_lo, s_hi, d_lo});
   }
