@@ -144,14 +144,14 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
   auto reach = [&](double sigma) {
     return max_length + t + 2.0 * (m.law ? cutoff_half_gap_m(s, m, sigma) : 0.0) + skin;
   };
-  double reach_max = 0.0, reach_at_min_e = 0.0, e_min = HUGE_VAL;
-  for (size_t k = 0; k < s.stages_pa.size(); ++k) {
-    reach_max = std::max(reach_max, reach(s.stages_pa[k]));
-    if (m.theory[k].void_ratio < e_min) {
-      e_min = m.theory[k].void_ratio;
-      reach_at_min_e = reach(s.stages_pa[k]);
-    }
-  }
+  // At the start of stage k + 1 the cell still has stage k's size but the next cutoff: the
+  // geometry of stage k must hold the reach of both.
+  auto need = [&](size_t k) {
+    const double r = reach(s.stages_pa[k]);
+    return k + 1 < s.stages_pa.size() ? std::max(r, reach(s.stages_pa[k + 1])) : r;
+  };
+  double reach_max = 0.0;
+  for (size_t k = 0; k < s.stages_pa.size(); ++k) reach_max = std::max(reach_max, need(k));
   std::mt19937_64 rng(s.sample.seed);
   PeriodicCell cell;
   Platelets p;
@@ -162,7 +162,7 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
     int rows = 4;
     for (size_t k = 0; k < s.stages_pa.size(); ++k) {
       const double pitch = t + 2.0 * m.theory[k].half_gap_m;
-      const double up = reach(s.stages_pa[k]) - max_length + 1.5 * t;
+      const double up = need(k) - max_length + 1.5 * t;
       rows = std::max(rows, static_cast<int>(std::ceil(2.2 * up / pitch)));
     }
     const int columns = s.sample.stack_columns;
@@ -188,19 +188,26 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
     }
     max_length = *std::max_element(drawn.begin(), drawn.end());
     reach_max = 0.0;
-    for (double sigma : s.stages_pa) reach_max = std::max(reach_max, reach(sigma));
-    reach_at_min_e = 0.0;
+    for (size_t k = 0; k < s.stages_pa.size(); ++k) reach_max = std::max(reach_max, need(k));
+    // The tightest stage for the height: theory void ratio (a random assembly stays looser)
+    // against the reach it must hold.
+    size_t tight = 0;
+    double w_max = HUGE_VAL;
     for (size_t k = 0; k < s.stages_pa.size(); ++k) {
-      if (m.theory[k].void_ratio == e_min) reach_at_min_e = reach(s.stages_pa[k]);
+      const double w = (1.0 + m.theory[k].void_ratio) * solid / (2.2 * need(k));
+      if (w < w_max) {
+        w_max = w;
+        tight = k;
+      }
     }
+    const double e_min = m.theory[tight].void_ratio;
     const double e0 = s.sample.initial_void_ratio > 0.0 ? s.sample.initial_void_ratio
                                                         : std::max(10.0, 1.5 * m.theory.front().void_ratio);
     // Width: at least twice the largest reach; the height at the densest stage (theory void
     // ratio, which a random assembly exceeds) at least twice the reach there.
     const double w_min = 2.2 * reach_max;
-    const double w_max = (1.0 + e_min) * solid / (2.2 * reach_at_min_e);
     if (w_min > w_max) {
-      const int need = static_cast<int>(std::ceil(n * w_min / w_max));
+      const int needed = static_cast<int>(std::ceil(n * w_min / w_max));
       throw InputError(fmt::format(
           "{}: sample.platelets: {} platelets are too few for this loading: the cell must be "
           "at least {:.4g} nm wide for the double layer's reach, but then it would be only "
@@ -208,9 +215,11 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
           "least {} platelets, shorter platelets, lower stresses or a larger "
           "double_layer.cutoff_pressure_fraction",
           s.file, n, w_min * 1e9, (1.0 + e_min) * solid / w_min * 1e9,
-          s.stages_pa.back() / 1e3, e_min, need));
+          s.stages_pa[tight] / 1e3, e_min, needed));
     }
-    const double width = std::clamp(std::sqrt((1.0 + e_min) * solid), w_min, w_max);
+    double e_low = HUGE_VAL;
+    for (const auto& q : m.theory) e_low = std::min(e_low, q.void_ratio);
+    const double width = std::clamp(std::sqrt((1.0 + e_low) * solid), w_min, w_max);
     cell = {width, (1.0 + e0) * solid / width};
     Orientation o;
     o.isotropic = s.sample.orientation == "isotropic";

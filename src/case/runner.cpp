@@ -567,6 +567,12 @@ Outcome run_variant(const VariantRun& v) {
           r.sigma_v_pa / 1e3, r.void_ratio, m.theory[k].void_ratio, r.sigma_h_pa / r.sigma_v_pa,
           r.coordination, r.contact_share, r.steps, sr.wall_s));
     }
+  } catch (const InputError& e) {
+    // Found only mid-run (a cell too small for the next stage's reach, say): the completed
+    // stages are kept, and so is the last checkpoint.
+    write_tables();
+    log.line(fmt::format("stopped: {}; the completed stages are in {}", e.what(), v.dir));
+    throw;
   } catch (const dem::DivergenceError& e) {
     write_tables();
     log.line(fmt::format("the run diverged and was stopped: {}; the last good checkpoint (end "
@@ -709,7 +715,10 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
       const Model m = build_model(v);
       for (const auto& s : pr.stages) {
         t += csv_field(fs::path(dir).filename().string());
-        for (const auto& kv : v.swept) t += "," + csv_field(kv.second);
+        for (const auto& kv : v.swept) {
+          t += ',';
+          t += csv_field(kv.second);
+        }
         t += fmt::format(",{},{},{},{},{}\n", s.record.stage + 1, num(s.record.sigma_v_pa / 1e3),
                          num(s.record.void_ratio), s.record.converged ? "true" : "false",
                          num(m.theory[s.record.stage].void_ratio));

@@ -120,7 +120,9 @@ check "sweep has two variants" contains "$out" "valid (2 variants)"
 out=$("$exe" theory "$tmp/sweep")
 check "sweep theory has a variant column" contains "$out" "concentration_mol_per_l=0.01,4,10000"
 
-# A run: the files, their columns, and the stack on the theory within 0.5 %.
+# A run: the files, their columns, and the stack on the theory within 0.5 %, loading and
+# unloading (a frictionless stack is reversible).
+sed -i 's/^stages_kpa = \[10, 100, 1000, 10000\]/stages_kpa = [10, 100, 1000, 10000]\nunload_kpa = [1000, 100]/' "$tmp/ok/case.toml"
 "$exe" run "$tmp/ok" --out "$tmp/ok/out" -q
 check "run exits 0" test $? -eq 0
 for f in e_logp.csv stages.csv theory.csv results.h5 results.xdmf report.md run.log; do
@@ -131,7 +133,7 @@ check "stack matches theory" python3 - "$tmp/ok/out" <<'PY'
 import csv, sys
 e = list(csv.DictReader(open(sys.argv[1] + "/e_logp.csv")))
 t = list(csv.DictReader(open(sys.argv[1] + "/theory.csv")))
-ok = len(e) == 4 and all(a["converged"] == "true" and abs(float(a["void_ratio"]) / float(b["void_ratio"]) - 1) < 0.005 for a, b in zip(e, t))
+ok = len(e) == 6 and all(a["converged"] == "true" and abs(float(a["void_ratio"]) / float(b["void_ratio"]) - 1) < 0.005 for a, b in zip(e, t))
 sys.exit(0 if ok else 1)
 PY
 
