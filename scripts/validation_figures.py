@@ -21,14 +21,15 @@ def read(path):
 
 
 def cc(rows, lo=100.0, hi=1000.0, key="void_ratio"):
+    # Stages chosen by target (the measured stress enters the fit), loading branch only.
     pts, peak = [], 0.0
     for r in rows:
-        s = float(r["sigma_v_kPa"])
-        if s < peak:
+        target = float(r.get("target_kPa", r["sigma_v_kPa"]))
+        if target < peak:
             break
-        peak = s
-        if lo * 0.999 <= s <= hi * 1.001:
-            pts.append((math.log10(s), float(r[key])))
+        peak = target
+        if lo * (1 - 1e-9) <= target <= hi * (1 + 1e-9):
+            pts.append((math.log10(float(r["sigma_v_kPa"])), float(r[key])))
     if len(pts) < 2:
         return float("nan")
     n = len(pts)

@@ -266,15 +266,15 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
   return w;
 }
 
-double compression_index(const std::vector<double>& sigma, const std::vector<double>& e,
-                         double lo, double hi) {
+double compression_index(const std::vector<double>& target, const std::vector<double>& sigma,
+                         const std::vector<double>& e, double lo, double hi) {
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
   int n = 0;
   double peak = 0.0;
   for (size_t k = 0; k < sigma.size(); ++k) {
-    if (sigma[k] < peak) break;  // the loading branch only
-    peak = sigma[k];
-    if (sigma[k] < lo * (1 - 1e-9) || sigma[k] > hi * (1 + 1e-9)) continue;
+    if (target[k] < peak) break;  // the loading branch only
+    peak = target[k];
+    if (target[k] < lo * (1 - 1e-9) || target[k] > hi * (1 + 1e-9)) continue;
     const double x = std::log10(sigma[k]);
     sx += x;
     sy += e[k];

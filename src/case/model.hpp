@@ -39,9 +39,9 @@ dem::StageControl stage_control(const CaseSpec& spec);
 // Where the law's pressure falls to cutoff_pressure_fraction x sigma.
 double cutoff_half_gap_m(const CaseSpec& spec, const Model& model, double sigma_pa);
 
-// Compression index -de/dlog10(sigma) by least squares over the loading stages in
-// [lo, hi] Pa; NaN with fewer than two.
-double compression_index(const std::vector<double>& sigma_pa, const std::vector<double>& e,
-                         double lo_pa = 1e5, double hi_pa = 1e6);
+// Compression index -de/dlog10(sigma) by least squares over the loading stages whose target
+// lies in [lo, hi] Pa (the measured sigma enters the fit); NaN with fewer than two.
+double compression_index(const std::vector<double>& target_pa, const std::vector<double>& sigma_pa,
+                         const std::vector<double>& e, double lo_pa = 1e5, double hi_pa = 1e6);
 
 }  // namespace claydem::cases

@@ -377,8 +377,9 @@ void write_results_h5(const std::string& dir, const CaseSpec& spec, const Model&
 
 std::string report_text(const CaseSpec& spec, const Model& m, const Progress& pr,
                         const dem::World* w, bool complete, const std::vector<int>& pictures) {
-  std::vector<double> sig, e, et;
+  std::vector<double> tgt, sig, e, et;
   for (const auto& s : pr.stages) {
+    tgt.push_back(s.record.target_pa);
     sig.push_back(s.record.sigma_v_pa);
     e.push_back(s.record.void_ratio);
     et.push_back(m.theory[s.record.stage].void_ratio);
@@ -414,7 +415,7 @@ std::string report_text(const CaseSpec& spec, const Model& m, const Progress& pr
                      q.sigma_h_pa / q.sigma_v_pa, q.coordination, q.order_parameter,
                      q.contact_share, q.converged ? "yes" : "**no**", q.steps);
   }
-  const double cc = compression_index(sig, e), cct = compression_index(tsig, te);
+  const double cc = compression_index(tgt, sig, e), cct = compression_index(tsig, tsig, te);
   r += fmt::format(
       "\nCompression index Cc over 100-1000 kPa: DEM {}, parallel-plate theory {}.\n\n",
       std::isfinite(cc) ? fmt::format("{:.3f}", cc) : "n/a (fewer than two stages there)",
@@ -738,9 +739,10 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
       if (!fs::exists(dir + "/checkpoint/progress.bin")) continue;
       const Progress pr = load_progress(dir + "/checkpoint/progress.bin");
       const Model m = build_model(v);
-      std::vector<double> s, e, ts, te;
+      std::vector<double> g, s, e, ts, te;
       int conv = 0;
       for (const auto& q : pr.stages) {
+        g.push_back(q.record.target_pa);
         s.push_back(q.record.sigma_v_pa);
         e.push_back(q.record.void_ratio);
         conv += q.record.converged;
@@ -751,8 +753,8 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
       }
       const std::string name = fs::path(dir).filename().string();
       r += fmt::format("| {} | {} of {} | {} | {} | [report]({}/report.md) |\n", v.variant, conv,
-                       v.stages_pa.size(), num(compression_index(s, e)),
-                       num(compression_index(ts, te)), name);
+                       v.stages_pa.size(), num(compression_index(g, s, e)),
+                       num(compression_index(ts, ts, te)), name);
     }
     write_text(out + "/report.md", r);
   }
