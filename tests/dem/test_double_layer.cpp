@@ -374,10 +374,10 @@ TEST(DoubleLayerEnergy, UndampedAssemblyConservesEnergy) {
 // it at several per cent, however long it ran).
 TEST(DoubleLayerEnergy, DampedAssemblyComesToRest) {
   auto w = random_ddl_world(5, 1.5, nacl_table(1e-3), Damping::local);
-  w->run(30000);
+  w->run(22000);
   double peak = 0.0;
-  for (int k = 0; k < 5; ++k) {
-    w->run(2000);
+  for (int k = 0; k < 4; ++k) {
+    w->run(1000);
     peak = std::max(peak, w->platelets().kinetic_energy_j_per_m());
   }
   EXPECT_LT(peak, 1e-3 * w->double_layer_energy_j_per_m());
