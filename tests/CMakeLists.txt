@@ -26,3 +26,8 @@ add_test(NAME cli_bench COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_be
 set_tests_properties(cli_bench PROPERTIES LABELS app)
 add_test(NAME cli_case COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_case.sh $<TARGET_FILE:claydem> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_case PROPERTIES LABELS app)
+
+# The case library's arithmetic (file handling is covered by cli_case).
+add_executable(test_case case/test_case.cpp)
+target_link_libraries(test_case PRIVATE claydem_case GTest::gtest_main)
+gtest_discover_tests(test_case PROPERTIES LABELS case DISCOVERY_TIMEOUT 60)
