@@ -49,6 +49,29 @@ World parallel_stack(int rows, double d0, std::shared_ptr<const pb::PressureLaw>
   w.set_double_layer(ddl);
   return w;
 }
+
+// Rows enough that the cell is more than twice the double layer's reach at every stage's
+// cutoff (where Pi falls to 1e-3 sigma): the highest stage needs most.
+template <class HalfGap>
+int stack_rows(const std::vector<double>& stages, const HalfGap& theory_d) {
+  int rows = 16;
+  for (double sigma : stages) {
+    const double reach = 2 * theory_d(1e-3 * sigma) + 2.5 * kT;
+    rows = std::max(rows, static_cast<int>(std::ceil(2.2 * reach / (2 * theory_d(sigma) + kT))));
+  }
+  return rows;
+}
+
+StageControl stack_control() {
+  StageControl control;
+  control.inertial_number = 20.0;  // a stack has no inertial path to lose: load it fast
+  control.servo_band = 0.1;
+  control.servo_tolerance = 0.002;
+  control.min_steps = 500;
+  control.check_every = 250;
+  control.max_steps = 40000;
+  return control;
+}
 }  // namespace
 
 class ParallelStack : public ::testing::TestWithParam<StackCase> {};
@@ -66,21 +89,8 @@ TEST_P(ParallelStack, ReproducesGouyChapmanVoidRatio) {
   };
   std::vector<double> stages;
   for (double sigma = 1e4; sigma < 1.1e7; sigma *= 2) stages.push_back(sigma);
-  // Rows enough that the cell is more than twice the double layer's reach at every stage's
-  // cutoff (where Pi falls to 1e-3 sigma): the highest stage needs most.
-  int rows = 16;
-  for (double sigma : stages) {
-    const double reach = 2 * theory_d(1e-3 * sigma) + 2.5 * kT;
-    rows = std::max(rows, static_cast<int>(std::ceil(2.2 * reach / (2 * theory_d(sigma) + kT))));
-  }
-  World w = parallel_stack(rows, theory_d(stages.front()), table);
-  StageControl control;
-  control.inertial_number = 20.0;  // a stack has no inertial path to lose: load it fast
-  control.servo_band = 0.1;
-  control.servo_tolerance = 0.002;
-  control.min_steps = 500;
-  control.check_every = 250;
-  control.max_steps = 40000;
+  World w = parallel_stack(stack_rows(stages, theory_d), theory_d(stages.front()), table);
+  const StageControl control = stack_control();
   double worst = 0.0;
   for (size_t k = 0; k < stages.size(); ++k) {
     const double sigma = stages[k];
@@ -231,19 +241,8 @@ TEST(DoubleLayerDirect, TabulatedLawMatchesDirectSolvesInTheStack) {
                                      table->max_half_gap_m());
   };
   const std::vector<double> stages = {1e4, 1e5, 1e6, 1e7};
-  int rows = 16;
-  for (double sigma : stages) {
-    const double reach = 2 * theory_d(1e-3 * sigma) + 2.5 * kT;
-    rows = std::max(rows, static_cast<int>(std::ceil(2.2 * reach / (2 * theory_d(sigma) + kT))));
-  }
-  World w = parallel_stack(rows, theory_d(stages.front()), table);
-  StageControl control;
-  control.inertial_number = 20.0;  // a stack has no inertial path to lose: load it fast
-  control.servo_band = 0.1;
-  control.servo_tolerance = 0.002;
-  control.min_steps = 500;
-  control.check_every = 250;
-  control.max_steps = 40000;
+  World w = parallel_stack(stack_rows(stages, theory_d), theory_d(stages.front()), table);
+  const StageControl control = stack_control();
   double worst = 0.0;
   for (size_t k = 0; k < stages.size(); ++k) {
     const StageRecord r = run_stage(w, static_cast<int>(k), stages[k], control);
