@@ -462,6 +462,7 @@ enum class Outcome { done, interrupted, diverged };
 
 struct VariantRun {
   const CaseSpec& spec;
+  const Model& model;  // built once by run_case
   std::string dir;
   int threads;
   bool restart;
@@ -477,7 +478,7 @@ Outcome run_variant(const VariantRun& v) {
   const std::string ckpt = v.dir + "/checkpoint/world.ckpt";
   const std::string prog = v.dir + "/checkpoint/progress.bin";
   const auto t_start = Clock::now();
-  Model m = build_model(spec);
+  const Model& m = v.model;
   auto w = build_world(spec, m, v.threads);
   Progress pr;
   pr.case_hash = case_hash(spec);
@@ -629,7 +630,8 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
   const CaseSpec& first = variants.front();
   const std::string out = o.out_dir.empty() ? first.directory + "/results" : o.out_dir;
   // Build every model before writing anything: a bad case leaves no folder behind.
-  for (const auto& v : variants) build_model(v);
+  std::vector<Model> models;
+  for (const auto& v : variants) models.push_back(build_model(v));
   for (const auto& v : variants) {
     const std::string dir = variant_dir(out, v);
     const std::string prog = dir + "/checkpoint/progress.bin";
@@ -680,7 +682,8 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
                                            static_cast<int>(variants[k].stages_pa.size());
       if (o.restart && !resume) continue;  // finished before
       try {
-        outcomes[k] = run_variant({variants[k], dir, each, resume, o.quiet, print_mutex});
+        outcomes[k] =
+            run_variant({variants[k], models[k], dir, each, resume, o.quiet, print_mutex});
       } catch (const std::exception& e) {
         errors[k] = e.what();
         outcomes[k] = Outcome::diverged;
@@ -709,11 +712,12 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
     std::string t = "variant";
     for (const auto& kv : first.swept) t += "," + kv.first;
     t += ",stage,sigma_v_kPa,void_ratio,converged,void_ratio_theory\n";
-    for (const auto& v : variants) {
+    for (size_t k = 0; k < variants.size(); ++k) {
+      const CaseSpec& v = variants[k];
+      const Model& m = models[k];
       const std::string dir = variant_dir(out, v);
       if (!fs::exists(dir + "/checkpoint/progress.bin")) continue;
       const Progress pr = load_progress(dir + "/checkpoint/progress.bin");
-      const Model m = build_model(v);
       for (const auto& s : pr.stages) {
         t += csv_field(fs::path(dir).filename().string());
         for (const auto& kv : v.swept) {
@@ -734,11 +738,12 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
                                 first.title, variants.size());
     r += "| variant | stages converged | Cc 100-1000 kPa (DEM) | Cc (theory) | report |\n"
          "|---|---|---|---|---|\n";
-    for (const auto& v : variants) {
+    for (size_t k = 0; k < variants.size(); ++k) {
+      const CaseSpec& v = variants[k];
+      const Model& m = models[k];
       const std::string dir = variant_dir(out, v);
       if (!fs::exists(dir + "/checkpoint/progress.bin")) continue;
       const Progress pr = load_progress(dir + "/checkpoint/progress.bin");
-      const Model m = build_model(v);
       std::vector<double> g, s, e, ts, te;
       int conv = 0;
       for (const auto& q : pr.stages) {
