@@ -246,14 +246,7 @@ class Reader {
     const toml::node* n = resolve(path);
     if (!n) return std::nullopt;
     const Key& k = key(path);
-    double v;
-    if (auto i = n->value_exact<int64_t>()) {
-      v = static_cast<double>(*i);
-    } else if (auto d = n->value_exact<double>()) {
-      v = *d;
-    } else {
-      fail(*n, path, fmt::format("expected a number, got {}", type_name(*n)));
-    }
+    const double v = as_number(*n, path, "expected a number");
     if (k.kind == Kind::integer && v != std::floor(v)) {
       fail(*n, path, fmt::format("expected a whole number, got {}", v));
     }
@@ -295,14 +288,7 @@ class Reader {
     if (!a) fail(*n, path, fmt::format("expected a list of numbers, got {}", type_name(*n)));
     std::vector<double> out;
     for (const auto& e : *a) {
-      double v;
-      if (auto i = e.value_exact<int64_t>()) {
-        v = static_cast<double>(*i);
-      } else if (auto d = e.value_exact<double>()) {
-        v = *d;
-      } else {
-        fail(e, path, fmt::format("expected numbers in the list, got {}", type_name(e)));
-      }
+      const double v = as_number(e, path, "expected numbers in the list");
       check_range(e, path, k, v);
       out.push_back(v);
     }
@@ -347,6 +333,12 @@ class Reader {
       return &(*a)[0];
     }
     return &(*a)[it->second];
+  }
+  // An integer or a float as a double; else an error starting with `expected`.
+  double as_number(const toml::node& n, const std::string& path, const char* expected) const {
+    if (auto i = n.value_exact<int64_t>()) return static_cast<double>(*i);
+    if (auto d = n.value_exact<double>()) return *d;
+    fail(n, path, fmt::format("{}, got {}", expected, type_name(n)));
   }
   void check_range(const toml::node& n, const std::string& path, const Key& k, double v) const {
     const bool low = k.lo_open ? v <= k.lo : v < k.lo;
