@@ -56,10 +56,14 @@ double ReducedProblem::reduced_pressure_derivative(double y_mid) const {
 }
 
 namespace {
+constexpr double kLog2 = 0.69314718055994530942;
+// CVODE's tolerance for the Newton iterations before the last two (non-symmetric fluids).
+// 1e-7 is the fastest of 1e-5..1e-8 on the benchmark mixture (bench/RESULTS.md), and robust.
+constexpr double kLooseRelativeTolerance = 1e-7;
 // ln cosh(x) without overflow.
 double log_cosh(double x) {
   x = std::abs(x);
-  return x + std::log1p(std::exp(-2.0 * x)) - std::log(2.0);
+  return x + std::log1p(std::exp(-2.0 * x)) - kLog2;
 }
 // ln tanh(a) for a > 0, accurate also where tanh(a) is within rounding of 1.
 double log_tanh(double a) {
@@ -82,32 +86,64 @@ struct ReducedPlatePair::Callbacks {
   double q_surface = 0.0;  // constant potential: Q at the surface
   double rtol = 1e-13;
   double last_xi = 0.0;
+  double last_log_cosh = 0.0;  // ln cosh(last_xi)
+  // Per ion: k_i = -z_i sign, so exp(-z_i y) = exp(k_i Y), and w_i z_i, w_i z_i^2.
+  std::vector<int> power;
+  std::vector<double> wz, wz2;
 
   struct Local {
-    double q, p, y, s, c, f, df;  // Q, P, Y, sinh(zc Y/2), cosh(zc Y/2), F(Y), F'(Y)
+    double q, p, s, c, f, df;  // Q, P, sinh(zc Y/2), cosh(zc Y/2), F(Y), F'(Y)
+    double r_minus_1;          // exp(zc Y/2) - 1 = 2T / (1 - T), > 0
   };
 
-  Local local(double xi, const double* st) const {
+  // Everything the right-hand side needs from ln cosh(xi), tanh(xi) and the state, with three
+  // transcendental calls: T = exp(Q) (or 1 - T = -expm1(Q) where T is near 1, so that 1 - T keeps
+  // its digits), then sinh, cosh and the ions' exp(k Y) - 1 as rational functions of T.
+  Local local(double log_cosh_xi, double tanh_xi, const double* st, bool ions = true) const {
     Local v;
-    v.q = q0 + log_cosh(xi) + st[0];
-    v.p = std::tanh(xi) + st[1];
-    const double t = std::exp(v.q);
-    v.y = (2.0 / zc) * (std::log1p(t) - std::log(-std::expm1(v.q)));  // (4/zc) atanh(T)
-    v.s = std::sinh(0.5 * zc * v.y);
-    v.c = std::cosh(0.5 * zc * v.y);
-    // F(Y) = sign f(sign Y) > 0 and F'(Y) = f'(sign Y), cancellation-free through expm1.
+    v.q = q0 + log_cosh_xi + st[0];
+    v.p = tanh_xi + st[1];
+    double t, om;  // T and 1 - T
+    if (v.q < -0.7) {
+      t = std::exp(v.q);
+      om = 1.0 - t;
+    } else {
+      om = -std::expm1(v.q);
+      t = 1.0 - om;
+    }
+    const double onept = 1.0 + t;
+    v.s = 2.0 * t / (om * onept);
+    v.c = (1.0 + t * t) / (om * onept);
+    v.r_minus_1 = 2.0 * t / om;
+    if (!ions) return v;
+    // a = exp(Y) - 1 without cancellation: R = exp(zc Y/2) = 1 + 2T/(1 - T).
+    double a;
+    if (zc == 1.0) {
+      a = v.r_minus_1 * (2.0 + v.r_minus_1);
+    } else if (zc == 2.0) {
+      a = v.r_minus_1;
+    } else {
+      a = std::expm1(std::log1p(v.r_minus_1) * 2.0 / zc);
+    }
+    // F(Y) = sign f(sign Y) = -sign sum w_i z_i (exp(k_i Y) - 1), F'(Y) = sum w_i z_i^2 exp(k_i Y).
     double f = 0.0, df = 0.0;
-    const auto& pr = *problem;
-    for (size_t i = 0; i < pr.valence.size(); ++i) {
-      const double z = pr.valence[i];
-      const double em1 = std::expm1(-z * sign * v.y);
-      f -= pr.weight[i] * z * em1;
-      df += pr.weight[i] * z * z * (1.0 + em1);
+    for (size_t i = 0; i < power.size(); ++i) {
+      const int k = power[i];
+      double b = a;  // exp(|k| Y) - 1 by (1 + b)(1 + a) - 1: every term positive
+      for (int j = 1; j < std::abs(k); ++j) b += a * (1.0 + b);
+      const double em1 = k > 0 ? b : -b / (1.0 + b);  // exp(k Y) - 1
+      f -= wz[i] * em1;
+      df += wz2[i] * (1.0 + em1);
     }
     v.f = sign * f;
     v.df = df;
     return v;
   }
+  Local local(double xi, const double* st) const {
+    return local(log_cosh(xi), std::tanh(xi), st);
+  }
+  // Y = (4/zc) atanh(T) = (2/zc) ln R.
+  double abs_potential(const Local& v) const { return (2.0 / zc) * std::log1p(v.r_minus_1); }
 
   // P' = zc F / (2 S) - P^2 C.
   double dp(const Local& v) const { return 0.5 * zc * v.f / v.s - v.p * v.p * v.c; }
@@ -116,9 +152,16 @@ struct ReducedPlatePair::Callbacks {
     auto& c = *static_cast<Callbacks*>(user);
     const double* s = N_VGetArrayPointer(state);
     double* d = N_VGetArrayPointer(dstate);
-    const Local v = c.local(xi, s);
+    // ln cosh(xi) and tanh(xi) from one exponential (xi >= 0 on the trajectory).
+    const double e2 = std::exp(-2.0 * std::abs(xi));
+    const double lc = std::abs(xi) + std::log1p(e2) - kLog2;
+    const double th = std::copysign((1.0 - e2) / (1.0 + e2), xi);
+    const Local v = c.local(lc, th, s);
+    // T >= 1 is past the singularity y -> infinity beyond the surface: a trial step that went
+    // too far, which CVODE retries with a smaller step.
+    if (!(v.q < 0.0)) return 1;
     c.last_xi = xi;
-    const double th = std::tanh(xi);
+    c.last_log_cosh = lc;
     d[0] = s[1];
     d[1] = c.dp(v) - (1.0 - th * th);
     d[2] = s[3];
@@ -133,8 +176,10 @@ struct ReducedPlatePair::Callbacks {
     if (c.problem->kind == BoundaryKind::constant_potential) {
       g[0] = c.q0 + log_cosh(xi) + s[0] - c.q_surface;
     } else {
-      const Local v = c.local(xi, s);
-      g[0] = (2.0 / c.zc) * v.p * v.s - c.problem->surface_value;  // |dy/dxi| = s
+      const Local v = c.local(log_cosh(xi), std::tanh(xi), s, false);
+      // |dy/dxi| = s at the surface; past the singularity (T >= 1) the field is unbounded.
+      g[0] = v.q < 0.0 ? (2.0 / c.zc) * v.p * v.s - c.problem->surface_value
+                       : std::numeric_limits<double>::max();
     }
     return 0;
   }
@@ -148,7 +193,7 @@ struct ReducedPlatePair::Callbacks {
     // CVODE passes no time here; the last right-hand-side call is at most a step away.
     // Q = q0 + ln cosh(xi) + dQ is formed by a sum, so its absolute precision is about
     // eps |q0|: floor the tolerance there (what this costs in Y stays below rtol Y; docs/pb.md).
-    const double q = c.q0 + log_cosh(c.last_xi) + s[0];
+    const double q = c.q0 + c.last_log_cosh + s[0];
     const double floor = 20.0 * std::numeric_limits<double>::epsilon() / c.rtol * std::abs(c.q0);
     out[0] = 1.0 / (c.rtol * std::max(std::abs(q), floor));
     out[1] = 1.0 / (c.rtol * std::max(1.0, std::abs(s[1])));
@@ -172,6 +217,12 @@ ReducedPlatePair::ReducedPlatePair(ReducedProblem problem, SolverOptions options
   callbacks_->problem = &problem_;
   callbacks_->sign = problem_.sign;
   callbacks_->zc = counter_ion_valence(problem_);
+  for (size_t i = 0; i < problem_.valence.size(); ++i) {
+    const int z = problem_.valence[i];
+    callbacks_->power.push_back(-z * problem_.sign);
+    callbacks_->wz.push_back(problem_.weight[i] * z);
+    callbacks_->wz2.push_back(problem_.weight[i] * z * z);
+  }
   if (problem_.kind == BoundaryKind::constant_potential) {
     callbacks_->q_surface = log_tanh(0.25 * callbacks_->zc * std::abs(problem_.surface_value));
   }
@@ -193,6 +244,7 @@ std::optional<Trajectory> ReducedPlatePair::integrate(double log_abs_y_mid, doub
   c.q0 = log_tanh(0.25 * c.zc * y_mid);
   c.a0 = 0.5 * c.zc * y_mid / std::sinh(0.5 * c.zc * y_mid);  // dQ/dl at the midplane
   c.last_xi = 0.0;
+  c.last_log_cosh = 0.0;
   const std::array<double, 4> start{0.0, 0.0, c.a0, 0.0};
   cvode_->restart(0.0, start);
   cvode_->enable_roots(true);
@@ -204,7 +256,7 @@ std::optional<Trajectory> ReducedPlatePair::integrate(double log_abs_y_mid, doub
   const auto v = c.local(xi, s.data());
   Trajectory t;
   t.kd = xi;
-  t.y_surface = problem_.sign * v.y;
+  t.y_surface = problem_.sign * c.abs_potential(v);
   // Implicit differentiation of the root condition G(xi*(l), l) = 0 (docs/pb.md, eq. N3).
   t.dkd_dl = problem_.kind == BoundaryKind::constant_potential
                  ? -s[2] / v.p
@@ -236,6 +288,11 @@ double ReducedPlatePair::guess_abs_y_mid(double kd) const {
   return std::max(potential ? std::min(u, 0.999 * zs) : u, 1e-300) / z;
 }
 
+bool ReducedProblem::is_symmetric_zz() const {
+  return valence.size() == 2 && valence[0] == -valence[1] &&
+         std::abs(weight[0] - weight[1]) <= 1e-12 * (weight[0] + weight[1]);
+}
+
 ReducedSolution ReducedPlatePair::solve(double kd) {
   stats_ = {};
   ReducedSolution out;
@@ -249,30 +306,46 @@ ReducedSolution ReducedPlatePair::solve(double kd) {
     hi = std::log(std::abs(problem_.surface_value));
   double l = std::log(guess_abs_y_mid(kd));
   if (l >= hi) l = hi - 1e-3;
+  const double hi_start = hi;
   const double xi_limit = 2.0 * kd + 8.0;
   // Once a Newton step is this small, the quadratic convergence has reached CVODE's own noise.
   const double step_tol = 1e-8;
+  // The starting value is exact for a symmetric z:z fluid, so the first integration is at the
+  // full tolerance. For any other fluid it is an estimate: the first Newton iterations run at a
+  // loose tolerance (a fifth of the CVODE steps), which brings ln|y_m| to within about that
+  // tolerance; two full-tolerance iterations then finish quadratically (docs/pb.md, "Newton").
+  const double tight = options_.relative_tolerance;
+  const double loose = std::max(tight, kLooseRelativeTolerance);
+  double rtol = problem_.is_symmetric_zz() ? tight : loose;
   std::optional<Trajectory> last;
   double root_l = l, traj_l = l;
   bool converged = false;
   for (int it = 1; it <= options_.max_newton_iterations && !converged; ++it) {
     out.newton_iterations = it;
+    callbacks_->rtol = rtol;
     const auto t = integrate(l, xi_limit);
+    const bool final_tolerance = rtol == tight;
     double next;
     if (!t) {
       lo = l;  // the plates would be farther apart than xi_limit: |y_m| must grow
       next = std::isfinite(hi) ? 0.5 * (lo + hi) : l + std::max(1.0, xi_limit - kd);
     } else {
-      last = t;
+      if (final_tolerance) last = t;
       const double f = t->kd - kd;
       (f > 0.0 ? lo : hi) = l;
       next = l - f / t->dkd_dl;
       root_l = l;
       traj_l = l;
-      if (f == 0.0) {
+      if (f == 0.0 && final_tolerance) {
         converged = true;
       } else if (next > lo && next < hi && t->dkd_dl < 0.0) {
-        if (std::abs(next - l) < step_tol) {
+        if (!final_tolerance && std::abs(next - l) < 1e3 * loose) {
+          // Close enough for the full tolerance. The loose trajectories' bracket may be off by
+          // their own error: drop it, Newton from here converges.
+          rtol = tight;
+          lo = -inf;
+          hi = hi_start;
+        } else if (final_tolerance && std::abs(next - l) < step_tol) {
           // The error after this step is O(step^2): take it without another integration,
           // carrying the trajectory's surface values to first order.
           root_l = next;
@@ -286,10 +359,17 @@ ReducedSolution ReducedPlatePair::solve(double kd) {
     }
     if (!converged && std::isfinite(lo) && std::isfinite(hi) &&
         hi - lo < 1e-14 * std::max(1.0, std::abs(l))) {
-      converged = last.has_value();
+      if (final_tolerance) {
+        converged = last.has_value();
+      } else {
+        rtol = tight;
+        lo = -inf;
+        hi = hi_start;
+      }
     }
     l = next;
   }
+  callbacks_->rtol = tight;
   if (!converged || !last) {
     throw SolverError(
         fmt::format("plate-pair solve did not converge at Kd = {:.6g} after {} "
@@ -323,6 +403,7 @@ std::vector<ProfilePoint> ReducedPlatePair::profile(const ReducedSolution& solut
   c.q0 = log_tanh(0.25 * c.zc * y_mid);
   c.a0 = 0.5 * c.zc * y_mid / std::sinh(0.5 * c.zc * y_mid);
   c.last_xi = 0.0;
+  c.last_log_cosh = 0.0;
   const std::array<double, 4> start{0.0, 0.0, c.a0, 0.0};
   cvode_->restart(0.0, start);
   cvode_->enable_roots(false);
@@ -331,7 +412,7 @@ std::vector<ProfilePoint> ReducedPlatePair::profile(const ReducedSolution& solut
     const double target = solution.kd * i / (points - 1);
     double xi = 0.0;
     cvode_->advance(target, xi, s);
-    out.push_back({xi, problem_.sign * c.local(xi, s.data()).y});
+    out.push_back({xi, problem_.sign * c.abs_potential(c.local(xi, s.data()))});
   }
   return out;
 }

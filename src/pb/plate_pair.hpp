@@ -38,6 +38,8 @@ struct ReducedProblem {
   // Pi / (k_B T sum n_i z_i^2) at midplane potential y_m (van 't Hoff, cancellation-free).
   double reduced_pressure(double y_mid) const;
   double reduced_pressure_derivative(double y_mid) const;
+  // Two ions of valences z and -z at equal concentration (the exact z:z solution applies).
+  bool is_symmetric_zz() const;
 };
 
 struct Trajectory {
