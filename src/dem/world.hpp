@@ -60,6 +60,9 @@ struct Numerics {
   double damping_coefficient = 0.0;  // viscous: 1/s; local (Cundall): alpha in [0, 1)
   double skin_fraction = 0.3;        // Verlet skin as a fraction of the thickness
   int threads = 1;
+  // Leave out of the double layer's candidates the listed neighbours that cannot act before
+  // the next list rebuild (World::build_adjacency). Off only to test that it changes nothing.
+  bool double_layer_candidate_filter = true;
 };
 
 struct StressTensor {
@@ -83,6 +86,8 @@ class World {
   // Switches on the double layer; the time step then adapts to its stiffness every step.
   void set_double_layer(DoubleLayer ddl);
   const DoubleLayer* double_layer() const { return ddl_ ? &*ddl_ : nullptr; }
+  // Directed (platelet, candidate) entries the double layer tests each step (diagnostics).
+  size_t double_layer_candidate_entries() const { return adjacency_.size(); }
   // sigma_yy carried by mechanical contacts and by the double layer (Pa, compression positive).
   double contact_sigma_yy_pa() const { return contact_virial_yy_ / cell_.area_m2(); }
   double double_layer_sigma_yy_pa() const { return ddl_virial_yy_ / cell_.area_m2(); }

@@ -272,7 +272,8 @@ namespace {
 // oracle is the energy itself.
 std::unique_ptr<World> random_ddl_world(unsigned seed, double clearance_fraction,
                                         std::shared_ptr<const pb::PressureLaw> law,
-                                        Damping damping = Damping::none) {
+                                        Damping damping = Damping::none,
+                                        bool candidate_filter = true) {
   const int n = 120;
   LengthDistribution lengths;
   lengths.kind = LengthDistribution::Kind::uniform;
@@ -288,6 +289,7 @@ std::unique_ptr<World> random_ddl_world(unsigned seed, double clearance_fraction
   Numerics num;
   num.damping = damping;
   num.damping_coefficient = damping == Damping::none ? 0.0 : 0.7;
+  num.double_layer_candidate_filter = candidate_filter;
   auto w = std::make_unique<World>(p, cell, kT, kRho, contact, num);
   DoubleLayer ddl;
   ddl.law = std::move(law);
@@ -380,4 +382,27 @@ TEST(DoubleLayerEnergy, DampedAssemblyComesToRest) {
     peak = std::max(peak, w->platelets().kinetic_energy_j_per_m());
   }
   EXPECT_LT(peak, 1e-3 * w->double_layer_energy_j_per_m());
+}
+
+// The double layer's candidate filter (World::build_adjacency) leaves out listed neighbours
+// that cannot act before the next list rebuild. Brute force: the same undamped assembly with
+// every listed neighbour tested each step must follow the same trajectory bit for bit, through
+// many rebuilds, rotations and platelets sliding past each other's ends.
+TEST(DoubleLayerEnergy, CandidateFilterChangesNoBit) {
+  auto filtered = random_ddl_world(5, 1.5, nacl_table(1e-3));
+  auto w = random_ddl_world(5, 1.5, nacl_table(1e-3), Damping::none, false);
+  for (int k = 0; k < 40; ++k) {
+    filtered->run(500);
+    w->run(500);
+    const auto& a = filtered->platelets();
+    const auto& b = w->platelets();
+    for (size_t i = 0; i < a.size(); ++i) {
+      ASSERT_EQ(a.position_m[i], b.position_m[i]) << "platelet " << i << " after " << 500 * (k + 1);
+      ASSERT_EQ(a.angle_rad[i], b.angle_rad[i]) << "platelet " << i << " after " << 500 * (k + 1);
+    }
+  }
+  EXPECT_GT(filtered->neighbors().builds, 20);  // the filter was redone many times
+  // ... and it did leave most listed neighbours out.
+  EXPECT_LT(filtered->double_layer_candidate_entries(),
+            0.6 * w->double_layer_candidate_entries());
 }
