@@ -672,6 +672,17 @@ std::vector<CaseSpec> load_case(const std::string& directory) {
   }
   // The Cartesian product of the swept keys, the first key varying slowest.
   const auto& sweeps = discover.sweeps;
+  for (const auto& [path, array] : sweeps) {
+    if (path == "numerics.threads") {
+      // Variants share the cores (claydem run gives each its part); a per-variant thread count
+      // would be silently overruled.
+      throw InputError(fmt::format(
+          "{}: numerics.threads cannot be swept: it says how a run uses the machine, not what "
+          "it computes, and the variants of a sweep share the cores; give one value, or use "
+          "claydem run --threads",
+          where(file, array->source())));
+    }
+  }
   size_t total = 1;
   for (const auto& s : sweeps) total *= s.second->size();
   if (total > 1000) throw InputError(fmt::format("{}: the sweeps give {} variants (limit 1000)", file, total));

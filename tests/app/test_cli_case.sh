@@ -85,6 +85,8 @@ bad salt 's/electrolyte = "NaCl"/electrolyte = "NaBr"/' "fluid.electrolyte"
 bad unused 's/^\[sample\]/[sample]\nclearance_nm = 3/' "sample.clearance_nm: not used with generation = 'stack'"
 bad stiffness 's/friction = 0.0/friction = 0.0\nstiffness_to_stress = 100/' "not both"
 bad pictures 's/^pictures = "none"/picture_stages = [2, 9]/' "output.picture_stages: 9 is not a stage number (1 to 4)"
+bad threads 's/^check_every = 250/check_every = 250\nthreads = [1, 2]/' \
+  "case.toml:22:11: numerics.threads cannot be swept"
 bad experiment 's/^plots = false/plots = false\nexperimental_csv = "exp.csv"/' "exp.csv: no such file"
 d="$tmp/bad_rows"
 base "$d"
