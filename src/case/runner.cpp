@@ -76,17 +76,6 @@ Snapshot take_snapshot(const dem::World& w, int stage) {
 }
 
 // ---- progress: the stage records and snapshots a restart needs, beside world.ckpt ----------
-using io::get;
-using io::put;
-template <class T>
-void put(std::ostream& o, const std::vector<T>& v) {
-  io::put_vec(o, v);
-}
-template <class T>
-void get(std::istream& in, std::vector<T>& v) {
-  io::get_vec(in, v);
-}
-
 struct StageResult {
   dem::StageRecord record;
   double wall_s = 0.0;
@@ -102,37 +91,45 @@ struct Progress {
 
 constexpr char kProgressMagic[16] = "claydem-prog-v1";
 
+// The one list of what the progress file holds, for writing and reading alike.
+template <class Archive>
+void serialize(Archive& ar, Progress& pr) {
+  ar.value(pr.case_hash);
+  ar.value(pr.next_stage);
+  ar.value(pr.wall_s);
+  ar.sequence(pr.stages, [&](StageResult& s) {
+    auto& r = s.record;
+    ar.value(r.stage);
+    for (double* v : {&r.target_pa, &r.sigma_v_pa, &r.sigma_h_pa, &r.void_ratio, &r.coordination,
+                      &r.order_parameter, &r.principal_angle_rad, &r.contact_share,
+                      &r.cutoff_half_gap_m, &r.cutoff_pressure_pa, &r.unbalanced_force_ratio,
+                      &r.kinetic_energy_ratio, &s.wall_s})
+      ar.value(*v);
+    int converged = r.converged;  // stored as an int
+    ar.value(converged);
+    r.converged = converged != 0;
+    ar.value(r.steps);
+    ar.array(r.face_gaps_m);
+  });
+  ar.sequence(pr.snapshots, [&](Snapshot& s) {
+    ar.value(s.stage);
+    ar.value(s.step);
+    for (double* v : {&s.time_s, &s.width_m, &s.height_m, &s.sigma_xx_pa, &s.sigma_yy_pa})
+      ar.value(*v);
+    ar.array(s.x);
+    ar.array(s.y);
+    ar.array(s.angle);
+    ar.array(s.length);
+    ar.array(s.contacts);
+  });
+}
+
 void save_progress(const Progress& pr, const std::string& path) {
   io::AtomicFile f(path);
   auto& o = f.stream();
   o.write(kProgressMagic, sizeof kProgressMagic);
-  put(o, pr.case_hash);
-  put(o, pr.next_stage);
-  put(o, pr.wall_s);
-  put(o, static_cast<std::uint64_t>(pr.stages.size()));
-  for (const auto& s : pr.stages) {
-    const auto& r = s.record;
-    put(o, r.stage);
-    for (double v : {r.target_pa, r.sigma_v_pa, r.sigma_h_pa, r.void_ratio, r.coordination,
-                     r.order_parameter, r.principal_angle_rad, r.contact_share,
-                     r.cutoff_half_gap_m, r.cutoff_pressure_pa, r.unbalanced_force_ratio,
-                     r.kinetic_energy_ratio, s.wall_s})
-      put(o, v);
-    put(o, static_cast<int>(r.converged));
-    put(o, r.steps);
-    put(o, r.face_gaps_m);
-  }
-  put(o, static_cast<std::uint64_t>(pr.snapshots.size()));
-  for (const auto& s : pr.snapshots) {
-    put(o, s.stage);
-    put(o, s.step);
-    for (double v : {s.time_s, s.width_m, s.height_m, s.sigma_xx_pa, s.sigma_yy_pa}) put(o, v);
-    put(o, s.x);
-    put(o, s.y);
-    put(o, s.angle);
-    put(o, s.length);
-    put(o, s.contacts);
-  }
+  io::BinaryWriter writer{o};
+  serialize(writer, const_cast<Progress&>(pr));  // a writer only reads
   f.commit();
 }
 
@@ -145,40 +142,8 @@ Progress load_progress(const std::string& path) {
     throw InputError(fmt::format("{}: not a claydem progress file", path));
   }
   Progress pr;
-  get(in, pr.case_hash);
-  get(in, pr.next_stage);
-  get(in, pr.wall_s);
-  std::uint64_t n = 0;
-  get(in, n);
-  for (std::uint64_t k = 0; k < n && in; ++k) {
-    StageResult s;
-    auto& r = s.record;
-    get(in, r.stage);
-    for (double* v : {&r.target_pa, &r.sigma_v_pa, &r.sigma_h_pa, &r.void_ratio, &r.coordination,
-                      &r.order_parameter, &r.principal_angle_rad, &r.contact_share,
-                      &r.cutoff_half_gap_m, &r.cutoff_pressure_pa, &r.unbalanced_force_ratio,
-                      &r.kinetic_energy_ratio, &s.wall_s})
-      get(in, *v);
-    int conv = 0;
-    get(in, conv);
-    r.converged = conv != 0;
-    get(in, r.steps);
-    get(in, r.face_gaps_m);
-    pr.stages.push_back(std::move(s));
-  }
-  get(in, n);
-  for (std::uint64_t k = 0; k < n && in; ++k) {
-    Snapshot s;
-    get(in, s.stage);
-    get(in, s.step);
-    for (double* v : {&s.time_s, &s.width_m, &s.height_m, &s.sigma_xx_pa, &s.sigma_yy_pa}) get(in, *v);
-    get(in, s.x);
-    get(in, s.y);
-    get(in, s.angle);
-    get(in, s.length);
-    get(in, s.contacts);
-    pr.snapshots.push_back(std::move(s));
-  }
+  io::BinaryReader reader{in};
+  serialize(reader, pr);
   if (!in) throw InputError(fmt::format("{}: truncated progress file", path));
   return pr;
 }

@@ -621,32 +621,9 @@ namespace {
 constexpr char kMagic[16] = "claydem-ckpt-v3";
 
 using io::get;
-using io::get_vec;
 using io::put;
-using io::put_vec;
-
-struct Writer {
-  std::ostream& o;
-  template <class T>
-  void value(T& v) {
-    put(o, v);
-  }
-  template <class T>
-  void array(std::vector<T>& v) {
-    put_vec(o, v);
-  }
-};
-struct Reader {
-  std::istream& in;
-  template <class T>
-  void value(T& v) {
-    get(in, v);
-  }
-  template <class T>
-  void array(std::vector<T>& v) {
-    get_vec(in, v);
-  }
-};
+using Writer = io::BinaryWriter;
+using Reader = io::BinaryReader;
 }  // namespace
 
 // The one list of what a checkpoint holds, for writing and reading alike.

@@ -33,4 +33,47 @@ void get_vec(std::istream& in, std::vector<T>& v) {
   in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
 }
 
+// Archives: one field list serves writing and reading alike, as in
+//   template <class Archive> void serialize(Archive& ar, Thing& t) { ar.value(t.a); ... }
+// A writer only reads the fields it is given; a reader fills them.
+struct BinaryWriter {
+  std::ostream& o;
+  template <class T>
+  void value(T& v) {
+    put(o, v);
+  }
+  template <class T>
+  void array(std::vector<T>& v) {
+    put_vec(o, v);
+  }
+  // A vector of records, each through `each(record)`.
+  template <class T, class Each>
+  void sequence(std::vector<T>& v, Each&& each) {
+    put(o, static_cast<std::uint64_t>(v.size()));
+    for (auto& x : v) each(x);
+  }
+};
+struct BinaryReader {
+  std::istream& in;
+  template <class T>
+  void value(T& v) {
+    get(in, v);
+  }
+  template <class T>
+  void array(std::vector<T>& v) {
+    get_vec(in, v);
+  }
+  template <class T, class Each>
+  void sequence(std::vector<T>& v, Each&& each) {
+    std::uint64_t n = 0;
+    get(in, n);
+    if (!in || n > (1ull << 32)) throw InputError("checkpoint: corrupt record count");
+    v.resize(n);
+    for (auto& x : v) {
+      each(x);
+      if (!in) break;
+    }
+  }
+};
+
 }  // namespace claydem::io
