@@ -430,10 +430,11 @@ void World::add_double_layer(long a, std::vector<Vec2>& force, std::vector<doubl
     const Vec2 m = sg * na;  // ray direction, away from the face
     const auto& list = sides[side];
     if (list.empty()) continue;
-    // The nearest hit beyond lambda_min, excluding platelet `skip`.
+    // The nearest hit beyond lambda_min and within the cutoff, excluding platelet `skip`. A
+    // platelet beyond the cutoff would shield only farther ones: no hit then, and no energy.
     auto nearest = [&](const Vec2& x, double s, double lambda_min, long skip) {
       RayHit hit;
-      double best = HUGE_VAL;
+      double best = lambda_max;
       for (const auto& c : list) {
         if (c.d_lo >= best) break;
         if (c.b == skip || s < c.s_lo || s > c.s_hi) continue;
