@@ -102,8 +102,10 @@ for case in ["valence", "dielectric", "concentration", "semi-empirical", "unload
     if not vs:
         continue
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
-    lines += [f"## {case}", "", "| variant | stages converged | Cc DEM | Cc theory |",
-              "|---|---|---|---|"]
+    lines += [f"## {case}", "",
+              "| variant | stages converged | Cc DEM | Cc theory | Cc 100-200 kPa DEM | theory |",
+              "|---|---|---|---|---|---|"]
+    at = {}  # target kPa -> [(DEM e, theory e)] over the variants (loading branch)
     for k, (name, d) in enumerate(vs):
         e, t = read(os.path.join(d, "e_logp.csv")), read(os.path.join(d, "theory.csv"))
         c = f"C{k}"
@@ -112,7 +114,15 @@ for case in ["valence", "dielectric", "concentration", "semi-empirical", "unload
         ax.plot([float(r["sigma_v_kPa"]) for r in t], [float(r["void_ratio"]) for r in t],
                 "--", color=c, lw=1)
         conv = sum(r["converged"] == "true" for r in e)
-        lines.append(f"| {name} | {conv} of {len(e)} | {cc(e):.3f} | {cc(t):.3f} |")
+        lines.append(f"| {name} | {conv} of {len(e)} | {cc(e):.3f} | {cc(t):.3f} "
+                     f"| {cc(e, 100, 200):.3f} | {cc(t, 100, 200):.3f} |")
+        peak = 0.0
+        for r, q in zip(e, t):
+            target = float(r.get("target_kPa", r["sigma_v_kPa"]))
+            if target < peak:
+                break
+            peak = target
+            at.setdefault(target, []).append((float(r["void_ratio"]), float(q["void_ratio"])))
     ax.set_xscale("log")
     ax.set_xlabel("sigma_v (kPa)")
     ax.set_ylabel("void ratio e")
@@ -122,6 +132,15 @@ for case in ["valence", "dielectric", "concentration", "semi-empirical", "unload
     fig.tight_layout()
     fig.savefig(os.path.join(IMG, f"validation_{case}.png"), dpi=130)
     plt.close(fig)
+    # Do the curves meet at high stress? The spread of e over the variants at each stage.
+    full = [k for k in sorted(at) if len(at[k]) == len(vs)]
+    if len(vs) > 1 and full:
+        lines += ["", "Spread of e over the variants (largest minus smallest) at each stage:", "",
+                  "| sigma_v (kPa) | DEM | theory |", "|---|---|---|"]
+        for k in full:
+            dem = [x[0] for x in at[k]]
+            th = [x[1] for x in at[k]]
+            lines.append(f"| {k:g} | {max(dem) - min(dem):.3f} | {max(th) - min(th):.3f} |")
     lines.append("")
 
 with open(os.path.join(ROOT, "docs", "validation-results.md"), "w") as f:
