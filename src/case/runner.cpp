@@ -542,9 +542,17 @@ Outcome run_variant(const VariantRun& v) {
     throw;
   } catch (const dem::DivergenceError& e) {
     write_tables();
-    log.line(fmt::format("the run diverged and was stopped: {}; the last good checkpoint (end "
-                         "of stage {}) is in {}",
-                         e.what(), pr.next_stage, v.dir + "/checkpoint"));
+    // The case keys that act on it: contact stiffness (overlap) or the time step (non-finite).
+    const bool overlap = std::string(e.what()).find("overlap") != std::string::npos;
+    log.line(fmt::format("the run diverged and was stopped: {} ({}); the last good checkpoint "
+                         "(end of stage {}) is in {}",
+                         e.what(),
+                         overlap ? "in the case file: raise contact.stiffness_to_stress (or "
+                                   "contact.normal_stiffness_pa), or lower "
+                                   "numerics.time_step_factor"
+                                 : "in the case file: lower numerics.time_step_factor or raise "
+                                   "numerics.damping_coefficient",
+                         pr.next_stage, v.dir + "/checkpoint"));
     outcome = Outcome::diverged;
   }
   pr.wall_s = wall_before + seconds_since(t_start);
