@@ -466,10 +466,12 @@ Outcome run_variant(const VariantRun& v) {
                                                         spec.double_layer.law != "none"));
   const dem::StageControl control = stage_control(spec);
   const double wall_before = pr.wall_s;
+  long checkpoint_step = -1;  // the world's step at the last checkpoint written
   auto checkpoint = [&] {
     pr.wall_s = wall_before + seconds_since(t_start);
     w->save_checkpoint(ckpt);
     save_progress(pr, prog);
+    checkpoint_step = w->step_count();
   };
   auto write_tables = [&] {
     write_text(v.dir + "/e_logp.csv", e_logp_text(pr));
@@ -478,6 +480,9 @@ Outcome run_variant(const VariantRun& v) {
   };
   Outcome outcome = Outcome::done;
   const int n_stages = static_cast<int>(spec.stages_pa.size());
+  // The generated sample is the first good state: a run that diverges in its first stage keeps
+  // it, and --restart starts from it.
+  if (!v.restart) checkpoint();
   try {
     for (int k = pr.next_stage; k < n_stages; ++k) {
       const double target = spec.stages_pa[k];
@@ -545,14 +550,14 @@ Outcome run_variant(const VariantRun& v) {
     // The case keys that act on it: contact stiffness (overlap) or the time step (non-finite).
     const bool overlap = std::string(e.what()).find("overlap") != std::string::npos;
     log.line(fmt::format("the run diverged and was stopped: {} ({}); the last good checkpoint "
-                         "(end of stage {}) is in {}",
+                         "(step {}, from which --restart runs stage {}) is in {}",
                          e.what(),
                          overlap ? "in the case file: raise contact.stiffness_to_stress (or "
                                    "contact.normal_stiffness_pa), or lower "
                                    "numerics.time_step_factor"
                                  : "in the case file: lower numerics.time_step_factor or raise "
                                    "numerics.damping_coefficient",
-                         pr.next_stage, v.dir + "/checkpoint"));
+                         checkpoint_step, pr.next_stage + 1, v.dir + "/checkpoint"));
     outcome = Outcome::diverged;
   }
   pr.wall_s = wall_before + seconds_since(t_start);

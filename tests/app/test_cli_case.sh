@@ -98,6 +98,18 @@ check "bad experimental row names line and column" contains "$err" "exp.csv:3: c
 "$exe" run "$tmp/nonexistent" >/dev/null 2>&1
 check "missing folder exits 2" test $? -eq 2
 
+# A run that diverges (contact only, contacts far too soft for 10 MPa) stops with exit 3, names
+# the case keys that act on it, and keeps the tables and the last good checkpoint.
+d="$tmp/diverge"
+base "$d"
+sed -i 's/^\[fluid\]/[double_layer]\nlaw = "none"\n[fluid]/; s/normal_stiffness_pa = 1e5/normal_stiffness_pa = 1e3/' "$d/case.toml"
+"$exe" run "$d" -q >/dev/null 2>&1
+check "diverged run exits 3" test $? -eq 3
+check "diverged run says why" grep -q "runaway overlap" "$d/results/run.log"
+check "diverged run names the key" grep -q "raise contact.stiffness_to_stress" "$d/results/run.log"
+check "diverged run keeps its checkpoint" test -f "$d/results/checkpoint/world.ckpt"
+check "diverged run keeps its tables" test -f "$d/results/stages.csv"
+
 # The theory against the reference Gouy-Chapman curve (constant charge, S 800 m^2/g, CEC
 # 1 meq/g, rho_s 2.75 g/cm^3, NaCl 1e-3 M: e = 27.0, 9.58, 2.67, 0.531 at 10 kPa .. 10 MPa).
 base "$tmp/ok"
