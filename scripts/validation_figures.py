@@ -103,8 +103,9 @@ for case in ["valence", "dielectric", "concentration", "semi-empirical", "unload
         continue
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     lines += [f"## {case}", "",
-              "| variant | stages converged | Cc DEM | Cc theory | Cc 100-200 kPa DEM | theory |",
-              "|---|---|---|---|---|---|"]
+              "| variant | stages converged | Cc DEM | Cc theory | Cc theory, the case's law "
+              "| Cc 100-200 kPa DEM | theory |",
+              "|---|---|---|---|---|---|---|"]
     at = {}  # target kPa -> [(DEM e, theory e)] over the variants (loading branch)
     for k, (name, d) in enumerate(vs):
         e, t = read(os.path.join(d, "e_logp.csv")), read(os.path.join(d, "theory.csv"))
@@ -114,7 +115,13 @@ for case in ["valence", "dielectric", "concentration", "semi-empirical", "unload
         ax.plot([float(r["sigma_v_kPa"]) for r in t], [float(r["void_ratio"]) for r in t],
                 "--", color=c, lw=1)
         conv = sum(r["converged"] == "true" for r in e)
-        lines.append(f"| {name} | {conv} of {len(e)} | {cc(e):.3f} | {cc(t):.3f} "
+        # A u-Kd law's own parallel-plate curve (theory.csv has it for laws other than PB).
+        own = "-"
+        if t and "void_ratio_case_law" in t[0]:
+            ax.plot([float(r["sigma_v_kPa"]) for r in t],
+                    [float(r["void_ratio_case_law"]) for r in t], ":", color=c, lw=1.2)
+            own = f"{cc(t, key='void_ratio_case_law'):.3f}"
+        lines.append(f"| {name} | {conv} of {len(e)} | {cc(e):.3f} | {cc(t):.3f} | {own} "
                      f"| {cc(e, 100, 200):.3f} | {cc(t, 100, 200):.3f} |")
         peak = 0.0
         for r, q in zip(e, t):
@@ -126,7 +133,9 @@ for case in ["valence", "dielectric", "concentration", "semi-empirical", "unload
     ax.set_xscale("log")
     ax.set_xlabel("sigma_v (kPa)")
     ax.set_ylabel("void ratio e")
-    ax.set_title(f"{case} (dashed: parallel-plate theory)", fontsize=10)
+    ax.set_title(f"{case} (dashed: parallel-plate theory, exact PB; dotted: with the case's "
+                 "u-Kd law)" if case == "semi-empirical" else
+                 f"{case} (dashed: parallel-plate theory)", fontsize=9)
     ax.legend(fontsize=7)
     ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
