@@ -112,6 +112,10 @@ for case in ["valence", "dielectric", "concentration", "semi-empirical", "unload
         c = f"C{k}"
         ax.plot([float(r["sigma_v_kPa"]) for r in e], [float(r["void_ratio"]) for r in e],
                 "o-", color=c, label=f"DEM {name}")
+        # Stages that spent their step budget: hollow markers.
+        open_ = [r for r in e if r["converged"] != "true"]
+        ax.plot([float(r["sigma_v_kPa"]) for r in open_], [float(r["void_ratio"]) for r in open_],
+                "o", color=c, mfc="white", zorder=3)
         ax.plot([float(r["sigma_v_kPa"]) for r in t], [float(r["void_ratio"]) for r in t],
                 "--", color=c, lw=1)
         conv = sum(r["converged"] == "true" for r in e)
@@ -134,8 +138,8 @@ for case in ["valence", "dielectric", "concentration", "semi-empirical", "unload
     ax.set_xlabel("sigma_v (kPa)")
     ax.set_ylabel("void ratio e")
     ax.set_title(f"{case} (dashed: parallel-plate theory, exact PB; dotted: with the case's "
-                 "u-Kd law)" if case == "semi-empirical" else
-                 f"{case} (dashed: parallel-plate theory)", fontsize=9)
+                 "u-Kd law; hollow: budget spent)" if case == "semi-empirical" else
+                 f"{case} (dashed: parallel-plate theory; hollow: budget spent)", fontsize=9)
     ax.legend(fontsize=7)
     ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
