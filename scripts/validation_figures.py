@@ -137,7 +137,7 @@ for case in ["valence", "dielectric", "concentration", "semi-empirical", "unload
     ax.set_xscale("log")
     ax.set_xlabel("sigma_v (kPa)")
     ax.set_ylabel("void ratio e")
-    ax.set_title(f"{case} (dashed: parallel-plate theory, exact PB; dotted: with the case's "
+    ax.set_title(f"{case} (dashed: parallel-plate theory, exact PB;\ndotted: with the case's "
                  "u-Kd law; hollow: budget spent)" if case == "semi-empirical" else
                  f"{case} (dashed: parallel-plate theory; hollow: budget spent)", fontsize=9)
     ax.legend(fontsize=7)
