@@ -60,10 +60,16 @@ constexpr double kLog2 = 0.69314718055994530942;
 // CVODE's tolerance for the Newton iterations before the last two (non-symmetric fluids).
 // 1e-7 is the fastest of 1e-5..1e-8 on the benchmark mixture (bench/RESULTS.md), and robust.
 constexpr double kLooseRelativeTolerance = 1e-7;
-// ln cosh(x) without overflow.
+// ln cosh(x) without overflow, and tanh(x), from one exponential.
+struct LogCoshTanh {
+  double log_cosh, tanh;
+};
+LogCoshTanh log_cosh_tanh(double x) {
+  const double ax = std::abs(x), e2 = std::exp(-2.0 * ax);
+  return {ax + std::log1p(e2) - kLog2, std::copysign((1.0 - e2) / (1.0 + e2), x)};
+}
 double log_cosh(double x) {
-  x = std::abs(x);
-  return x + std::log1p(std::exp(-2.0 * x)) - kLog2;
+  return log_cosh_tanh(x).log_cosh;
 }
 // ln tanh(a) for a > 0, accurate also where tanh(a) is within rounding of 1.
 double log_tanh(double a) {
@@ -152,10 +158,7 @@ struct ReducedPlatePair::Callbacks {
     auto& c = *static_cast<Callbacks*>(user);
     const double* s = N_VGetArrayPointer(state);
     double* d = N_VGetArrayPointer(dstate);
-    // ln cosh(xi) and tanh(xi) from one exponential (xi >= 0 on the trajectory).
-    const double e2 = std::exp(-2.0 * std::abs(xi));
-    const double lc = std::abs(xi) + std::log1p(e2) - kLog2;
-    const double th = std::copysign((1.0 - e2) / (1.0 + e2), xi);
+    const auto [lc, th] = log_cosh_tanh(xi);
     const Local v = c.local(lc, th, s);
     // T >= 1 is past the singularity y -> infinity beyond the surface: a trial step that went
     // too far, which CVODE retries with a smaller step.
@@ -317,6 +320,13 @@ ReducedSolution ReducedPlatePair::solve(double kd) {
   const double tight = options_.relative_tolerance;
   const double loose = std::max(tight, kLooseRelativeTolerance);
   double rtol = problem_.is_symmetric_zz() ? tight : loose;
+  // Close enough for the full tolerance. The loose trajectories' bracket may be off by their
+  // own error: drop it, Newton from here converges.
+  auto to_full_tolerance = [&] {
+    rtol = tight;
+    lo = -inf;
+    hi = hi_start;
+  };
   std::optional<Trajectory> last;
   double root_l = l, traj_l = l;
   bool converged = false;
@@ -340,11 +350,7 @@ ReducedSolution ReducedPlatePair::solve(double kd) {
         converged = true;
       } else if (next > lo && next < hi && t->dkd_dl < 0.0) {
         if (!final_tolerance && std::abs(next - l) < 1e3 * loose) {
-          // Close enough for the full tolerance. The loose trajectories' bracket may be off by
-          // their own error: drop it, Newton from here converges.
-          rtol = tight;
-          lo = -inf;
-          hi = hi_start;
+          to_full_tolerance();
         } else if (final_tolerance && std::abs(next - l) < step_tol) {
           // The error after this step is O(step^2): take it without another integration,
           // carrying the trajectory's surface values to first order.
@@ -362,9 +368,7 @@ ReducedSolution ReducedPlatePair::solve(double kd) {
       if (final_tolerance) {
         converged = last.has_value();
       } else {
-        rtol = tight;
-        lo = -inf;
-        hi = hi_start;
+        to_full_tolerance();
       }
     }
     l = next;
