@@ -548,7 +548,7 @@ Outcome run_variant(const VariantRun& v) {
   } catch (const dem::DivergenceError& e) {
     write_tables();
     // The case keys that act on it: contact stiffness (overlap) or the time step (non-finite).
-    const bool overlap = std::string(e.what()).find("overlap") != std::string::npos;
+    const bool overlap = e.cause == dem::DivergenceError::Cause::runaway_overlap;
     log.line(fmt::format("the run diverged and was stopped: {} ({}); the last good checkpoint "
                          "(step {}, from which --restart runs stage {}) is in {}",
                          e.what(),

@@ -562,12 +562,14 @@ void World::finish_stress(const std::vector<std::array<double, 3>>& kinetic) {
 void World::check_divergence(long bad) const {
   if (bad >= 0) {
     throw DivergenceError(
+        DivergenceError::Cause::non_finite_state,
         fmt::format("step {}: platelet {} has a non-finite state; reduce "
                     "time_step_factor or raise damping",
                     step_, bad));
   }
   if (max_overlap_m_ > 0.5 * thickness_m_) {
     throw DivergenceError(
+        DivergenceError::Cause::runaway_overlap,
         fmt::format("step {}: runaway overlap {:.3g} of the thickness (limit 0.5); "
                     "the contacts are too soft for the load or the step too long",
                     step_, max_overlap_m_ / thickness_m_));

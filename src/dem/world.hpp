@@ -71,7 +71,10 @@ struct StressTensor {
 
 class DivergenceError : public std::runtime_error {
  public:
-  explicit DivergenceError(const std::string& what) : std::runtime_error(what) {}
+  // What went wrong, so that a caller can say which settings act on it.
+  enum class Cause { non_finite_state, runaway_overlap };
+  DivergenceError(Cause cause, const std::string& what) : std::runtime_error(what), cause(cause) {}
+  Cause cause;
 };
 
 class World {
