@@ -25,6 +25,8 @@ void report(dem::World& world, const char* scene, int n, long steps, int threads
   fmt::print("dt {:.4g} s, sigma_yy {:.4g} Pa, coordination {:.3f}, list pairs {}, rebuilds {}\n",
              world.time_step_s(), world.stress().yy, world.coordination(),
              world.neighbors().pairs.size(), world.neighbors().builds - builds0);
+  fmt::print("pair-loop candidates {}, double-layer candidate entries {}\n",
+             world.contact_candidate_pairs(), world.double_layer_candidate_entries());
   fmt::print("wall {:.4f} s\n", seconds);
   fmt::print("platelet_steps_per_s={:.6g}\n", rate);
 }

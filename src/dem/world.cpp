@@ -53,6 +53,7 @@ void World::add_law(std::shared_ptr<const PairLaw> law) {
 void World::set_contact_law(const ContactLaw& contact) {
   contact_ = contact;
   laws_.front() = std::make_shared<ContactPairLaw>(contact_, thickness_m_);
+  candidates_build_ = -1;  // its range may have changed
   dt_contact_ = contact_time_step_s(contact_, min_mass_, min_inertia_, max_length_,
                                     numerics_.time_step_factor);
   refresh_forces();
@@ -105,7 +106,7 @@ void World::build_adjacency() {
   // the skin, and each platelet turns by less than skin / L (D_i >= L_i |dtheta_i| / 2). The
   // factor 1.5 covers the rounding of these bounds (end points a little beyond reach_y).
   auto may_act = [&](size_t a, size_t b) {
-    if (!numerics_.double_layer_candidate_filter) return true;
+    if (!numerics_.candidate_filter) return true;
     const double la = p_.length_m[a], lb = p_.length_m[b];
     const Vec2 ua = axis[a], ub = axis[b];
     const double turn = 1.5 * (skin / la + skin / lb);
@@ -136,7 +137,34 @@ void World::build_adjacency() {
     if (act[2 * k]) adjacency_[fill[pr.i]++] = pr.j;
     if (act[2 * k + 1]) adjacency_[fill[pr.j]++] = pr.i;
   }
-  adjacency_build_ = neighbors_.builds;
+}
+
+void World::build_candidates() {
+  // The pair laws' candidates: listed pairs whose centres may come within the half-lengths plus
+  // the largest pair-law range before the next rebuild. Two points of a listed pair move apart
+  // by less than the skin until then (see build_adjacency; times 1.5 for rounding), so a pair
+  // left out here would be skipped by the reach test in compute_forces at every step. Its
+  // contact history is cleared now, as that test would have cleared it: the forces are the
+  // same bits with and without the filter. With the double layer on, the list reaches
+  // t + 2 h_cut, and nearly all of its pairs are of these.
+  double law_range = 0.0;
+  for (const auto& law : laws_) law_range = std::max(law_range, law->range_m());
+  const auto& ref = neighbors_.reference_position_m;
+  const double margin = 1.5 * neighbors_.skin_m, height = neighbors_.reference_height_m;
+  auto& pairs = neighbors_.pairs;
+  contact_candidates_.clear();
+  for (size_t k = 0; k < pairs.size(); ++k) {
+    const size_t i = pairs[k].i, j = pairs[k].j;
+    const double reach = 0.5 * (p_.length_m[i] + p_.length_m[j]) + law_range + margin;
+    const Vec2 branch = minimum_image(ref[j] - ref[i], cell_.width_m, height);
+    if (!numerics_.candidate_filter || branch.squaredNorm() < reach * reach) {
+      contact_candidates_.push_back(static_cast<std::uint32_t>(k));
+    } else {
+      pairs[k].history = ContactHistory{};
+    }
+  }
+  if (ddl_) build_adjacency();
+  candidates_build_ = neighbors_.builds;
 }
 
 void World::refresh_forces() {
@@ -246,9 +274,9 @@ void World::compute_forces() {
       normal(threads, 0);
   std::vector<long> touching(threads, 0);
   std::vector<double> ddl_yy(threads, 0.0), ddl_stiff(threads, 0.0);
-  if (ddl_ && adjacency_build_ != neighbors_.builds) build_adjacency();
+  if (candidates_build_ != neighbors_.builds) build_candidates();
   auto& pairs = neighbors_.pairs;
-  const long npairs = static_cast<long>(pairs.size());
+  const long npairs = static_cast<long>(contact_candidates_.size());
   double law_range = 0.0;
   for (const auto& law : laws_) law_range = std::max(law_range, law->range_m());
   const long count = static_cast<long>(n);
@@ -269,7 +297,7 @@ void World::compute_forces() {
     long touching_local = 0;
 #pragma omp for schedule(static)
     for (long k = 0; k < npairs; ++k) {
-      NeighborPair& pair = pairs[k];
+      NeighborPair& pair = pairs[contact_candidates_[k]];
       const size_t i = pair.i, j = pair.j;
       const Vec2 branch = minimum_image(p_.position_m[j] - p_.position_m[i], cell_.width_m,
                                         cell_.height_m);
@@ -701,6 +729,7 @@ void World::load_checkpoint(const std::string& path) {
   }
   Reader reader{in};
   serialize_state(reader);
+  candidates_build_ = -1;  // rebuilt from the loaded list's reference state
   std::uint64_t n = 0;
   get(in, n);
   std::string r(n, '\0');

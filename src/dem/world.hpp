@@ -60,9 +60,10 @@ struct Numerics {
   double damping_coefficient = 0.0;  // viscous: 1/s; local (Cundall): alpha in [0, 1)
   double skin_fraction = 0.3;        // Verlet skin as a fraction of the thickness
   int threads = 1;
-  // Leave out of the double layer's candidates the listed neighbours that cannot act before
-  // the next list rebuild (World::build_adjacency). Off only to test that it changes nothing.
-  bool double_layer_candidate_filter = true;
+  // Leave out of the pair loop and of the double layer's candidates the listed neighbours that
+  // cannot act before the next list rebuild (World::build_candidates). Off only to test that it
+  // changes nothing.
+  bool candidate_filter = true;
 };
 
 struct StressTensor {
@@ -91,6 +92,8 @@ class World {
   const DoubleLayer* double_layer() const { return ddl_ ? &*ddl_ : nullptr; }
   // Directed (platelet, candidate) entries the double layer tests each step (diagnostics).
   size_t double_layer_candidate_entries() const { return adjacency_.size(); }
+  // Listed pairs the pair laws (contact) test each step (diagnostics).
+  size_t contact_candidate_pairs() const { return contact_candidates_.size(); }
   // sigma_yy carried by mechanical contacts and by the double layer (Pa, compression positive).
   double contact_sigma_yy_pa() const { return contact_virial_yy_ / cell_.area_m2(); }
   double double_layer_sigma_yy_pa() const { return ddl_virial_yy_ / cell_.area_m2(); }
@@ -160,7 +163,9 @@ class World {
   double dt_contact_ = 0.0, min_mass_ = 0.0, min_inertia_ = 0.0, max_length_ = 0.0;
   double contact_virial_yy_ = 0.0, ddl_virial_yy_ = 0.0, ddl_stiffness_over_mass_ = 0.0;
   std::vector<std::uint32_t> adjacency_offset_, adjacency_;  // neighbours of each platelet
-  long adjacency_build_ = -1;
+  std::vector<std::uint32_t> contact_candidates_;  // indices into the neighbour list's pairs
+  long candidates_build_ = -1;
+  void build_candidates();
   void build_adjacency();
   std::mt19937_64 rng_;
   double dt_ = 0.0;

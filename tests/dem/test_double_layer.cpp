@@ -273,7 +273,7 @@ namespace {
 std::unique_ptr<World> random_ddl_world(unsigned seed, double clearance_fraction,
                                         std::shared_ptr<const pb::PressureLaw> law,
                                         Damping damping = Damping::none,
-                                        bool candidate_filter = true) {
+                                        bool candidate_filter = true, double friction = 0.0) {
   const int n = 120;
   LengthDistribution lengths;
   lengths.kind = LengthDistribution::Kind::uniform;
@@ -284,12 +284,12 @@ std::unique_ptr<World> random_ddl_world(unsigned seed, double clearance_fraction
   std::mt19937_64 rng(seed);
   Platelets p = random_sequential(n, cell, kT, lengths, Orientation{}, rng, clearance_fraction);
   ContactLaw contact;  // elastic and frictionless: the energy check includes its springs
-  contact.friction = 0.0;
+  contact.friction = friction;
   contact.damping_ratio = 0.0;
   Numerics num;
   num.damping = damping;
   num.damping_coefficient = damping == Damping::none ? 0.0 : 0.7;
-  num.double_layer_candidate_filter = candidate_filter;
+  num.candidate_filter = candidate_filter;
   auto w = std::make_unique<World>(p, cell, kT, kRho, contact, num);
   DoubleLayer ddl;
   ddl.law = std::move(law);
@@ -407,4 +407,41 @@ TEST(DoubleLayerEnergy, CandidateFilterChangesNoBit) {
   // ... and it did leave most listed neighbours out.
   EXPECT_LT(filtered->double_layer_candidate_entries(),
             0.6 * w->double_layer_candidate_entries());
+}
+
+// The pair loop's filter (World::build_candidates) leaves out listed pairs whose centres cannot
+// come within contact reach before the next rebuild, and clears their contact history as the
+// per-step reach test would. Brute force: a frictional assembly compressed by the servo until
+// platelets touch, sticking and sliding with contact history, must follow the same trajectory
+// with every listed pair tested each step, bit for bit.
+TEST(DoubleLayerEnergy, ContactFilterChangesNoBitUnderCompression) {
+  auto make = [](bool filter) {
+    auto w = random_ddl_world(7, 1.5, nacl_table(1e-3), Damping::local, filter, 0.5);
+    w->set_height_control(HeightControl::stress_servo);
+    w->servo().target_sigma_yy_pa = 5e6;
+    w->servo().proportional_per_s = 2e8;
+    w->servo().integral_per_s2 = 0.0;
+    w->servo().max_strain_rate_per_s = 3e7;
+    return w;
+  };
+  auto filtered = make(true), w = make(false);
+  double most_coordination = 0.0;
+  for (int k = 0; k < 40; ++k) {
+    filtered->run(500);
+    w->run(500);
+    const auto& a = filtered->platelets();
+    const auto& b = w->platelets();
+    for (size_t i = 0; i < a.size(); ++i) {
+      ASSERT_EQ(a.position_m[i], b.position_m[i]) << "platelet " << i << " after " << 500 * (k + 1);
+      ASSERT_EQ(a.angle_rad[i], b.angle_rad[i]) << "platelet " << i << " after " << 500 * (k + 1);
+    }
+    ASSERT_EQ(filtered->cell().height_m, w->cell().height_m);
+    most_coordination = std::max(most_coordination, filtered->coordination());
+  }
+  std::printf("coordination up to %.2f, %d rebuilds, pair-loop candidates %zu of %zu listed\n",
+              most_coordination, static_cast<int>(filtered->neighbors().builds),
+              filtered->contact_candidate_pairs(), filtered->neighbors().pairs.size());
+  EXPECT_GT(most_coordination, 0.5);  // the contacts were engaged
+  EXPECT_GT(filtered->neighbors().builds, 20);
+  EXPECT_LT(filtered->contact_candidate_pairs(), 0.5 * w->contact_candidate_pairs());
 }
