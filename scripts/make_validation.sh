@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates the figures and tables of docs/validation.md from case runs:
 #   bash scripts/make_validation.sh            # parallel-stack and quasi-static (minutes)
-#   bash scripts/make_validation.sh --all      # also the trend cases (hours on 2 cores)
+#   bash scripts/make_validation.sh --all      # also the trend cases, the whole path and the
+#                                              # 16-seed quasi-static ensemble (hours on 2 cores)
 #   bash scripts/make_validation.sh --no-run   # only redraw from existing results
 # Writes docs/img/validation_*.png and docs/validation-results.md.
 set -euo pipefail
@@ -11,7 +12,7 @@ cases="parallel-stack quasi-static"
 run=1
 for a in "$@"; do
   case "$a" in
-    --all) cases="$cases valence dielectric concentration semi-empirical unloading" ;;
+    --all) cases="$cases valence dielectric concentration semi-empirical unloading full-path quasi-static-ensemble" ;;
     --no-run) run=0 ;;
     *) echo "make_validation: unknown option $a" >&2; exit 2 ;;
   esac
@@ -20,4 +21,7 @@ if [ "$run" = 1 ]; then
   for c in $cases; do "$exe" run "cases/$c" --fresh -q; done
 fi
 py=${CLAYDEM_PYTHON:-/usr/bin/python3}
+if [ -f cases/quasi-static-ensemble/results/sweep.csv ]; then
+  "$py" scripts/quasi_static_ensemble.py cases/quasi-static-ensemble >/dev/null
+fi
 "$py" scripts/validation_figures.py

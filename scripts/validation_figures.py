@@ -96,8 +96,15 @@ if qs:
         lines.append(f"| {name} | {conv} of {len(e)} | {worst:.2%} |")
     lines.append("")
 
+# Quasi-static on an ensemble of seeds: the table scripts/quasi_static_ensemble.py wrote.
+ensemble = os.path.join(ROOT, "cases", "quasi-static-ensemble", "results", "ensemble.md")
+if os.path.exists(ensemble):
+    with open(ensemble) as f:
+        lines += ["## Quasi-static loading, 16 seeds", "", f.read()]
+
 # Trend cases: curves and Cc.
-for case in ["valence", "dielectric", "concentration", "semi-empirical", "unloading"]:
+for case in ["valence", "dielectric", "concentration", "semi-empirical", "unloading",
+             "full-path"]:
     vs = variants(case)
     if not vs:
         continue

@@ -26,6 +26,8 @@ add_test(NAME cli_bench COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_be
 set_tests_properties(cli_bench PROPERTIES LABELS app)
 add_test(NAME cli_case COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_case.sh $<TARGET_FILE:claydem> ${PROJECT_SOURCE_DIR})
 set_tests_properties(cli_case PROPERTIES LABELS app)
+add_test(NAME script_quasi_static_ensemble COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_script_ensemble.sh ${PROJECT_SOURCE_DIR}/scripts/quasi_static_ensemble.py)
+set_tests_properties(script_quasi_static_ensemble PROPERTIES LABELS app)
 
 # The case library's arithmetic (file handling is covered by cli_case).
 add_executable(test_case case/test_case.cpp)
