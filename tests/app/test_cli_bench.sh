@@ -3,12 +3,7 @@
 # platelet_steps_per_s=<value>) and exit status 2 on bad flags. Usage: test_cli_bench.sh CLAYDEM
 set -u
 exe=$1
-pass=0
-fail=0
-check() {
-  local name=$1; shift
-  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAILED: $name"; fi
-}
+source "$(dirname "$0")/check.sh"
 out=$("$exe" bench contact --platelets 256 --steps 20 --warmup 0 --threads 2)
 rc=$?
 check "bench runs" test "$rc" -eq 0
@@ -23,5 +18,4 @@ check "too few platelets exits 2" test $? -eq 2
 check "zero threads exits 2" test $? -eq 2
 "$exe" bench nosuchscene >/dev/null 2>&1
 check "unknown scene exits 2" test $? -eq 2
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+summary

@@ -5,12 +5,7 @@
 set -u
 exe=$1
 src=$2
-pass=0
-fail=0
-check() {
-  local name=$1; shift
-  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAILED: $name"; fi
-}
+source "$(dirname "$0")/check.sh"
 contains() { printf '%s' "$1" | grep -qF -- "$2"; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
@@ -188,5 +183,4 @@ check "budget-limited stages are not converged" contains "$(cat "$tmp/long/resul
 "$exe" run "$tmp/ok" --out "$tmp/none" --restart >/dev/null 2>&1
 check "restart without checkpoint exits 2" test $? -eq 2
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+summary

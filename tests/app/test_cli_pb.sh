@@ -6,12 +6,7 @@ exe=$1
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cd "$work" || exit 1
-pass=0
-fail=0
-check() {  # check NAME CONDITION...
-  local name=$1; shift
-  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAILED: $name"; fi
-}
+source "$(dirname "$0")/check.sh"
 expect_rc() {  # expect_rc RC CMD...
   local want=$1; shift
   "$@" >out.txt 2>err.txt
@@ -95,5 +90,4 @@ check "check-fit table" grep -q "both errors < 1 % for every z: Kd" out.txt
 check "check-fit csv" test "$(wc -l < fit.csv)" -eq 61
 check "check-fit bad formula" expect_rc 2 "$exe" pb check-fit --fit "u = kd +" --plot ""
 
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+summary

@@ -5,12 +5,7 @@
 # Usage: test_script_ensemble.sh SCRIPT
 set -u
 script=$1
-pass=0
-fail=0
-check() {
-  local name=$1; shift
-  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAILED: $name"; fi
-}
+source "$(dirname "$0")/check.sh"
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 mkdir -p "$dir/good/results" "$dir/bad/results"
@@ -39,5 +34,4 @@ check "no seed column exits 2" test $? -eq 2
 check "nothing written" test ! -e "$dir/bad/results/ensemble.md"
 python3 "$script" "$dir/missing" >/dev/null 2>&1
 check "missing folder exits 2" test $? -eq 2
-echo "$pass passed, $fail failed"
-[ "$fail" -eq 0 ]
+summary

@@ -1,0 +1,13 @@
+# The pass/fail bookkeeping of the command-line tests. Source it, call `check NAME COMMAND...`
+# for each condition (it passes when COMMAND exits 0), and end the script with `summary`,
+# whose status is the script's: 0 only when every check passed.
+pass=0
+fail=0
+check() {
+  local name=$1; shift
+  if "$@"; then pass=$((pass + 1)); else fail=$((fail + 1)); echo "FAILED: $name"; fi
+}
+summary() {
+  echo "$pass passed, $fail failed"
+  [ "$fail" -eq 0 ]
+}
