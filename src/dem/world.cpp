@@ -147,8 +147,7 @@ void World::build_candidates() {
   // contact history is cleared now, as that test would have cleared it: the forces are the
   // same bits with and without the filter. With the double layer on, the list reaches
   // t + 2 h_cut, and nearly all of its pairs are of these.
-  double law_range = 0.0;
-  for (const auto& law : laws_) law_range = std::max(law_range, law->range_m());
+  const double law_range = pair_law_range_m();
   const auto& ref = neighbors_.reference_position_m;
   const double margin = 1.5 * neighbors_.skin_m, height = neighbors_.reference_height_m;
   auto& pairs = neighbors_.pairs;
@@ -167,9 +166,14 @@ void World::build_candidates() {
   candidates_build_ = neighbors_.builds;
 }
 
-void World::refresh_forces() {
+double World::pair_law_range_m() const {
   double range = 0.0;
-  for (const auto& l : laws_) range = std::max(range, l->range_m());
+  for (const auto& law : laws_) range = std::max(range, law->range_m());
+  return range;
+}
+
+void World::refresh_forces() {
+  double range = pair_law_range_m();
   if (ddl_) range = std::max(range, ddl_->range_m(thickness_m_));
   if (neighbors_.needs_rebuild(p_, cell_, numerics_.threads) || neighbors_.range_m != range) {
     neighbors_.build(p_, cell_, range, numerics_.skin_fraction * thickness_m_);
@@ -277,8 +281,7 @@ void World::compute_forces() {
   if (candidates_build_ != neighbors_.builds) build_candidates();
   auto& pairs = neighbors_.pairs;
   const long npairs = static_cast<long>(contact_candidates_.size());
-  double law_range = 0.0;
-  for (const auto& law : laws_) law_range = std::max(law_range, law->range_m());
+  const double law_range = pair_law_range_m();
   const long count = static_cast<long>(n);
   // One parallel region for the whole force computation: axes, pairs, reduction.
 #pragma omp parallel num_threads(threads)

@@ -165,6 +165,7 @@ class World {
   std::vector<std::uint32_t> adjacency_offset_, adjacency_;  // neighbours of each platelet
   std::vector<std::uint32_t> contact_candidates_;  // indices into the neighbour list's pairs
   long candidates_build_ = -1;
+  double pair_law_range_m() const;  // the largest range of the pair laws (contact and added)
   void build_candidates();
   void build_adjacency();
   std::mt19937_64 rng_;
