@@ -386,6 +386,24 @@ TEST(DoubleLayerEnergy, DampedAssemblyComesToRest) {
   EXPECT_LT(sum / samples, 1e-3 * w->double_layer_energy_j_per_m());
 }
 
+namespace {
+// Runs both worlds the same number of steps; their cells, positions and angles must then be
+// the same bits.
+void run_side_by_side(World& a, World& b, long steps) {
+  a.run(steps);
+  b.run(steps);
+  ASSERT_EQ(a.cell().height_m, b.cell().height_m) << "after step " << a.step_count();
+  const auto& pa = a.platelets();
+  const auto& pb = b.platelets();
+  for (size_t i = 0; i < pa.size(); ++i) {
+    ASSERT_EQ(pa.position_m[i], pb.position_m[i]) << "platelet " << i << " after step "
+                                                  << a.step_count();
+    ASSERT_EQ(pa.angle_rad[i], pb.angle_rad[i]) << "platelet " << i << " after step "
+                                                << a.step_count();
+  }
+}
+}  // namespace
+
 // The double layer's candidate filter (World::build_adjacency) leaves out listed neighbours
 // that cannot act before the next list rebuild. Brute force: the same undamped assembly with
 // every listed neighbour tested each step must follow the same trajectory bit for bit, through
@@ -394,14 +412,7 @@ TEST(DoubleLayerEnergy, CandidateFilterChangesNoBit) {
   auto filtered = random_ddl_world(5, 1.5, nacl_table(1e-3));
   auto w = random_ddl_world(5, 1.5, nacl_table(1e-3), Damping::none, false);
   for (int k = 0; k < 40; ++k) {
-    filtered->run(500);
-    w->run(500);
-    const auto& a = filtered->platelets();
-    const auto& b = w->platelets();
-    for (size_t i = 0; i < a.size(); ++i) {
-      ASSERT_EQ(a.position_m[i], b.position_m[i]) << "platelet " << i << " after " << 500 * (k + 1);
-      ASSERT_EQ(a.angle_rad[i], b.angle_rad[i]) << "platelet " << i << " after " << 500 * (k + 1);
-    }
+    ASSERT_NO_FATAL_FAILURE(run_side_by_side(*filtered, *w, 500));
   }
   EXPECT_GT(filtered->neighbors().builds, 20);  // the filter was redone many times
   // ... and it did leave most listed neighbours out.
@@ -427,15 +438,7 @@ TEST(DoubleLayerEnergy, ContactFilterChangesNoBitUnderCompression) {
   auto filtered = make(true), w = make(false);
   double most_coordination = 0.0;
   for (int k = 0; k < 40; ++k) {
-    filtered->run(500);
-    w->run(500);
-    const auto& a = filtered->platelets();
-    const auto& b = w->platelets();
-    for (size_t i = 0; i < a.size(); ++i) {
-      ASSERT_EQ(a.position_m[i], b.position_m[i]) << "platelet " << i << " after " << 500 * (k + 1);
-      ASSERT_EQ(a.angle_rad[i], b.angle_rad[i]) << "platelet " << i << " after " << 500 * (k + 1);
-    }
-    ASSERT_EQ(filtered->cell().height_m, w->cell().height_m);
+    ASSERT_NO_FATAL_FAILURE(run_side_by_side(*filtered, *w, 500));
     most_coordination = std::max(most_coordination, filtered->coordination());
   }
   std::printf("coordination up to %.2f, %d rebuilds, pair-loop candidates %zu of %zu listed\n",
