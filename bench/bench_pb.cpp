@@ -2,18 +2,16 @@
 // tabulated DEM pressure law (with its verified error), one semi-empirical evaluation, and the
 // per-step floor of CVODE (and of ARKODE) under any such solve.
 // Run: build/bench/bench_pb --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
-#include <benchmark/benchmark.h>
-
-#include <memory>
-#include <random>
-#include <vector>
-
 #include <arkode/arkode_erkstep.h>
+#include <benchmark/benchmark.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
 
 #include <array>
 #include <cmath>
+#include <memory>
+#include <random>
+#include <vector>
 
 #include "pb/cvode_integrator.hpp"
 #include "pb/pressure_law.hpp"

@@ -16,7 +16,7 @@ gtest_discover_tests(test_pb PROPERTIES LABELS pb DISCOVERY_TIMEOUT 60)
 # against conservation laws and closed forms, restarts bit for bit.
 add_executable(test_dem dem/test_geometry.cpp dem/test_neighbor.cpp dem/test_world.cpp
   dem/test_output.cpp dem/test_generation.cpp dem/test_double_layer.cpp)
-target_link_libraries(test_dem PRIVATE claydem_dem PkgConfig::HDF5 GTest::gtest_main)
+target_link_libraries(test_dem PRIVATE claydem_dem PkgConfig::HDF5 GSL::gsl GTest::gtest_main)
 gtest_discover_tests(test_dem PROPERTIES LABELS dem DISCOVERY_TIMEOUT 60)
 
 # The command line as a user drives it: exit codes, files written or not, CSV contracts.

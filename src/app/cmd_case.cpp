@@ -1,8 +1,11 @@
-// `claydem run | theory | validate CASE_DIR`: case folders (docs/user-guide.md).
+// `claydem run | theory | quadrature | validate CASE_DIR`: case folders (docs/user-guide.md).
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <memory>
+#include <thread>
+#include <vector>
 
 #include "app/commands.hpp"
 #include "case/runner.hpp"
@@ -14,12 +17,14 @@ namespace claydem::app {
 
 void add_case_commands(CLI::App& app) {
   {
-    auto* run = app.add_subcommand("run", "Run a case folder: the oedometer stages, results, plots");
+    auto* run =
+        app.add_subcommand("run", "Run a case folder: the oedometer stages, results, plots");
     auto dir = std::make_shared<std::string>();
     auto opt = std::make_shared<cases::RunOptions>();
     run->add_option("CASE_DIR", *dir, "folder holding case.toml")->required();
     run->add_option("--out", opt->out_dir, "result folder (default CASE_DIR/results)");
-    run->add_option("--threads", opt->threads, "threads (default: numerics.threads, else all cores)")
+    run->add_option("--threads", opt->threads,
+                    "threads (default: numerics.threads, else all cores)")
         ->check(CLI::Range(1, 1024));
     run->add_flag("--restart", opt->restart, "continue an interrupted run from its checkpoint");
     run->add_flag("--fresh", opt->fresh, "discard an unfinished run's checkpoint and start over");
@@ -47,6 +52,29 @@ void add_case_commands(CLI::App& app) {
         f.stream() << csv;
         f.commit();
       }
+    });
+  }
+  {
+    auto* quad = app.add_subcommand(
+        "quadrature", "The double layer's quadrature error at a case's last checkpoint");
+    auto dir = std::make_shared<std::string>();
+    auto out = std::make_shared<std::string>();
+    auto panels = std::make_shared<std::vector<int>>(std::vector<int>{1, 2, 4, 8, 16, 32, 64});
+    auto reference = std::make_shared<int>(1024);
+    auto threads = std::make_shared<int>(0);
+    quad->add_option("CASE_DIR", *dir, "folder holding case.toml")->required();
+    quad->add_option("--out", *out, "result folder (default CASE_DIR/results)");
+    quad->add_option("--panels", *panels, "panels per face to test")
+        ->delimiter(',')
+        ->check(CLI::Range(1, 65536));
+    quad->add_option("--reference", *reference, "panels per face of the reference")
+        ->check(CLI::Range(1, 65536));
+    quad->add_option("--threads", *threads, "threads (default: all cores)")
+        ->check(CLI::Range(1, 1024));
+    quad->callback([=] {
+      const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+      fmt::print("{}", cases::quadrature_report(cases::load_case(*dir), *out, *panels, *reference,
+                                                *threads > 0 ? *threads : cores));
     });
   }
   {

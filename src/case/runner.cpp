@@ -7,8 +7,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -89,22 +89,30 @@ struct Progress {
   std::vector<Snapshot> snapshots;
 };
 
-constexpr char kProgressMagic[16] = "claydem-prog-v1";
+constexpr char kProgressMagic[16] = "claydem-prog-v2";
+// Version 1 (before the quadrature-error estimate) is still read: its stages have none.
+constexpr char kProgressMagicV1[16] = "claydem-prog-v1";
 
 // The one list of what the progress file holds, for writing and reading alike.
 template <class Archive>
-void serialize(Archive& ar, Progress& pr) {
+void serialize(Archive& ar, Progress& pr, int version = 2) {
   ar.value(pr.case_hash);
   ar.value(pr.next_stage);
   ar.value(pr.wall_s);
   ar.sequence(pr.stages, [&](StageResult& s) {
     auto& r = s.record;
     ar.value(r.stage);
-    for (double* v : {&r.target_pa, &r.sigma_v_pa, &r.sigma_h_pa, &r.void_ratio, &r.coordination,
-                      &r.order_parameter, &r.principal_angle_rad, &r.contact_share,
-                      &r.cutoff_half_gap_m, &r.cutoff_pressure_pa, &r.unbalanced_force_ratio,
-                      &r.kinetic_energy_ratio, &s.wall_s})
+    for (double* v :
+         {&r.target_pa, &r.sigma_v_pa, &r.sigma_h_pa, &r.void_ratio, &r.coordination,
+          &r.order_parameter, &r.principal_angle_rad, &r.contact_share, &r.cutoff_half_gap_m,
+          &r.cutoff_pressure_pa, &r.unbalanced_force_ratio, &r.kinetic_energy_ratio, &s.wall_s})
       ar.value(*v);
+    if (version >= 2) {
+      for (double* v :
+           {&r.quadrature_stress_error, &r.quadrature_force_error, &r.quadrature_torque_error})
+        ar.value(*v);
+      ar.value(r.quadrature_reference_panels);
+    }
     int converged = r.converged;  // stored as an int
     ar.value(converged);
     r.converged = converged != 0;
@@ -138,12 +146,13 @@ Progress load_progress(const std::string& path) {
   if (!in) throw InputError(fmt::format("{}: cannot open the progress file", path));
   char magic[16] = {};
   in.read(magic, sizeof magic);
-  if (std::string(magic, 15) != std::string(kProgressMagic, 15)) {
+  const bool v1 = std::string(magic, 15) == std::string(kProgressMagicV1, 15);
+  if (!v1 && std::string(magic, 15) != std::string(kProgressMagic, 15)) {
     throw InputError(fmt::format("{}: not a claydem progress file", path));
   }
   Progress pr;
   io::BinaryReader reader{in};
-  serialize(reader, pr);
+  serialize(reader, pr, v1 ? 1 : 2);
   if (!in) throw InputError(fmt::format("{}: truncated progress file", path));
   return pr;
 }
@@ -161,7 +170,9 @@ double quantile(std::vector<double> v, double q) {
   return k + 1 < v.size() ? v[k] * (1 - f) + v[k + 1] * f : v[k];
 }
 
-std::string num(double v) { return std::isfinite(v) ? fmt::format("{:.6g}", v) : "nan"; }
+std::string num(double v) {
+  return std::isfinite(v) ? fmt::format("{:.6g}", v) : "nan";
+}
 
 std::string csv_field(const std::string& v) {  // RFC 4180 quoting where needed
   if (v.find_first_of(",\"\n") == std::string::npos) return v;
@@ -193,19 +204,23 @@ std::string stages_text(const Progress& pr, const Model& m) {
       "stage,target_kPa,sigma_v_kPa,sigma_h_kPa,K0,void_ratio,void_ratio_theory,coordination,"
       "order_parameter,principal_angle_deg,contact_share,double_layer_share,face_gaps,"
       "face_gap_p10_nm,face_gap_median_nm,face_gap_p90_nm,cutoff_half_gap_nm,cutoff_pressure_kPa,"
-      "steps,converged,unbalanced_force_ratio,kinetic_energy_ratio,wall_s\n";
+      "steps,converged,unbalanced_force_ratio,kinetic_energy_ratio,wall_s,"
+      "quadrature_reference_panels,quadrature_stress_error,quadrature_force_error,"
+      "quadrature_torque_error\n";
   for (const auto& s : pr.stages) {
     const auto& r = s.record;
     t += fmt::format(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.stage + 1,
-        num(r.target_pa / 1e3), num(r.sigma_v_pa / 1e3), num(r.sigma_h_pa / 1e3),
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+        r.stage + 1, num(r.target_pa / 1e3), num(r.sigma_v_pa / 1e3), num(r.sigma_h_pa / 1e3),
         num(r.sigma_h_pa / r.sigma_v_pa), num(r.void_ratio), num(m.theory[r.stage].void_ratio),
         num(r.coordination), num(r.order_parameter), num(r.principal_angle_rad * 180 / M_PI),
         num(r.contact_share), num(1.0 - r.contact_share), r.face_gaps_m.size(),
         num(quantile(r.face_gaps_m, 0.1) * 1e9), num(quantile(r.face_gaps_m, 0.5) * 1e9),
         num(quantile(r.face_gaps_m, 0.9) * 1e9), num(r.cutoff_half_gap_m * 1e9),
         num(r.cutoff_pressure_pa / 1e3), r.steps, r.converged ? "true" : "false",
-        num(r.unbalanced_force_ratio), num(r.kinetic_energy_ratio), num(s.wall_s));
+        num(r.unbalanced_force_ratio), num(r.kinetic_energy_ratio), num(s.wall_s),
+        r.quadrature_reference_panels, num(r.quadrature_stress_error),
+        num(r.quadrature_force_error), num(r.quadrature_torque_error));
   }
   return t;
 }
@@ -237,18 +252,38 @@ void write_results_h5(const std::string& dir, const CaseSpec& spec, const Model&
     h5::attribute(cfg, "debye_length_m", m.fluid.debye_length_m());
     h5::close_group(cfg);
     const h5::Id st = h5::create_group(f, "stages");
-    std::vector<double> cols[9];
+    constexpr int kColumns = 12;
+    std::vector<double> cols[kColumns];
     for (const auto& s : pr.stages) {
       const auto& r = s.record;
-      for (auto [k, v] : std::initializer_list<std::pair<int, double>>{
-               {0, r.target_pa}, {1, r.sigma_v_pa}, {2, r.sigma_h_pa}, {3, r.void_ratio},
-               {4, r.coordination}, {5, r.order_parameter}, {6, r.contact_share},
-               {7, r.converged ? 1.0 : 0.0}, {8, static_cast<double>(r.steps)}})
+      for (auto [k, v] :
+           std::initializer_list<std::pair<int, double>>{{0, r.target_pa},
+                                                         {1, r.sigma_v_pa},
+                                                         {2, r.sigma_h_pa},
+                                                         {3, r.void_ratio},
+                                                         {4, r.coordination},
+                                                         {5, r.order_parameter},
+                                                         {6, r.contact_share},
+                                                         {7, r.converged ? 1.0 : 0.0},
+                                                         {8, static_cast<double>(r.steps)},
+                                                         {9, r.quadrature_stress_error},
+                                                         {10, r.quadrature_force_error},
+                                                         {11, r.quadrature_torque_error}})
         cols[k].push_back(v);
     }
-    const char* names[9] = {"target_pa", "sigma_v_pa", "sigma_h_pa", "void_ratio", "coordination",
-                            "order_parameter", "contact_share", "converged", "steps"};
-    for (int k = 0; k < 9; ++k) h5::write(st, names[k], cols[k]);
+    const char* names[kColumns] = {"target_pa",
+                                   "sigma_v_pa",
+                                   "sigma_h_pa",
+                                   "void_ratio",
+                                   "coordination",
+                                   "order_parameter",
+                                   "contact_share",
+                                   "converged",
+                                   "steps",
+                                   "quadrature_stress_error",
+                                   "quadrature_force_error",
+                                   "quadrature_torque_error"};
+    for (int k = 0; k < kColumns; ++k) h5::write(st, names[k], cols[k]);
     const h5::Id gaps = h5::create_group(st, "face_gaps_m");
     for (const auto& s : pr.stages) {
       h5::write(gaps, fmt::format("stage_{:03d}", s.record.stage + 1), s.record.face_gaps_m);
@@ -356,8 +391,8 @@ std::string report_text(const CaseSpec& spec, const Model& m, const Progress& pr
   }
   int converged = 0;
   for (const auto& s : pr.stages) converged += s.record.converged;
-  std::string r = fmt::format("# {}{}\n\n", spec.title,
-                              spec.variant.empty() ? "" : " (" + spec.variant + ")");
+  std::string r =
+      fmt::format("# {}{}\n\n", spec.title, spec.variant.empty() ? "" : " (" + spec.variant + ")");
   r += complete ? "" : "**Unfinished run**: the stages below are those completed so far.\n\n";
   r += fmt::format(
       "| | |\n|---|---|\n| fluid | {} mol/L, eps_r {:g}, {:g} K |\n| Debye length | {:.4g} nm |\n"
@@ -368,17 +403,18 @@ std::string report_text(const CaseSpec& spec, const Model& m, const Progress& pr
           : spec.fluid.electrolyte,
       spec.fluid.eps_r, spec.fluid.temperature_k, m.fluid.debye_length_m() * 1e9,
       m.surface.describe(), m.law_description, w ? w->platelets().size() : 0,
-      spec.sample.generation, spec.clay.thickness_m * 1e9, pr.stages.size(),
-      spec.stages_pa.size(), converged, pr.wall_s);
+      spec.sample.generation, spec.clay.thickness_m * 1e9, pr.stages.size(), spec.stages_pa.size(),
+      converged, pr.wall_s);
   r += "![e-log p](e_logp.png)\n\n";
   r += "| stage | sigma_v kPa | e (DEM) | e (theory) | K0 | Z | S | contact share | converged "
        "| steps |\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& s : pr.stages) {
     const auto& q = s.record;
-    r += fmt::format("| {} | {:.4g} | {:.4g} | {:.4g} | {:.3f} | {:.2f} | {:.3f} | {:.3f} | {} | {} |\n",
-                     q.stage + 1, q.sigma_v_pa / 1e3, q.void_ratio, m.theory[q.stage].void_ratio,
-                     q.sigma_h_pa / q.sigma_v_pa, q.coordination, q.order_parameter,
-                     q.contact_share, q.converged ? "yes" : "**no**", q.steps);
+    r += fmt::format(
+        "| {} | {:.4g} | {:.4g} | {:.4g} | {:.3f} | {:.2f} | {:.3f} | {:.3f} | {} | {} |\n",
+        q.stage + 1, q.sigma_v_pa / 1e3, q.void_ratio, m.theory[q.stage].void_ratio,
+        q.sigma_h_pa / q.sigma_v_pa, q.coordination, q.order_parameter, q.contact_share,
+        q.converged ? "yes" : "**no**", q.steps);
   }
   const double cc = compression_index(tgt, sig, e), cct = compression_index(tsig, tsig, te);
   r += fmt::format(
@@ -395,6 +431,21 @@ std::string report_text(const CaseSpec& spec, const Model& m, const Progress& pr
         "dropped (at most {:.3g} of sigma_v per dropped gap; the half-gap where it cuts is in "
         "stages.csv).\n\n",
         spec.double_layer.cutoff_pressure_fraction, worst);
+  }
+  if (!pr.stages.empty() && pr.stages.front().record.quadrature_reference_panels > 0) {
+    double stress = 0.0, force = 0.0;
+    for (const auto& s : pr.stages) {
+      stress = std::max(stress, std::abs(s.record.quadrature_stress_error));
+      force = std::max(force, s.record.quadrature_force_error);
+    }
+    r += fmt::format(
+        "Double-layer quadrature ({} panels per face; docs/numerics.md, \"Quadrature error\"): "
+        "against {} panels, its share of sigma_v is off by at most {:.2g} of sigma_v and its "
+        "forces on the platelets by {:.2g} of sigma_v x mean length (rms) over the stages; per "
+        "stage in stages.csv.{}\n\n",
+        spec.double_layer.panels, pr.stages.front().record.quadrature_reference_panels, stress,
+        force,
+        stress > 0.01 ? " **More than 1 % of the stress: raise `double_layer.panels`.**" : "");
   }
   for (int k : pictures) r += fmt::format("![stage {0}](config_stage_{0:03d}.png)\n", k);
   r += "\nFiles: `e_logp.csv`, `stages.csv` (every recorded quantity per stage), `theory.csv`, "
@@ -450,9 +501,10 @@ Outcome run_variant(const VariantRun& v) {
   if (v.restart) {
     pr = load_progress(prog);
     if (pr.case_hash != case_hash(spec)) {
-      throw InputError(fmt::format("{}: the case changed since the checkpoint in {}; run "
-                                   "without --restart (and with --fresh) to start over",
-                                   spec.file, v.dir));
+      throw InputError(
+          fmt::format("{}: the case changed since the checkpoint in {}; run "
+                      "without --restart (and with --fresh) to start over",
+                      spec.file, v.dir));
     }
     w->load_checkpoint(ckpt);
     log.line(fmt::format("restarting at stage {} of {}", pr.next_stage + 1, spec.stages_pa.size()));
@@ -461,9 +513,9 @@ Outcome run_variant(const VariantRun& v) {
                          w->platelets().size(), spec.stages_pa.size(), v.threads,
                          m.law_description));
   }
-  write_text(v.dir + "/theory.csv", theory_text(m, spec.double_layer.law != "pb" &&
-                                                        spec.double_layer.law != "pb-direct" &&
-                                                        spec.double_layer.law != "none"));
+  write_text(v.dir + "/theory.csv",
+             theory_text(m, spec.double_layer.law != "pb" && spec.double_layer.law != "pb-direct" &&
+                                spec.double_layer.law != "none"));
   const dem::StageControl control = stage_control(spec);
   const double wall_before = pr.wall_s;
   long checkpoint_step = -1;  // the world's step at the last checkpoint written
@@ -518,9 +570,10 @@ Outcome run_variant(const VariantRun& v) {
         pr.next_stage = k;
         checkpoint();
         write_tables();
-        log.line(fmt::format("interrupted in stage {}: checkpoint written to {}; continue with "
-                             "claydem run {} --restart",
-                             k + 1, v.dir + "/checkpoint", spec.directory));
+        log.line(
+            fmt::format("interrupted in stage {}: checkpoint written to {}; continue with "
+                        "claydem run {} --restart",
+                        k + 1, v.dir + "/checkpoint", spec.directory));
         return Outcome::interrupted;
       }
       StageResult sr{r, seconds_since(t_stage)};
@@ -534,10 +587,14 @@ Outcome run_variant(const VariantRun& v) {
       write_tables();
       log.line(fmt::format(
           "stage {}/{} {}: sigma_v {:.4g} kPa, e {:.4g} (theory {:.4g}), K0 {:.3f}, Z {:.2f}, "
-          "contact share {:.3f}, {} steps, {:.1f} s",
+          "contact share {:.3f}, {} steps, {:.1f} s{}",
           k + 1, n_stages, r.converged ? "converged" : "NOT converged (budget spent)",
           r.sigma_v_pa / 1e3, r.void_ratio, m.theory[k].void_ratio, r.sigma_h_pa / r.sigma_v_pa,
-          r.coordination, r.contact_share, r.steps, sr.wall_s));
+          r.coordination, r.contact_share, r.steps, sr.wall_s,
+          r.quadrature_reference_panels > 0
+              ? fmt::format("; double-layer quadrature error {:.2g} of sigma_v, forces {:.2g}",
+                            r.quadrature_stress_error, r.quadrature_force_error)
+              : ""));
     }
   } catch (const InputError& e) {
     // Found only mid-run (a cell too small for the next stage's reach, say): the completed
@@ -549,21 +606,23 @@ Outcome run_variant(const VariantRun& v) {
     write_tables();
     // The case keys that act on it: contact stiffness (overlap) or the time step (non-finite).
     const bool overlap = e.cause == dem::DivergenceError::Cause::runaway_overlap;
-    log.line(fmt::format("the run diverged and was stopped: {} ({}); the last good checkpoint "
-                         "(step {}, from which --restart runs stage {}) is in {}",
-                         e.what(),
-                         overlap ? "in the case file: raise contact.stiffness_to_stress (or "
-                                   "contact.normal_stiffness_pa), or lower "
-                                   "numerics.time_step_factor"
-                                 : "in the case file: lower numerics.time_step_factor or raise "
-                                   "numerics.damping_coefficient",
-                         checkpoint_step, pr.next_stage + 1, v.dir + "/checkpoint"));
+    log.line(
+        fmt::format("the run diverged and was stopped: {} ({}); the last good checkpoint "
+                    "(step {}, from which --restart runs stage {}) is in {}",
+                    e.what(),
+                    overlap ? "in the case file: raise contact.stiffness_to_stress (or "
+                              "contact.normal_stiffness_pa), or lower "
+                              "numerics.time_step_factor"
+                            : "in the case file: lower numerics.time_step_factor or raise "
+                              "numerics.damping_coefficient",
+                    checkpoint_step, pr.next_stage + 1, v.dir + "/checkpoint"));
     outcome = Outcome::diverged;
   }
   pr.wall_s = wall_before + seconds_since(t_start);
   // Pictures: first and last stage, every stage, or none.
   std::vector<int> pictures;
-  if (spec.output.plots && (spec.output.pictures != "none" || !spec.output.picture_stages.empty())) {
+  if (spec.output.plots &&
+      (spec.output.pictures != "none" || !spec.output.picture_stages.empty())) {
     for (const auto& s : pr.snapshots) {
       const bool end = &s == &pr.snapshots.front() || &s == &pr.snapshots.back();
       const auto& chosen = spec.output.picture_stages;
@@ -595,7 +654,8 @@ std::string variant_dir(const std::string& out, const CaseSpec& s) {
   for (const auto& [key, value] : s.swept) {
     std::string part = key.substr(key.rfind('.') + 1) + "=" + value;
     for (char& c : part) {
-      if (c == '/' || c == ' ' || c == ':' || c == '+' || c == ',' || c == '\'' || c == '"') c = '_';
+      if (c == '/' || c == ' ' || c == ':' || c == '+' || c == ',' || c == '\'' || c == '"')
+        c = '_';
     }
     name += (name.empty() ? "" : "__") + part;
   }
@@ -617,15 +677,15 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
     if (o.restart && !has) {
       throw InputError(fmt::format("--restart: no checkpoint in {}", dir + "/checkpoint"));
     }
-    if (!o.restart && !o.fresh && has && load_progress(prog).next_stage <
-                                             static_cast<int>(v.stages_pa.size())) {
+    if (!o.restart && !o.fresh && has &&
+        load_progress(prog).next_stage < static_cast<int>(v.stages_pa.size())) {
       throw InputError(fmt::format(
           "{} holds an unfinished run; continue it with --restart, or start over with --fresh",
           dir));
     }
   }
   const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  const int threads = o.threads > 0 ? o.threads
+  const int threads = o.threads > 0                ? o.threads
                       : first.numerics.threads > 0 ? first.numerics.threads
                                                    : cores;
   g_stop = false;
@@ -709,7 +769,8 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
     }
     write_text(out + "/sweep.csv", t);
     if (first.output.plots) {
-      io::run_python_plot(kPlotCaseScript, {"sweep", out, first.title, first.output.experimental_csv, ""},
+      io::run_python_plot(kPlotCaseScript,
+                          {"sweep", out, first.title, first.output.experimental_csv, ""},
                           "matplotlib, h5py");
     }
     std::string r = fmt::format("# {}: sweep of {} variants\n\n![e-log p](e_logp.png)\n\n",
@@ -789,10 +850,54 @@ std::string describe_case(const std::vector<CaseSpec>& variants) {
         v.title, v.variant.empty() ? "" : " [" + v.variant + "]", w->platelets().size(),
         v.sample.generation, v.clay.thickness_m * 1e9, w->cell().width_m * 1e9,
         w->cell().height_m * 1e9, v.stages_pa.size(), v.stages_pa.front() / 1e3,
-        *std::max_element(v.stages_pa.begin(), v.stages_pa.end()) / 1e3,
-        v.stages_pa.back() / 1e3, m.law_description, m.fluid.debye_length_m() * 1e9);
+        *std::max_element(v.stages_pa.begin(), v.stages_pa.end()) / 1e3, v.stages_pa.back() / 1e3,
+        m.law_description, m.fluid.debye_length_m() * 1e9);
   }
   return out;
+}
+
+std::string quadrature_report(const std::vector<CaseSpec>& variants, const std::string& out_dir,
+                              const std::vector<int>& panels, int reference_panels, int threads) {
+  const std::string out = out_dir.empty() ? variants.front().directory + "/results" : out_dir;
+  std::string r;
+  for (const auto& v : variants) {
+    const std::string ckpt = variant_dir(out, v) + "/checkpoint/world.ckpt";
+    if (!fs::exists(ckpt)) {
+      throw InputError(fmt::format("{}: no checkpoint ({}); run the case first", v.file, ckpt));
+    }
+    const Model m = build_model(v);
+    auto w = build_world(v, m, threads);
+    w->load_checkpoint(ckpt);
+    const dem::DoubleLayer* ddl = w->double_layer();
+    if (!ddl) throw InputError(fmt::format("{}: the case has no double layer", v.file));
+    // The world holds the first stage's cutoff; the last completed stage had its own.
+    const Progress pr = load_progress(variant_dir(out, v) + "/checkpoint/progress.bin");
+    const int stage = std::clamp(pr.next_stage - 1, 0, static_cast<int>(v.stages_pa.size()) - 1);
+    dem::DoubleLayer d = *ddl;
+    d.cutoff_half_gap_m = cutoff_half_gap_m(v, m, v.stages_pa[stage]);
+    const double sigma = w->stress().yy;
+    double l_mean = 0.0;
+    for (double l : w->platelets().length_m)
+      l_mean += l / static_cast<double>(w->platelets().size());
+    r += fmt::format(
+        "## {}{}\n\nAt the last checkpoint (stage {}, {} platelets, sigma_yy {:.4g} kPa, cutoff "
+        "half-gap {:.4g} nm), against {} panels per face:\n\n| panels | double-layer sigma_yy "
+        "error / sigma_yy | force error, rms / (sigma_yy L) | torque error, rms / (sigma_yy L^2) "
+        "|\n|---|---|---|---|\n",
+        v.title, v.variant.empty() ? "" : " (" + v.variant + ")", stage + 1, w->platelets().size(),
+        sigma / 1e3, d.cutoff_half_gap_m * 1e9, reference_panels);
+    for (int p : panels) {
+      d.panels = p;
+      w->set_double_layer(d);
+      const auto q = w->double_layer_quadrature_error(reference_panels);
+      r += fmt::format("| {} | {:.2e} | {:.2e} | {:.2e} |\n", p,
+                       (q.sigma_yy_pa - q.reference_sigma_yy_pa) / sigma,
+                       q.force_rms_error_n_per_m / (sigma * l_mean),
+                       q.torque_rms_error_n / (sigma * l_mean * l_mean));
+    }
+    r += "\n";
+  }
+  return r;
 }
 
 }  // namespace claydem::cases

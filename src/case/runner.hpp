@@ -25,4 +25,10 @@ std::string theory_csv(const std::vector<CaseSpec>& variants);
 // A short account of what a case will run (for `claydem validate`).
 std::string describe_case(const std::vector<CaseSpec>& variants);
 
+// `claydem quadrature`: at each variant's last checkpoint under out_dir ("": CASE_DIR/results),
+// the double layer's quadrature error with each number of panels against `reference_panels`,
+// as a Markdown table (docs/numerics.md, "Quadrature error"). InputError without checkpoints.
+std::string quadrature_report(const std::vector<CaseSpec>& variants, const std::string& out_dir,
+                              const std::vector<int>& panels, int reference_panels, int threads);
+
 }  // namespace claydem::cases

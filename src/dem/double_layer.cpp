@@ -12,10 +12,10 @@ GapEnergy::GapEnergy(const pb::PressureLaw& law, double floor, double cutoff, in
   if (!(floor > 0.0 && cutoff > floor) || nodes < 2) {
     throw InputError("double layer: need 0 < floor half-gap < cutoff half-gap");
   }
-  static constexpr double kNode[4] = {-0.8611363115940526, -0.3399810435848563,
-                                      0.3399810435848563, 0.8611363115940526};
-  static constexpr double kWeight[4] = {0.3478548451374538, 0.6521451548625461,
-                                        0.6521451548625461, 0.3478548451374538};
+  static constexpr double kNode[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
+                                      0.8611363115940526};
+  static constexpr double kWeight[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
+                                        0.3478548451374538};
   log_floor_ = std::log(floor);
   const double step = (std::log(cutoff) - log_floor_) / (nodes - 1);
   inv_log_step_ = 1.0 / step;

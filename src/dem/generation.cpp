@@ -58,8 +58,8 @@ Platelets random_sequential(size_t n, const PeriodicCell& cell, double thickness
 }
 
 Platelets random_sequential(const std::vector<double>& drawn, const PeriodicCell& cell,
-                            double thickness, const Orientation& orientation,
-                            std::mt19937_64& rng, double gap_fraction, int max_attempts) {
+                            double thickness, const Orientation& orientation, std::mt19937_64& rng,
+                            double gap_fraction, int max_attempts) {
   const size_t n = drawn.size();
   Platelets p;
   std::uniform_real_distribution<double> ux(0.0, cell.width_m), uy(0.0, cell.height_m);
@@ -118,8 +118,8 @@ Platelets aligned_lattice(int columns, int rows, double length, double dx, doubl
   return p;
 }
 
-Platelets parallel_stack(int rows, int columns, double length, double t, double d0,
-                         double end_gap, PeriodicCell& cell) {
+Platelets parallel_stack(int rows, int columns, double length, double t, double d0, double end_gap,
+                         PeriodicCell& cell) {
   Platelets p;
   p.resize(static_cast<size_t>(rows) * columns);
   for (int r = 0; r < rows; ++r) {

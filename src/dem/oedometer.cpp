@@ -1,5 +1,6 @@
 #include "dem/oedometer.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "pb/error.hpp"
@@ -99,7 +100,19 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c,
     const Vec2 nb(-b.axis.y(), b.axis.x());
     r.face_gaps_m.push_back(std::abs((a.center - b.center).dot(nb)) - w.thickness_m());
   }
+  if (const DoubleLayer* ddl = w.double_layer()) {
+    // Once per stage: the same forces with many more panels (changes nothing in the world).
+    const auto q = w.double_layer_quadrature_error(quadrature_reference_panels(ddl->panels));
+    r.quadrature_reference_panels = q.reference_panels;
+    r.quadrature_stress_error = (q.sigma_yy_pa - q.reference_sigma_yy_pa) / target;
+    r.quadrature_force_error = q.force_rms_error_n_per_m / (target * l_mean);
+    r.quadrature_torque_error = q.torque_rms_error_n / (target * l_mean * l_mean);
+  }
   return r;
+}
+
+int quadrature_reference_panels(int panels) {
+  return std::max(256, 16 * panels);
 }
 
 }  // namespace claydem::dem

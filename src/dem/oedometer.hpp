@@ -43,7 +43,19 @@ struct StageRecord {
   bool interrupted = false;  // stopped by the caller's stop test
   long steps = 0;
   double unbalanced_force_ratio = 0.0, kinetic_energy_ratio = 0.0;
+  // The double layer's quadrature error at the stage's end, against a reference with
+  // quadrature_reference_panels (docs/numerics.md, "Quadrature error"): the error of its
+  // sigma_yy over the target; the rms errors of its forces and torques on the platelets over
+  // target x mean L and target x mean L^2 (the scale of the unbalanced-force ratio).
+  int quadrature_reference_panels = 0;  // 0: no double layer
+  double quadrature_stress_error = 0.0;
+  double quadrature_force_error = 0.0, quadrature_torque_error = 0.0;
 };
+
+// The reference of a stage's quadrature-error estimate for a given number of panels: 16 times
+// as many, and at least 256 (converged to about 1 % in the forces of the random assemblies
+// measured; docs/numerics.md).
+int quadrature_reference_panels(int panels);
 
 // Called every check_every steps with the stage so far; returning true stops the stage
 // (recorded as interrupted, not converged).

@@ -66,8 +66,8 @@ void World::set_double_layer(DoubleLayer ddl) {
     throw InputError("double layer: the cutoff half-gap must be positive and panels >= 1");
   }
   ddl_ = std::move(ddl);
-  ddl_->energy = std::make_shared<GapEnergy>(*ddl_->law, ddl_->floor_half_gap_m,
-                                             ddl_->cutoff_half_gap_m);
+  ddl_->energy =
+      std::make_shared<GapEnergy>(*ddl_->law, ddl_->floor_half_gap_m, ddl_->cutoff_half_gap_m);
   neighbors_.reference_position_m.clear();  // the range has grown
   refresh_forces();
   update_time_step();
@@ -302,8 +302,8 @@ void World::compute_forces() {
     for (long k = 0; k < npairs; ++k) {
       NeighborPair& pair = pairs[contact_candidates_[k]];
       const size_t i = pair.i, j = pair.j;
-      const Vec2 branch = minimum_image(p_.position_m[j] - p_.position_m[i], cell_.width_m,
-                                        cell_.height_m);
+      const Vec2 branch =
+          minimum_image(p_.position_m[j] - p_.position_m[i], cell_.width_m, cell_.height_m);
       // Pairs listed for the double layer's longer reach, beyond every pair law's: nothing acts.
       const double reach = 0.5 * (p_.length_m[i] + p_.length_m[j]) + law_range;
       if (branch.squaredNorm() >= reach * reach) {
@@ -341,7 +341,7 @@ void World::compute_forces() {
 #pragma omp for schedule(static)
       for (long a = 0; a < count; ++a) {
         double k_over_m = 0.0;
-        add_double_layer(a, tf, tt, dxx, dyy, dxy, k_over_m);
+        add_double_layer(a, ddl_->panels, tf, tt, dxx, dyy, dxy, k_over_m);
         stiff = std::max(stiff, k_over_m);
       }
     }
@@ -406,9 +406,9 @@ struct Gradient {  // of a scalar with respect to c_b, theta_a, theta_b
 };
 }  // namespace
 
-void World::add_double_layer(long a, std::vector<Vec2>& force, std::vector<double>& torque,
-                             double& vxx, double& vyy, double& vxy, double& k_over_m,
-                             double* energy) const {
+void World::add_double_layer(long a, int panels, std::vector<Vec2>& force,
+                             std::vector<double>& torque, double& vxx, double& vyy, double& vxy,
+                             double& k_over_m, double* energy) const {
   static constexpr double kNode[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
                                       0.8611363115940526};
   static constexpr double kWeight[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
@@ -419,7 +419,7 @@ void World::add_double_layer(long a, std::vector<Vec2>& force, std::vector<doubl
   const double cos_off = ddl.inclination_cos_off, cos_span = ddl.inclination_cos_on - cos_off;
   const Vec2 ca = p_.position_m[a], ua = axes_[a];
   const Vec2 na(-ua.y(), ua.x());
-  const double la = p_.length_m[a], panel = la / ddl.panels;
+  const double la = p_.length_m[a], panel = la / panels;
   const double lambda_max = thickness_m_ + 2.0 * ddl.cutoff_half_gap_m;
   // Candidates on each side of a, with the span of a's axis they cover and a lower bound on
   // their distance from a's line (at one of their ends), sorted by that bound: a ray stops
@@ -483,13 +483,13 @@ void World::add_double_layer(long a, std::vector<Vec2>& force, std::vector<doubl
         const double zi = (std::abs(hit.det) - cos_off) / cos_span;
         const double we = smoothstep(ze), wi = smoothstep(zi);
         hit.window = we * wi;
-        hit.d_window_d_mu = -wi * smoothstep_slope(ze) * (hit.mu > 0 ? 1.0 : -1.0) /
-                            std::min(taper, hit.half);
+        hit.d_window_d_mu =
+            -wi * smoothstep_slope(ze) * (hit.mu > 0 ? 1.0 : -1.0) / std::min(taper, hit.half);
         hit.d_window_d_det = we * smoothstep_slope(zi) * (hit.det > 0 ? 1.0 : -1.0) / cos_span;
       }
       return hit;
     };
-    for (int q = 0; q < ddl.panels; ++q) {
+    for (int q = 0; q < panels; ++q) {
       for (int g = 0; g < 4; ++g) {
         const double s = -0.5 * la + panel * (q + 0.5 + 0.5 * kNode[g]);
         const Vec2 x = ca + s * ua;
@@ -562,9 +562,56 @@ double World::double_layer_energy_j_per_m() const {
   std::vector<double> t(p_.size(), 0.0);
   double e = 0.0, xx = 0, yy = 0, xy = 0, k = 0;
   for (long a = 0; a < static_cast<long>(p_.size()); ++a) {
-    add_double_layer(a, f, t, xx, yy, xy, k, &e);
+    add_double_layer(a, ddl_->panels, f, t, xx, yy, xy, k, &e);
   }
   return e;
+}
+
+World::QuadratureError World::double_layer_quadrature_error(int reference_panels) const {
+  QuadratureError q;
+  if (!ddl_) return q;
+  q.panels = ddl_->panels;
+  q.reference_panels = reference_panels;
+  const long n = static_cast<long>(p_.size());
+  const int threads = std::max(1, numerics_.threads);
+  // The double layer alone, with the given panels: per-platelet forces, torques and the yy
+  // virial, from per-thread buffers summed in thread order.
+  auto evaluate = [&](int panels, std::vector<Vec2>& f, std::vector<double>& t) {
+    std::vector<std::vector<Vec2>> tf(threads, std::vector<Vec2>(n, Vec2::Zero()));
+    std::vector<std::vector<double>> tt(threads, std::vector<double>(n, 0.0));
+    std::vector<double> yy(threads, 0.0);
+#pragma omp parallel num_threads(threads)
+    {
+      const int tid = omp_get_thread_num();
+      double xx = 0.0, xy = 0.0, k = 0.0;
+#pragma omp for schedule(static)
+      for (long a = 0; a < n; ++a)
+        add_double_layer(a, panels, tf[tid], tt[tid], xx, yy[tid], xy, k);
+    }
+    f.assign(n, Vec2::Zero());
+    t.assign(n, 0.0);
+    double sum_yy = 0.0;
+    for (int k = 0; k < threads; ++k) {
+      for (long i = 0; i < n; ++i) {
+        f[i] += tf[k][i];
+        t[i] += tt[k][i];
+      }
+      sum_yy += yy[k];
+    }
+    return sum_yy / cell_.area_m2();
+  };
+  std::vector<Vec2> f, f_ref;
+  std::vector<double> t, t_ref;
+  q.sigma_yy_pa = evaluate(q.panels, f, t);
+  q.reference_sigma_yy_pa = evaluate(reference_panels, f_ref, t_ref);
+  double df2 = 0.0, dt2 = 0.0;
+  for (long i = 0; i < n; ++i) {
+    df2 += (f[i] - f_ref[i]).squaredNorm();
+    dt2 += (t[i] - t_ref[i]) * (t[i] - t_ref[i]);
+  }
+  q.force_rms_error_n_per_m = n > 0 ? std::sqrt(df2 / static_cast<double>(n)) : 0.0;
+  q.torque_rms_error_n = n > 0 ? std::sqrt(dt2 / static_cast<double>(n)) : 0.0;
+  return q;
 }
 
 void World::observe() {
@@ -592,11 +639,10 @@ void World::finish_stress(const std::vector<std::array<double, 3>>& kinetic) {
 
 void World::check_divergence(long bad) const {
   if (bad >= 0) {
-    throw DivergenceError(
-        DivergenceError::Cause::non_finite_state,
-        fmt::format("step {}: platelet {} has a non-finite state; reduce "
-                    "time_step_factor or raise damping",
-                    step_, bad));
+    throw DivergenceError(DivergenceError::Cause::non_finite_state,
+                          fmt::format("step {}: platelet {} has a non-finite state; reduce "
+                                      "time_step_factor or raise damping",
+                                      step_, bad));
   }
   if (max_overlap_m_ > 0.5 * thickness_m_) {
     throw DivergenceError(

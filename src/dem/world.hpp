@@ -121,6 +121,18 @@ class World {
   double potential_energy_j_per_m() const;
   // Double-layer energy (J/m) at the current positions: sum of w W V(h) over the samples.
   double double_layer_energy_j_per_m() const;
+  // The double layer's quadrature error at the current positions: its forces, torques and
+  // sigma_yy with the configured panels against a reference with `reference_panels`
+  // (docs/numerics.md, "Quadrature error"). Changes nothing; without a double layer, all zero.
+  struct QuadratureError {
+    int panels = 0, reference_panels = 0;
+    double sigma_yy_pa = 0.0, reference_sigma_yy_pa = 0.0;  // the double layer's share
+    // rms over the platelets of |F - F_ref| and |T - T_ref|. (Not relative to F_ref: at rest
+    // a platelet's double-layer forces nearly cancel, so the callers scale by sigma L.)
+    double force_rms_error_n_per_m = 0.0;
+    double torque_rms_error_n = 0.0;
+  };
+  QuadratureError double_layer_quadrature_error(int reference_panels) const;
   double void_ratio() const;  // (cell area - sum L t) / sum L t
   double coordination() const { return coordination_; }
   double max_overlap_m() const { return max_overlap_m_; }
@@ -140,8 +152,8 @@ class World {
   template <class Archive>
   void serialize_state(Archive& ar);  // everything a checkpoint holds
   void update_time_step();
-  void add_double_layer(long a, std::vector<Vec2>& force, std::vector<double>& torque, double& vxx,
-                        double& vyy, double& vxy, double& k_over_m,
+  void add_double_layer(long a, int panels, std::vector<Vec2>& force, std::vector<double>& torque,
+                        double& vxx, double& vyy, double& vxy, double& k_over_m,
                         double* energy = nullptr) const;
   void kick_one(long i, double half_dt);
   std::array<double, 3> kinetic_part(long lo, long hi) const;  // sum m v v over [lo, hi)

@@ -145,6 +145,24 @@ t = list(csv.DictReader(open(sys.argv[1] + "/theory.csv")))
 ok = len(e) == 6 and all(a["converged"] == "true" and abs(float(a["void_ratio"]) / float(b["void_ratio"]) - 1) < 0.005 for a, b in zip(e, t))
 sys.exit(0 if ok else 1)
 PY
+# Each stage's quadrature-error estimate (against 256 panels, the reference for 4).
+check "stages.csv has the quadrature estimate" python3 - "$tmp/ok/out" <<'PY'
+import csv, math, sys
+rows = list(csv.DictReader(open(sys.argv[1] + "/stages.csv")))
+ok = len(rows) == 6 and all(r["quadrature_reference_panels"] == "256" and
+    all(math.isfinite(float(r[k])) for k in ("quadrature_stress_error", "quadrature_force_error",
+                                             "quadrature_torque_error")) for r in rows)
+sys.exit(0 if ok else 1)
+PY
+out=$("$exe" quadrature "$tmp/ok" --out "$tmp/ok/out" --panels 4,64 --reference 256)
+check "quadrature exits 0" test $? -eq 0
+check "quadrature tables the panels" contains "$out" "| 64 | "
+"$exe" quadrature "$tmp/sweep" >"$tmp/out" 2>"$tmp/err"
+check "quadrature without a run exits 2" test $? -eq 2
+check "quadrature without a run says why" contains "$(cat "$tmp/err")" "no checkpoint"
+"$exe" quadrature "$tmp/ok" --out "$tmp/ok/out" --panels 0 >"$tmp/out" 2>"$tmp/err"
+check "quadrature --panels 0 exits 2" test $? -eq 2
+check "quadrature --panels 0 names the flag" contains "$(cat "$tmp/err")" "--panels"
 
 # Plots: PNGs when a Python with matplotlib and h5py is there; without one, a warning and the
 # data files all the same.

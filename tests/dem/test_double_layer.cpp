@@ -2,6 +2,7 @@
 // periodic, frictionless stack of parallel platelets loaded through the stress stages 10 kPa
 // .. 10 MPa (doubling) must reproduce the Gouy-Chapman void ratio e = 2d/t, Pi(d) = sigma_v,
 // within 0.5 % at every stage.
+#include <gsl/gsl_integration.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -320,13 +321,17 @@ TEST(DoubleLayerEnergy, ForcesAreTheGradientOfTheEnergy) {
   int checked = 0;
   for (size_t i = 0; i < ref.size(); ++i) {
     for (int c = 0; c < 3; ++c) {
-      const double base = std::getenv("CLAYDEM_STEP") ? std::atof(std::getenv("CLAYDEM_STEP")) : 1e-13;
+      const double base =
+          std::getenv("CLAYDEM_STEP") ? std::atof(std::getenv("CLAYDEM_STEP")) : 1e-13;
       const double step = c < 2 ? base : base / ref.length_m[i];
       double e[2];
       for (int sgn = 0; sgn < 2; ++sgn) {
         w->platelets() = ref;
         const double d = sgn == 0 ? step : -step;
-        if (c < 2) w->platelets().position_m[i][c] += d; else w->platelets().angle_rad[i] += d;
+        if (c < 2)
+          w->platelets().position_m[i][c] += d;
+        else
+          w->platelets().angle_rad[i] += d;
         w->refresh_forces();
         e[sgn] = w->double_layer_energy_j_per_m();
       }
@@ -366,7 +371,8 @@ TEST(DoubleLayerEnergy, UndampedAssemblyConservesEnergy) {
                   w->contact_count(), w->time_step_s());
   }
   EXPECT_GT(peak_kinetic, 0.3 * e0);  // the energy did move into motion
-  EXPECT_LT(worst, 5e-3 * e0);  // measured 2.4e-3 (a force-along-the-normal scheme heats without bound)
+  EXPECT_LT(worst,
+            5e-3 * e0);  // measured 2.4e-3 (a force-along-the-normal scheme heats without bound)
   RecordProperty("relative_energy_drift", std::to_string(worst / e0));
 }
 
@@ -396,10 +402,10 @@ void run_side_by_side(World& a, World& b, long steps) {
   const auto& pa = a.platelets();
   const auto& pb = b.platelets();
   for (size_t i = 0; i < pa.size(); ++i) {
-    ASSERT_EQ(pa.position_m[i], pb.position_m[i]) << "platelet " << i << " after step "
-                                                  << a.step_count();
-    ASSERT_EQ(pa.angle_rad[i], pb.angle_rad[i]) << "platelet " << i << " after step "
-                                                << a.step_count();
+    ASSERT_EQ(pa.position_m[i], pb.position_m[i])
+        << "platelet " << i << " after step " << a.step_count();
+    ASSERT_EQ(pa.angle_rad[i], pb.angle_rad[i])
+        << "platelet " << i << " after step " << a.step_count();
   }
 }
 }  // namespace
@@ -416,8 +422,7 @@ TEST(DoubleLayerEnergy, CandidateFilterChangesNoBit) {
   }
   EXPECT_GT(filtered->neighbors().builds, 20);  // the filter was redone many times
   // ... and it did leave most listed neighbours out.
-  EXPECT_LT(filtered->double_layer_candidate_entries(),
-            0.6 * w->double_layer_candidate_entries());
+  EXPECT_LT(filtered->double_layer_candidate_entries(), 0.6 * w->double_layer_candidate_entries());
 }
 
 // The pair loop's filter (World::build_candidates) leaves out listed pairs whose centres cannot
@@ -447,4 +452,117 @@ TEST(DoubleLayerEnergy, ContactFilterChangesNoBitUnderCompression) {
   EXPECT_GT(most_coordination, 0.5);  // the contacts were engaged
   EXPECT_GT(filtered->neighbors().builds, 20);
   EXPECT_LT(filtered->contact_candidate_pairs(), 0.5 * w->contact_candidate_pairs());
+}
+
+namespace {
+// The double layer's energy as the integral it approximates, for two platelets and nothing
+// else: each face of each platelet, 0.5 x integral over the face of W V(h) along rays toward
+// the other one (the definition in docs/numerics.md), by adaptive Gauss-Kronrod quadrature.
+// Independent of the panels and of World's ray code.
+double exact_pair_energy(const World& w, const Platelets& p) {
+  const DoubleLayer& ddl = *w.double_layer();
+  const double t = w.thickness_m();
+  const double taper = ddl.end_taper_m > 0.0 ? ddl.end_taper_m : 0.5 * t;
+  const double span = ddl.inclination_cos_on - ddl.inclination_cos_off;
+  struct Face {
+    Vec2 ca, ua, m, cb, ub;
+    double half_b, taper, t, cutoff, cos_off, span;
+    const GapEnergy* v;
+  };
+  auto integrand = [](double s, void* data) {
+    const Face& f = *static_cast<const Face*>(data);
+    const Vec2 x = f.ca + s * f.ua;
+    const double det = cross(f.m, f.ub);
+    const Vec2 r = f.cb - x;
+    const double lambda = cross(r, f.ub) / det, mu = cross(r, f.m) / det;
+    if (!(lambda > 0.0) || std::abs(mu) >= f.half_b) return 0.0;
+    const double h = 0.5 * (lambda - f.t);
+    if (h >= f.cutoff) return 0.0;
+    const double window = smoothstep((f.half_b - std::abs(mu)) / std::min(f.taper, f.half_b)) *
+                          smoothstep((std::abs(det) - f.cos_off) / f.span);
+    return 0.5 * window * (*f.v)(h);
+  };
+  gsl_integration_workspace* ws = gsl_integration_workspace_alloc(4000);
+  double energy = 0.0;
+  for (int a = 0; a < 2; ++a) {
+    const int b = 1 - a;
+    const Vec2 ua = axis_of(p.angle_rad[a]), na(-ua.y(), ua.x());
+    for (double side : {-1.0, 1.0}) {
+      Face f{p.position_m[a],
+             ua,
+             side * na,
+             p.position_m[b],
+             axis_of(p.angle_rad[b]),
+             0.5 * p.length_m[b],
+             taper,
+             t,
+             ddl.cutoff_half_gap_m,
+             ddl.inclination_cos_off,
+             span,
+             ddl.energy.get()};
+      gsl_function fn{integrand, &f};
+      double result = 0.0, error = 0.0;
+      const double half_a = 0.5 * p.length_m[a];
+      gsl_integration_qag(&fn, -half_a, half_a, 0.0, 1e-11, 4000, GSL_INTEG_GAUSS61, ws, &result,
+                          &error);
+      energy += result;
+    }
+  }
+  gsl_integration_workspace_free(ws);
+  return energy;
+}
+}  // namespace
+
+// The quadrature converges to the integral it approximates, and World's estimate of its error
+// (the forces with the configured panels against many more) is the true error. Oracle: the
+// exact integral of the definition above and its central differences, for a pair tilted by 3
+// degrees at a 0.6 nm closest half-gap (the pressure varies 30-fold along the face, as in a
+// dense assembly).
+TEST(DoubleLayerQuadrature, ConvergesToTheIntegralAndItsErrorEstimateIsTheTrueError) {
+  auto pair = two_platelets(0.6e-9, 3.0 * M_PI / 180.0);
+  World& w = *pair.world;
+  const Platelets ref = w.platelets();
+  // The exact force on the upper platelet, -dE/dc_b.
+  Vec2 exact;
+  for (int c = 0; c < 2; ++c) {
+    const double step = 1e-13;
+    Platelets moved = ref;
+    moved.position_m[1][c] += step;
+    const double up = exact_pair_energy(w, moved);
+    moved.position_m[1][c] -= 2.0 * step;
+    exact[c] = -(up - exact_pair_energy(w, moved)) / (2.0 * step);
+  }
+  const double exact_energy = exact_pair_energy(w, ref);
+  auto with_panels = [&](int panels) {
+    DoubleLayer d = *w.double_layer();
+    d.panels = panels;
+    w.set_double_layer(d);
+    w.platelets() = ref;
+    w.refresh_forces();
+    return w.platelets().force_n_per_m[1];
+  };
+  // Converges to the integral: energy and force with 1024 panels per face.
+  const Vec2 fine = with_panels(1024);
+  EXPECT_NEAR(w.double_layer_energy_j_per_m() / exact_energy, 1.0, 1e-6);
+  EXPECT_LT((fine - exact).norm(), 1e-4 * exact.norm());
+  // The estimate at 4 panels against 1024 is the true error of 4 panels.
+  const Vec2 coarse = with_panels(4);
+  const double true_error = (coarse - exact).norm() / exact.norm();
+  const auto q = w.double_layer_quadrature_error(1024);
+  EXPECT_EQ(q.panels, 4);
+  EXPECT_GT(true_error, 1e-3);  // a case where the error matters
+  // Both platelets carry the same error (equal and opposite), so the rms is that error.
+  const double estimate = q.force_rms_error_n_per_m / exact.norm();
+  EXPECT_NEAR(estimate / true_error, 1.0, 0.05);
+  // The estimate changes nothing: the forces are those of 4 panels still.
+  EXPECT_EQ(w.platelets().force_n_per_m[1], coarse);
+  // More panels, smaller error (8-point convergence once the taper is resolved).
+  double last = HUGE_VAL;
+  for (int panels : {16, 64, 256}) {
+    const double err = (with_panels(panels) - exact).norm() / exact.norm();
+    EXPECT_LT(err, last) << panels << " panels";
+    last = err;
+  }
+  std::printf("tilted pair: force error %.3g at 4 panels (estimate %.3g), %.3g at 256\n",
+              true_error, estimate, last);
 }
