@@ -52,7 +52,8 @@ void add_bench_command(CLI::App& app) {
     report(*world, "contact", *n, *steps, *threads, *warmup);
   });
 
-  auto* ddl = bench->add_subcommand("ddl", "the lattice at a mid-stage density with the double layer");
+  auto* ddl =
+      bench->add_subcommand("ddl", "the lattice at a mid-stage density with the double layer");
   auto dn = std::make_shared<int>(1000), dthreads = std::make_shared<int>(1);
   auto dsteps = std::make_shared<long>(500), dwarm = std::make_shared<long>(100);
   auto with = std::make_shared<std::string>("on");
@@ -63,12 +64,18 @@ void add_bench_command(CLI::App& app) {
   ddl->add_option("--double-layer", *with, "on, or off for the contact-only cost of the same scene")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
+  auto rule = std::make_shared<std::string>("panels");
+  ddl->add_option("--quadrature", *rule, "the double layer's quadrature: panels or pieces")
+      ->check(CLI::IsMember({"panels", "pieces"}))
+      ->capture_default_str();
   ddl->callback([=] {
     if (*dn < 32) throw InputError("--platelets must be at least 32");
     if (*dsteps < 1) throw InputError("--steps must be at least 1");
     if (*dthreads < 1) throw InputError("--threads must be at least 1");
     if (*dwarm < 0) throw InputError("--warmup must be at least 0");
-    auto world = dem::ddl_benchmark_scene(*dn, *dthreads, *with == "on");
+    auto world = dem::ddl_benchmark_scene(*dn, *dthreads, *with == "on", 1,
+                                          *rule == "pieces" ? dem::DoubleLayer::Quadrature::pieces
+                                                            : dem::DoubleLayer::Quadrature::panels);
     report(*world, *with == "on" ? "ddl" : "ddl scene, contact only", *dn, *dsteps, *dthreads,
            *dwarm);
   });

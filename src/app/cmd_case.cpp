@@ -59,14 +59,14 @@ void add_case_commands(CLI::App& app) {
         "quadrature", "The double layer's quadrature error at a case's last checkpoint");
     auto dir = std::make_shared<std::string>();
     auto out = std::make_shared<std::string>();
-    auto panels = std::make_shared<std::vector<int>>(std::vector<int>{1, 2, 4, 8, 16, 32, 64});
+    auto panels = std::make_shared<std::vector<int>>(std::vector<int>{0, 1, 2, 4, 8, 16, 32, 64});
     auto reference = std::make_shared<int>(1024);
     auto threads = std::make_shared<int>(0);
     quad->add_option("CASE_DIR", *dir, "folder holding case.toml")->required();
     quad->add_option("--out", *out, "result folder (default CASE_DIR/results)");
-    quad->add_option("--panels", *panels, "panels per face to test")
+    quad->add_option("--panels", *panels, "panels per face to test (0: the exact pieces)")
         ->delimiter(',')
-        ->check(CLI::Range(1, 65536));
+        ->check(CLI::Range(0, 65536));
     quad->add_option("--reference", *reference, "panels per face of the reference")
         ->check(CLI::Range(1, 65536));
     quad->add_option("--threads", *threads, "threads (default: all cores)")

@@ -14,7 +14,9 @@
 namespace claydem::cases {
 
 namespace {
-std::string at(const CaseSpec& s, const std::string& key) { return fmt::format("{}: {}", s.file, key); }
+std::string at(const CaseSpec& s, const std::string& key) {
+  return fmt::format("{}: {}", s.file, key);
+}
 
 double theory_half_gap(const pb::PressureLaw& law, double lo, double hi, double sigma) {
   return pb::half_gap_for_pressure(law, sigma, lo, hi);
@@ -61,13 +63,12 @@ Model build_model(const CaseSpec& s) {
         throw InputError("a u-Kd law needs a symmetric z:z electrolyte");
       }
     } catch (const InputError& e) {
-      throw InputError(fmt::format("{}: {}", at(s, name == "fit" ? "double_layer.fit"
-                                                                 : "double_layer.law"),
-                                   e.what()));
+      throw InputError(fmt::format(
+          "{}: {}", at(s, name == "fit" ? "double_layer.fit" : "double_layer.law"), e.what()));
     }
     auto make = [&]() -> std::unique_ptr<pb::PressureLaw> {
       return std::make_unique<pb::SemiEmpiricalPressureLaw>(pb::make_ukd_law(spec), m.fluid,
-                                                             m.surface);
+                                                            m.surface);
     };
     m.law = std::make_shared<pb::TabulatedPressureLaw>(pb::TabulatedPressureLaw::build(
         make, m.exact->min_half_gap_m(), m.exact->max_half_gap_m()));
@@ -78,11 +79,11 @@ Model build_model(const CaseSpec& s) {
     TheoryPoint p;
     p.sigma_v_pa = sigma;
     if (m.exact->pressure_pa(lo) < sigma || m.exact->pressure_pa(hi) > sigma) {
-      throw InputError(fmt::format(
-          "{}: {:g} kPa is outside what the PB module covers for this fluid ({:.3g} to "
-          "{:.3g} kPa)",
-          at(s, "loading"), sigma / 1e3, m.exact->pressure_pa(hi) / 1e3,
-          m.exact->pressure_pa(lo) / 1e3));
+      throw InputError(
+          fmt::format("{}: {:g} kPa is outside what the PB module covers for this fluid ({:.3g} to "
+                      "{:.3g} kPa)",
+                      at(s, "loading"), sigma / 1e3, m.exact->pressure_pa(hi) / 1e3,
+                      m.exact->pressure_pa(lo) / 1e3));
     }
     p.half_gap_m = theory_half_gap(*m.exact, lo, hi, sigma);
     p.void_ratio = 2.0 * p.half_gap_m / c.thickness_m;
@@ -166,7 +167,8 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
       rows = std::max(rows, static_cast<int>(std::ceil(2.2 * up / pitch)));
     }
     const int columns = s.sample.stack_columns;
-    if (s.sample.platelets_given) rows = std::max(rows, (s.sample.platelets + columns - 1) / columns);
+    if (s.sample.platelets_given)
+      rows = std::max(rows, (s.sample.platelets + columns - 1) / columns);
     p = parallel_stack(rows, columns, lengths.a, t, m.theory.front().half_gap_m, 1.1 * t, cell);
     if (cell.width_m < 2.05 * reach_max) {
       throw InputError(fmt::format(
@@ -201,8 +203,9 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
       }
     }
     const double e_min = m.theory[tight].void_ratio;
-    const double e0 = s.sample.initial_void_ratio > 0.0 ? s.sample.initial_void_ratio
-                                                        : std::max(10.0, 1.5 * m.theory.front().void_ratio);
+    const double e0 = s.sample.initial_void_ratio > 0.0
+                          ? s.sample.initial_void_ratio
+                          : std::max(10.0, 1.5 * m.theory.front().void_ratio);
     // Width: at least twice the largest reach; the height at the densest stage (theory void
     // ratio, which a random assembly exceeds) at least twice the reach there.
     const double w_min = 2.2 * reach_max;
@@ -214,8 +217,8 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
           "{:.4g} nm tall at {:g} kPa (e = {:.3g}), less than twice the reach there. Use at "
           "least {} platelets, shorter platelets, lower stresses or a larger "
           "double_layer.cutoff_pressure_fraction",
-          s.file, n, w_min * 1e9, (1.0 + e_min) * solid / w_min * 1e9,
-          s.stages_pa[tight] / 1e3, e_min, needed));
+          s.file, n, w_min * 1e9, (1.0 + e_min) * solid / w_min * 1e9, s.stages_pa[tight] / 1e3,
+          e_min, needed));
     }
     double e_low = HUGE_VAL;
     for (const auto& q : m.theory) e_low = std::min(e_low, q.void_ratio);
@@ -253,13 +256,15 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
                                                   : Damping::none;
   num.damping_coefficient = s.numerics.damping_coefficient;
   num.threads = threads;
-  auto w = std::make_unique<World>(std::move(p), cell, t, s.clay.solid_density_kg_per_m3, contact,
-                                   num);
+  auto w =
+      std::make_unique<World>(std::move(p), cell, t, s.clay.solid_density_kg_per_m3, contact, num);
   if (m.law) {
     DoubleLayer ddl;
     ddl.law = m.law;
     ddl.floor_half_gap_m = s.double_layer.floor_half_gap_m;
     ddl.panels = s.double_layer.panels;
+    ddl.quadrature = s.double_layer.quadrature == "pieces" ? dem::DoubleLayer::Quadrature::pieces
+                                                           : dem::DoubleLayer::Quadrature::panels;
     ddl.cutoff_half_gap_m = cutoff_half_gap_m(s, m, s.stages_pa.front());
     w->set_double_layer(ddl);
   }

@@ -22,7 +22,7 @@ struct Model {
   pb::Fluid fluid;
   pb::Surface surface;
   std::shared_ptr<const pb::TabulatedPressureLaw> exact;  // exact PB, for the theory
-  std::shared_ptr<const pb::PressureLaw> law;              // what the DEM uses; null: none
+  std::shared_ptr<const pb::PressureLaw> law;             // what the DEM uses; null: none
   std::string law_description;
   std::vector<TheoryPoint> theory;  // at every stage
 };

@@ -1,5 +1,6 @@
 // case.toml: the schema (one table of every key), strict reading, sweeps (docs/cases.md).
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +9,6 @@
 #include <map>
 #include <optional>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "case/spec.hpp"
 #include "io/csv.hpp"
@@ -23,9 +23,9 @@ struct Key {
   const char* path;
   Kind kind;
   const char* default_text;
-  double lo, hi;           // allowed range (numbers), inclusive unless open
+  double lo, hi;  // allowed range (numbers), inclusive unless open
   bool lo_open, hi_open;
-  const char* choices;     // text keys: allowed values separated by '|', or "" for free text
+  const char* choices;  // text keys: allowed values separated by '|', or "" for free text
   const char* doc;
 };
 
@@ -72,8 +72,7 @@ const std::vector<Key>& schema() {
        "concentration of a single named salt"},
       {"fluid.eps_r", Kind::number, "78.54", 1, 200, false, false, "",
        "relative permittivity of the pore fluid"},
-      {"fluid.temperature_k", Kind::number, "298.15", 250, 400, false, false, "",
-       "temperature"},
+      {"fluid.temperature_k", Kind::number, "298.15", 250, 400, false, false, "", "temperature"},
       // double layer
       {"double_layer.law", Kind::text, "pb", 0, 0, false, false,
        "pb|pb-direct|weak-overlap|strong-overlap|fit|none",
@@ -82,6 +81,8 @@ const std::vector<Key>& schema() {
        "law = fit: 'u = EXPR' or 'log10u = EXPR' pieces, 'for kd in [a, b]' (docs/pb.md)"},
       {"double_layer.panels", Kind::integer, "4", 1, 64, false, false, "",
        "panels per face, 4 Gauss points each"},
+      {"double_layer.quadrature", Kind::text, "panels", 0, 0, false, false, "panels|pieces",
+       "panels: fixed Gauss panels; pieces: exact integral per smooth piece of the facing region"},
       {"double_layer.cutoff_pressure_fraction", Kind::number, "1e-3", 0, 0.1, true, false, "",
        "drop gaps whose pressure is below this fraction of the stage stress"},
       {"double_layer.floor_half_gap_nm", Kind::number, "0.05", 0.01, 1, false, false, "",
@@ -90,7 +91,8 @@ const std::vector<Key>& schema() {
       {"contact.normal_stiffness_pa", Kind::number, "1e9", 0, 1e14, true, false, "",
        "normal spring kn ((N/m)/m), used when stiffness_to_stress = 0"},
       {"contact.stiffness_to_stress", Kind::number, "1000", 0, 1e7, false, false, "",
-       "kn = this x sigma_v at each stage (overlaps ~ (L/t)/this of t); 0 when normal_stiffness_pa is given"},
+       "kn = this x sigma_v at each stage (overlaps ~ (L/t)/this of t); 0 when normal_stiffness_pa "
+       "is given"},
       {"contact.tangential_to_normal", Kind::number, "0.5", 0, 1, true, false, "", "kt / kn"},
       {"contact.friction", Kind::number, "0.3", 0, 2, false, false, "", "Coulomb coefficient"},
       {"contact.damping_ratio", Kind::number, "0.1", 0, 1, false, true, "",
@@ -101,10 +103,10 @@ const std::vector<Key>& schema() {
       {"sample.platelets", Kind::integer, "1000", 2, 1e6, false, false, "",
        "number of platelets (stack: rounded up to full rows)"},
       {"sample.seed", Kind::integer, "1", 0, 4294967295.0, false, false, "", "random seed"},
-      {"sample.initial_void_ratio", Kind::number, "max(10, 1.5 x theory at stage 1)", 0.1, 1e4, false,
-       false, "", "random: void ratio of the placed sample"},
-      {"sample.clearance_nm", Kind::number, "d(stage 1) / 2", 0, 1e4, false, false,
-       "", "random: least surface gap between placed platelets (default half the theory half-gap)"},
+      {"sample.initial_void_ratio", Kind::number, "max(10, 1.5 x theory at stage 1)", 0.1, 1e4,
+       false, false, "", "random: void ratio of the placed sample"},
+      {"sample.clearance_nm", Kind::number, "d(stage 1) / 2", 0, 1e4, false, false, "",
+       "random: least surface gap between placed platelets (default half the theory half-gap)"},
       {"sample.orientation", Kind::text, "isotropic", 0, 0, false, false, "isotropic|aligned",
        "random: orientation of placed platelets"},
       {"sample.mean_angle_deg", Kind::number, "0", -90, 90, false, false, "",
@@ -310,9 +312,7 @@ class Reader {
     if (!k) throw std::logic_error("case reader: key missing from the schema: " + path);
     return *k;
   }
-  const toml::node* lookup(const std::string& path) const {
-    return root_.at_path(path).node();
-  }
+  const toml::node* lookup(const std::string& path) const { return root_.at_path(path).node(); }
   // The node for a key, with the sweep resolved.
   const toml::node* resolve(const std::string& path) {
     const toml::node* n = lookup(path);
@@ -372,10 +372,12 @@ class Reader {
 // Every key in the file must be in the schema: else the closest valid name.
 void check_known_keys(const toml::table& t, const std::string& prefix, const std::string& file) {
   for (const auto& [k, node] : t) {
-    const std::string path = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    const std::string path =
+        prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
     if (const toml::table* sub = node.as_table()) {
       bool section = false;
-      for (const auto& key : schema()) section = section || std::string_view(key.path).starts_with(path + ".");
+      for (const auto& key : schema())
+        section = section || std::string_view(key.path).starts_with(path + ".");
       if (!section) {
         throw InputError(fmt::format("{}: unknown section [{}] (did you mean '{}'?)",
                                      where(file, node.source()), path, closest_key(path)));
@@ -430,8 +432,7 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
     clay.surface_potential_mv = *psi;
   }
   clay.solid_density_kg_per_m3 = r.number("clay.solid_density_kg_per_m3", 2750.0);
-  const double t_bolt =
-      2.0 / (clay.solid_density_kg_per_m3 * clay.specific_surface_m2_per_g * 1e3);
+  const double t_bolt = 2.0 / (clay.solid_density_kg_per_m3 * clay.specific_surface_m2_per_g * 1e3);
   const std::string consistency = r.text("clay.consistency", "check");
   if (auto t_nm = r.number("clay.thickness_nm")) {
     clay.thickness_m = *t_nm * 1e-9;
@@ -508,6 +509,7 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
     reject_unused(r, "double_layer.fit", "unless law = \"fit\"");
   }
   dl.panels = static_cast<int>(r.number("double_layer.panels", 4));
+  dl.quadrature = r.text("double_layer.quadrature", "panels");
   dl.cutoff_pressure_fraction = r.number("double_layer.cutoff_pressure_fraction", 1e-3);
   dl.floor_half_gap_m = r.number("double_layer.floor_half_gap_nm", 0.05) * 1e-9;
   // contact
@@ -563,8 +565,9 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
   if (s.generation == "stack") {
     s.stack_columns = static_cast<int>(r.number("sample.stack_columns", 3));
     if (ld != "fixed") {
-      r.fail_at("clay.length_distribution", "a parallel stack needs length_distribution = "
-                                            "\"fixed\"");
+      r.fail_at("clay.length_distribution",
+                "a parallel stack needs length_distribution = "
+                "\"fixed\"");
     }
   } else {
     reject_unused(r, "sample.stack_columns", gen_why);
@@ -579,8 +582,7 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
     auto first = r.number("loading.first_kpa"), last = r.number("loading.last_kpa");
     if (!first || !last) {
       throw InputError(fmt::format(
-          "{}: [loading] needs stages_kpa = [...] or first_kpa, last_kpa (and factor)",
-          r.file()));
+          "{}: [loading] needs stages_kpa = [...] or first_kpa, last_kpa (and factor)", r.file()));
     }
     const double factor = r.number("loading.factor", 2.0);
     if (*last < *first) r.fail_at("loading.last_kpa", "must not be below first_kpa");
@@ -596,7 +598,8 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
   n.time_step_factor = r.number("numerics.time_step_factor", 0.5);
   n.mass_scale = r.number("numerics.mass_scale", 1.0);
   n.damping = r.text("numerics.damping", "local");
-  n.damping_coefficient = r.number("numerics.damping_coefficient", n.damping == "local" ? 0.7 : 0.0);
+  n.damping_coefficient =
+      r.number("numerics.damping_coefficient", n.damping == "local" ? 0.7 : 0.0);
   if (n.damping == "local" && n.damping_coefficient >= 1.0) {
     r.fail_at("numerics.damping_coefficient", "local damping needs alpha in [0, 1)");
   }
@@ -685,7 +688,8 @@ std::vector<CaseSpec> load_case(const std::string& directory) {
   }
   size_t total = 1;
   for (const auto& s : sweeps) total *= s.second->size();
-  if (total > 1000) throw InputError(fmt::format("{}: the sweeps give {} variants (limit 1000)", file, total));
+  if (total > 1000)
+    throw InputError(fmt::format("{}: the sweeps give {} variants (limit 1000)", file, total));
   for (size_t v = 0; v < total; ++v) {
     std::map<std::string, size_t> choice;
     size_t rest = v;
@@ -719,8 +723,9 @@ std::string key_reference_markdown() {
       out += fmt::format("\n### {}\n\n| key | default | allowed | meaning |\n|---|---|---|---|\n",
                          sec.empty() ? "top level" : "[" + sec + "]");
     }
-    out += fmt::format("| `{}` | {} | {} | {} |\n", dot == std::string::npos ? p : p.substr(dot + 1),
-                       k.default_text, range_text(k), k.doc);
+    out +=
+        fmt::format("| `{}` | {} | {} | {} |\n", dot == std::string::npos ? p : p.substr(dot + 1),
+                    k.default_text, range_text(k), k.doc);
   }
   return out;
 }

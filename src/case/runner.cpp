@@ -875,6 +875,7 @@ std::string quadrature_report(const std::vector<CaseSpec>& variants, const std::
     const int stage = std::clamp(pr.next_stage - 1, 0, static_cast<int>(v.stages_pa.size()) - 1);
     dem::DoubleLayer d = *ddl;
     d.cutoff_half_gap_m = cutoff_half_gap_m(v, m, v.stages_pa[stage]);
+    const int ddl_panels = ddl->panels;
     const double sigma = w->stress().yy;
     double l_mean = 0.0;
     for (double l : w->platelets().length_m)
@@ -887,10 +888,12 @@ std::string quadrature_report(const std::vector<CaseSpec>& variants, const std::
         v.title, v.variant.empty() ? "" : " (" + v.variant + ")", stage + 1, w->platelets().size(),
         sigma / 1e3, d.cutoff_half_gap_m * 1e9, reference_panels);
     for (int p : panels) {
-      d.panels = p;
+      d.panels = p > 0 ? p : ddl_panels;  // 0: the pieces
+      d.quadrature =
+          p > 0 ? dem::DoubleLayer::Quadrature::panels : dem::DoubleLayer::Quadrature::pieces;
       w->set_double_layer(d);
       const auto q = w->double_layer_quadrature_error(reference_panels);
-      r += fmt::format("| {} | {:.2e} | {:.2e} | {:.2e} |\n", p,
+      r += fmt::format("| {} | {:.2e} | {:.2e} | {:.2e} |\n", p > 0 ? std::to_string(p) : "pieces",
                        (q.sigma_yy_pa - q.reference_sigma_yy_pa) / sigma,
                        q.force_rms_error_n_per_m / (sigma * l_mean),
                        q.torque_rms_error_n / (sigma * l_mean * l_mean));

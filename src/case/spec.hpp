@@ -13,9 +13,9 @@ struct ClaySpec {
   double surface_charge_c_per_m2 = 0.0;  // 0: from CEC and specific surface
   double surface_potential_mv = 0.0;     // nonzero: constant potential instead of charge
   double solid_density_kg_per_m3 = 2750.0;
-  double thickness_m = 0.0;  // resolved: given, or 2 / (rho_s S)
-  std::string length_distribution = "uniform";  // fixed | uniform | normal | lognormal
-  double length_a_m = 0.0, length_b_m = 0.0;     // see LengthDistribution
+  double thickness_m = 0.0;                       // resolved: given, or 2 / (rho_s S)
+  std::string length_distribution = "uniform";    // fixed | uniform | normal | lognormal
+  double length_a_m = 0.0, length_b_m = 0.0;      // see LengthDistribution
   double length_min_m = 0.0, length_max_m = 0.0;  // truncation (normal, lognormal)
 };
 
@@ -30,6 +30,7 @@ struct DoubleLayerSpec {
   std::string law = "pb";  // pb | pb-direct | weak-overlap | strong-overlap | fit | none
   std::string fit;         // the u-Kd formula for law = fit
   int panels = 4;
+  std::string quadrature = "panels";  // panels | pieces (docs/numerics.md, "Quadrature error")
   double cutoff_pressure_fraction = 1e-3;
   double floor_half_gap_m = 0.05e-9;
 };
@@ -47,11 +48,11 @@ struct SampleSpec {
   int platelets = 1000;
   bool platelets_given = false;  // stack: else just enough rows
   unsigned seed = 1;
-  double initial_void_ratio = 0.0;  // random; 0: 1.5 x theory at the first stage
-  double clearance_m = 0.0;         // random; 0: the theory half-gap at the first stage
+  double initial_void_ratio = 0.0;        // random; 0: 1.5 x theory at the first stage
+  double clearance_m = 0.0;               // random; 0: the theory half-gap at the first stage
   std::string orientation = "isotropic";  // isotropic | aligned
   double mean_angle_rad = 0.0, spread_rad = 0.0;
-  std::string file;  // csv: x_m, y_m, angle_rad, length_m
+  std::string file;                      // csv: x_m, y_m, angle_rad, length_m
   double width_m = 0.0, height_m = 0.0;  // csv: the cell
   int stack_columns = 3;                 // stack: platelets per row
 };
@@ -74,8 +75,8 @@ struct NumericsSpec {
 };
 
 struct OutputSpec {
-  std::string snapshots = "all";  // all | none
-  std::string pictures = "ends";  // ends | all | none
+  std::string snapshots = "all";    // all | none
+  std::string pictures = "ends";    // ends | all | none
   std::vector<int> picture_stages;  // from 1; overrides `pictures` when given
   bool plots = true;
   std::string experimental_csv;  // sigma_v_kPa, void_ratio (resolved to a path)

@@ -33,15 +33,55 @@ GapEnergy::GapEnergy(const pb::PressureLaw& law, double floor, double cutoff, in
     for (int g = 0; g < 4; ++g) sum += kWeight[g] * law.pressure_pa(mid + half * kNode[g]);
     v_[k] = v_[k + 1] + 2.0 * half * sum;
   }
+  // U at the nodes: the cubic Hermite interpolant of V integrated exactly over each interval.
+  u_.assign(nodes, 0.0);
+  for (int k = nodes - 2; k >= 0; --k) {
+    const double dh = h_[k + 1] - h_[k];
+    u_[k] = u_[k + 1] + 0.5 * dh * (v_[k] + v_[k + 1]) + dh * dh * (dv_[k] - dv_[k + 1]) / 12.0;
+  }
+}
+
+int GapEnergy::interval(double h) const {
+  const int last = static_cast<int>(h_.size()) - 2;
+  int k = std::clamp(static_cast<int>((std::log(h) - log_floor_) * inv_log_step_), 0, last);
+  while (k > 0 && h < h_[k]) --k;
+  while (k < last && h > h_[k + 1]) ++k;
+  return k;
+}
+
+GapEnergy::Point GapEnergy::at(double h) const {
+  if (h >= cutoff_m_) return {};
+  if (h <= floor_m_) {
+    const double d = floor_m_ - h;
+    return {v_.front() - dv_.front() * d, u_.front() + v_.front() * d - 0.5 * dv_.front() * d * d,
+            -0.5 * dv_.front()};
+  }
+  const int k = interval(h);
+  const double dh = h_[k + 1] - h_[k], s = (h - h_[k]) / dh, s2 = s * s, s3 = s2 * s;
+  auto tail = [s](double a4, double a3, double a2, double a1) {
+    return (a4 + a3 + a2 + a1) - (((a4 * s + a3) * s + a2) * s + a1) * s;
+  };
+  Point p;
+  p.v = (2 * s3 - 3 * s2 + 1) * v_[k] + (s3 - 2 * s2 + s) * dh * dv_[k] +
+        (-2 * s3 + 3 * s2) * v_[k + 1] + (s3 - s2) * dh * dv_[k + 1];
+  const double dv = ((6 * s2 - 6 * s) * v_[k] + (-6 * s2 + 6 * s) * v_[k + 1]) / dh +
+                    (3 * s2 - 4 * s + 1) * dv_[k] + (3 * s2 - 2 * s) * dv_[k + 1];
+  p.pressure_pa = -0.5 * dv;
+  p.u = u_[k + 1] +
+        dh * (tail(0.5, -1.0, 0.0, 1.0) * v_[k] + tail(0.25, -2.0 / 3.0, 0.5, 0.0) * dh * dv_[k] +
+              tail(-0.5, 1.0, 0.0, 0.0) * v_[k + 1] +
+              tail(0.25, -1.0 / 3.0, 0.0, 0.0) * dh * dv_[k + 1]);
+  return p;
+}
+
+double GapEnergy::antiderivative(double h) const {
+  return at(h).u;
 }
 
 double GapEnergy::operator()(double h) const {
   if (h >= cutoff_m_) return 0.0;
   if (h <= floor_m_) return v_.front() - dv_.front() * (floor_m_ - h);
-  const int last = static_cast<int>(h_.size()) - 2;
-  int k = std::clamp(static_cast<int>((std::log(h) - log_floor_) * inv_log_step_), 0, last);
-  while (k > 0 && h < h_[k]) --k;
-  while (k < last && h > h_[k + 1]) ++k;
+  const int k = interval(h);
   const double dh = h_[k + 1] - h_[k], s = (h - h_[k]) / dh;
   const double s2 = s * s, s3 = s2 * s;
   return (2 * s3 - 3 * s2 + 1) * v_[k] + (s3 - 2 * s2 + s) * dh * dv_[k] +

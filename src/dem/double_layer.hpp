@@ -25,11 +25,20 @@ class GapEnergy {
   GapEnergy(const pb::PressureLaw& law, double floor_half_gap_m, double cutoff_half_gap_m,
             int nodes = 400);
   double operator()(double half_gap_m) const;
+  // U(h) = integral from h to the cutoff of V (J/m): the exact integral of the interpolant
+  // above (so dU/dh = -V to rounding), linear V below the floor, 0 beyond the cutoff.
+  double antiderivative(double half_gap_m) const;
+  // V, U and Pi = -V'/2 of the interpolant at once (one table lookup).
+  struct Point {
+    double v = 0.0, u = 0.0, pressure_pa = 0.0;
+  };
+  Point at(double half_gap_m) const;
   double cutoff_half_gap_m() const { return cutoff_m_; }
 
  private:
+  int interval(double h) const;
   double floor_m_, cutoff_m_, log_floor_, inv_log_step_;
-  std::vector<double> h_, v_, dv_;  // nodes, V, dV/dh
+  std::vector<double> h_, v_, dv_, u_;  // nodes, V, dV/dh, U
 };
 
 struct DoubleLayer {
@@ -37,6 +46,11 @@ struct DoubleLayer {
   double cutoff_half_gap_m = 0.0;  // no pressure beyond this half-gap
   double floor_half_gap_m = 0.0;   // below this the pressure is held at Pi(floor)
   int panels = 8;                  // per platelet face; 4 Gauss-Legendre points each
+  // pieces: the facing region split where the integrand is not smooth, each smooth piece
+  // integrated exactly from V and U (Gauss where a window varies); panels: the fixed panels
+  // above (docs/numerics.md, "Quadrature error").
+  enum class Quadrature { pieces, panels };
+  Quadrature quadrature = Quadrature::panels;
   // Fade-out of a sample near the hit platelet's end (over this length along its axis;
   // see end_taper_m) and between these |cos| of the inclination (fully on above the upper).
   double end_taper_m = 0.0;  // 0: half the thickness

@@ -49,7 +49,7 @@ std::unique_ptr<World> contact_benchmark_scene(int platelets, int threads, unsig
 }
 
 std::unique_ptr<World> ddl_benchmark_scene(int platelets, int threads, bool double_layer,
-                                           unsigned seed) {
+                                           unsigned seed, DoubleLayer::Quadrature quadrature) {
   if (platelets < 32) throw InputError("the double-layer benchmark needs at least 32 platelets");
   const double sigma = 1e5;
   pb::Fluid fluid;
@@ -67,6 +67,7 @@ std::unique_ptr<World> ddl_benchmark_scene(int platelets, int threads, bool doub
     ddl.cutoff_half_gap_m = gap_for(1e-3 * sigma);
     ddl.floor_half_gap_m = 0.05e-9;
     ddl.panels = 2;  // 8 rays per face over 10 nm
+    ddl.quadrature = quadrature;
     w.set_double_layer(ddl);
   });
 }

@@ -15,8 +15,10 @@ std::unique_ptr<World> contact_benchmark_scene(int platelets, int threads, unsig
 // The double-layer benchmark: the same brick lattice of platelets of length 10 t, rows spaced
 // 2 d + t with Pi(d) = 100 kPa for montmorillonite in 1e-3 M NaCl (a mid-stage density),
 // double layer from the tabulated exact PB law (cut where Pi < 1e-3 x 100 kPa), compressed at
-// a constant strain rate. With double_layer = false the same scene runs with contact only.
-std::unique_ptr<World> ddl_benchmark_scene(int platelets, int threads, bool double_layer,
-                                           unsigned seed = 1);
+// a constant strain rate. With double_layer = false the same scene runs with contact only;
+// the double layer's quadrature is either rule (2 panels per face, or the pieces).
+std::unique_ptr<World> ddl_benchmark_scene(
+    int platelets, int threads, bool double_layer, unsigned seed = 1,
+    DoubleLayer::Quadrature quadrature = DoubleLayer::Quadrature::panels);
 
 }  // namespace claydem::dem

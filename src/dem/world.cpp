@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 
@@ -341,7 +342,7 @@ void World::compute_forces() {
 #pragma omp for schedule(static)
       for (long a = 0; a < count; ++a) {
         double k_over_m = 0.0;
-        add_double_layer(a, ddl_->panels, tf, tt, dxx, dyy, dxy, k_over_m);
+        add_double_layer(a, ddl_->panels, ddl_->quadrature, tf, tt, dxx, dyy, dxy, k_over_m);
         stiff = std::max(stiff, k_over_m);
       }
     }
@@ -406,9 +407,9 @@ struct Gradient {  // of a scalar with respect to c_b, theta_a, theta_b
 };
 }  // namespace
 
-void World::add_double_layer(long a, int panels, std::vector<Vec2>& force,
-                             std::vector<double>& torque, double& vxx, double& vyy, double& vxy,
-                             double& k_over_m, double* energy) const {
+void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrature,
+                             std::vector<Vec2>& force, std::vector<double>& torque, double& vxx,
+                             double& vyy, double& vxy, double& k_over_m, double* energy) const {
   static constexpr double kNode[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
                                       0.8611363115940526};
   static constexpr double kWeight[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
@@ -489,65 +490,250 @@ void World::add_double_layer(long a, int panels, std::vector<Vec2>& force,
       }
       return hit;
     };
-    for (int q = 0; q < panels; ++q) {
-      for (int g = 0; g < 4; ++g) {
-        const double s = -0.5 * la + panel * (q + 0.5 + 0.5 * kNode[g]);
-        const Vec2 x = ca + s * ua;
-        RayHit hits[2];
-        hits[0] = nearest(x, s, 0.0, -1);
-        if (hits[0].b < 0) continue;
-        // Where the nearest fades out (near its end), the one behind shows through:
-        // e = w [W1 V1 + (1 - W1) W2 V2], continuous as the ray slides off an end.
-        if (hits[0].window < 1.0) hits[1] = nearest(x, s, hits[0].lambda, hits[0].b);
-        // Half weight: the neighbour samples the same gap from its side.
-        const double w = 0.5 * 0.5 * panel * kWeight[g];
-        double pressure[2] = {0.0, 0.0}, v[2] = {0.0, 0.0}, dpdh[2] = {0.0, 0.0};
-        for (int k = 0; k < 2; ++k) {
-          if (hits[k].b < 0) continue;
-          const double h = 0.5 * (hits[k].lambda - thickness_m_);
-          if (h >= ddl.cutoff_half_gap_m) continue;
-          const pb::PressureSample ps = ddl.law->evaluate(std::max(h, ddl.floor_half_gap_m));
-          pressure[k] = ps.pressure_pa;
-          if (h > ddl.floor_half_gap_m) dpdh[k] = ps.dpressure_dh_pa_per_m;
-          if (hits[0].window < 1.0 || energy) v[k] = gap_energy(h);  // for the dW terms
+    // The force, torques, virial and stiffness of one gap sample hit by the ray, with its
+    // contribution to the energy: de = cl dlambda + cw dW in terms of the sample's lambda, mu
+    // and det (closed-form gradients; docs/dem.md, "Double layer").
+    auto apply = [&](const RayHit& hk, double s_at, double mu_at, double cl, double cw, double cl_s,
+                     double cl_lambda, double cl_mu, double stiff) {
+      const Vec2 nb(-hk.ub.y(), hk.ub.x());
+      const Vec2 x = ca + s_at * ua;
+      const Vec2 r = hk.cb - x;
+      const double inv = 1.0 / hk.det;
+      const double cab = cross(ua, hk.ub), cnb = cross(na, hk.ub), cmn = cross(m, nb);
+      // cl multiplies the gradients of lambda; where the sample is a piece, cl_s, cl_lambda
+      // and cl_mu carry the integrals of s, lambda(s) and mu(s) against the same weight.
+      const Vec2 dl_cb = -inv * nb;
+      const double dl_ta = inv * (-cl_s * cnb + cl_lambda * sg * cab);
+      const double dl_tb = -inv * cl_mu;
+      const double cm = cw * hk.d_window_d_mu, cd = cw * hk.d_window_d_det;
+      const Vec2 dm_cb = inv * Vec2(m.y(), -m.x());
+      const double dm_ta = inv * sg * (-cross(r, ua) + mu_at * cab);
+      const double dm_tb = -inv * mu_at * cmn;
+      const double dd_ta = -sg * cab, dd_tb = cmn;
+      const Vec2 f = cl * dl_cb + cm * dm_cb;  // on a: -de/dc_a = +de/dc_b
+      const double de_dta = dl_ta + cm * dm_ta + cd * dd_ta;
+      const double de_dtb = dl_tb + cm * dm_tb + cd * dd_tb;
+      force[a] += f;
+      force[hk.b] -= f;
+      torque[a] -= de_dta;
+      torque[hk.b] -= de_dtb;
+      const Vec2 branch = hk.cb - ca;  // Love-Weber, as for pairs
+      vxx -= f.x() * branch.x();
+      vyy -= f.y() * branch.y();
+      vxy -= 0.5 * (f.x() * branch.y() + f.y() * branch.x());
+      stiffness += 0.5 * stiff * inv * inv;
+    };
+    // The hits along a ray, nearest first, for as long as the ones in front let some through
+    // (window < 1): e = sum_k P_k W_k V_k with P_k = prod_{j<k} (1 - W_j). So e is continuous
+    // wherever a window fades, a platelet ends or two lines cross (with only the nearest two,
+    // a third popped in where the second ended behind a fading first).
+    constexpr int kMaxHits = 8;
+    auto chain = [&](const Vec2& x, double s, RayHit* hits) {
+      int n = 0;
+      double lambda_min = 0.0;
+      long skip = -1;
+      while (n < kMaxHits) {
+        hits[n] = nearest(x, s, lambda_min, skip);
+        if (hits[n].b < 0) break;
+        lambda_min = hits[n].lambda;
+        skip = hits[n].b;
+        if (hits[n++].window >= 1.0) break;
+      }
+      return n;
+    };
+    // One sample of the integrand at s with weight w (per unit length of the face: half the
+    // rule's weight, for the neighbour samples the same gap from its side).
+    auto sample = [&](double s, double w) {
+      const Vec2 x = ca + s * ua;
+      RayHit hits[kMaxHits];
+      const int n = chain(x, s, hits);
+      if (n == 0) return;
+      double pressure[kMaxHits], v[kMaxHits], dpdh[kMaxHits], p_front[kMaxHits], tail[kMaxHits + 1];
+      for (int k = 0; k < n; ++k) {
+        pressure[k] = v[k] = dpdh[k] = 0.0;
+        const double h = 0.5 * (hits[k].lambda - thickness_m_);
+        if (h >= ddl.cutoff_half_gap_m) continue;
+        const pb::PressureSample ps = ddl.law->evaluate(std::max(h, ddl.floor_half_gap_m));
+        pressure[k] = ps.pressure_pa;
+        if (h > ddl.floor_half_gap_m) dpdh[k] = ps.dpressure_dh_pa_per_m;
+        if (n > 1 || hits[0].window < 1.0 || energy) v[k] = gap_energy(h);  // for the dW terms
+      }
+      // P_k, and T_k = W_k V_k + (1 - W_k) T_{k+1}: what shows from k on (dV/dlambda = -Pi).
+      p_front[0] = 1.0;
+      for (int k = 1; k < n; ++k) p_front[k] = p_front[k - 1] * (1.0 - hits[k - 1].window);
+      tail[n] = 0.0;
+      for (int k = n - 1; k >= 0; --k)
+        tail[k] = hits[k].window * v[k] + (1.0 - hits[k].window) * tail[k + 1];
+      if (energy) e_sum += w * tail[0];
+      for (int k = 0; k < n; ++k) {
+        const RayHit& hk = hits[k];
+        const double wk = p_front[k] * hk.window;
+        const double coef_w = w * p_front[k] * (v[k] - tail[k + 1]);
+        const double coef_l = -w * wk * pressure[k];
+        if (coef_w == 0.0 && coef_l == 0.0) continue;
+        apply(hk, s, hk.mu, coef_l, coef_w, coef_l * s, coef_l * hk.lambda, coef_l * hk.mu,
+              std::abs(dpdh[k]) * w * wk);
+      }
+    };
+    if (quadrature == DoubleLayer::Quadrature::panels) {
+      for (int q = 0; q < panels; ++q) {
+        for (int g = 0; g < 4; ++g) {
+          sample(-0.5 * la + panel * (q + 0.5 + 0.5 * kNode[g]), 0.5 * 0.5 * panel * kWeight[g]);
         }
-        const double w1 = hits[0].window, w2 = hits[1].b >= 0 ? hits[1].window : 0.0;
-        // de = A dW + B dlambda for each hit (dV/dlambda = -Pi).
-        const double coef_w[2] = {w * (v[0] - w2 * v[1]), w * (1.0 - w1) * v[1]};
-        const double coef_l[2] = {-w * w1 * pressure[0], -w * (1.0 - w1) * w2 * pressure[1]};
-        if (energy) e_sum += w * (w1 * v[0] + (1.0 - w1) * w2 * v[1]);
-        for (int k = 0; k < 2; ++k) {
-          const RayHit& hk = hits[k];
-          if (hk.b < 0 || (coef_w[k] == 0.0 && coef_l[k] == 0.0)) continue;
-          const Vec2 nb(-hk.ub.y(), hk.ub.x());
-          const Vec2 r = hk.cb - x;
-          const double inv = 1.0 / hk.det;
-          const double cab = cross(ua, hk.ub), cnb = cross(na, hk.ub), cmn = cross(m, nb);
-          Gradient dl, dm, dd;  // of lambda, mu, det
-          dl.cb = -inv * nb;
-          dl.ta = inv * (-s * cnb + hk.lambda * sg * cab);
-          dl.tb = -inv * hk.mu;
-          dm.cb = inv * Vec2(m.y(), -m.x());
-          dm.ta = inv * sg * (-cross(r, ua) + hk.mu * cab);
-          dm.tb = -inv * hk.mu * cmn;
-          dd.ta = -sg * cab;
-          dd.tb = cmn;
-          const double cm = coef_w[k] * hk.d_window_d_mu, cd = coef_w[k] * hk.d_window_d_det;
-          const Vec2 de_dcb = coef_l[k] * dl.cb + cm * dm.cb;
-          const double de_dta = coef_l[k] * dl.ta + cm * dm.ta + cd * dd.ta;
-          const double de_dtb = coef_l[k] * dl.tb + cm * dm.tb + cd * dd.tb;
-          const Vec2 f = de_dcb;  // on a: -de/dc_a = +de/dc_b
-          force[a] += f;
-          force[hk.b] -= f;
-          torque[a] -= de_dta;
-          torque[hk.b] -= de_dtb;
-          const Vec2 branch = hk.cb - ca;  // Love-Weber, as for pairs
-          vxx -= f.x() * branch.x();
-          vyy -= f.y() * branch.y();
-          vxy -= 0.5 * (f.x() * branch.y() + f.y() * branch.x());
-          const double wk = k == 0 ? w1 : (1.0 - w1) * w2;
-          stiffness += 0.5 * std::abs(dpdh[k]) * w * wk * inv * inv;
+      }
+      continue;
+    }
+    // Pieces (docs/numerics.md, "Quadrature error"). Along a's face, each candidate's line is
+    // lambda = l0 + l1 s, mu = m0 + m1 s. The integrand is smooth between the points where a
+    // candidate ends or its taper starts, where its line crosses a's (lambda = 0) or the
+    // cutoff (lambda = lambda_max), and where two candidates' lines cross: cut the face there.
+    thread_local std::vector<double> cuts;
+    cuts.clear();
+    const double s_min = -0.5 * la, s_max = 0.5 * la;
+    auto add_cut = [&](double s) {
+      if (s > s_min && s < s_max) cuts.push_back(s);
+    };
+    // Only candidates that some ray can see need cuts. In the order of their lower bound on
+    // lambda (the list's order), a candidate is hidden where nearer ones are fully on (every
+    // window 1) at a lambda below that bound; one hidden along all of its span is left out.
+    struct Span {
+      double lo, hi, lambda_top;
+    };
+    thread_local std::vector<Span> pending;  // fully-on spans not yet below the bound
+    thread_local std::vector<Span> covered;  // their union once below it (sorted, disjoint)
+    thread_local std::vector<std::array<double, 2>> lines;  // (l0, l1) of the visible ones
+    pending.clear();
+    covered.clear();
+    lines.clear();
+    auto cover = [&](double lo, double hi) {
+      Span merged{lo, hi, 0.0};
+      size_t out = 0;
+      for (const Span& c : covered) {
+        if (c.hi < merged.lo || c.lo > merged.hi) {
+          covered[out++] = c;
+        } else {
+          merged.lo = std::min(merged.lo, c.lo);
+          merged.hi = std::max(merged.hi, c.hi);
         }
+      }
+      covered.resize(out);
+      covered.push_back(merged);
+    };
+    for (const auto& c : list) {
+      for (size_t k = 0; k < pending.size();) {
+        if (pending[k].lambda_top < c.d_lo) {
+          cover(pending[k].lo, pending[k].hi);
+          pending[k] = pending.back();
+          pending.pop_back();
+        } else {
+          ++k;
+        }
+      }
+      const double det = cross(m, c.ub);
+      const Vec2 r0 = c.cb - ca;
+      const double l0 = cross(r0, c.ub) / det, l1 = -cross(ua, c.ub) / det;
+      const double m0 = cross(r0, m) / det, m1 = -cross(ua, m) / det;
+      const double te = std::min(taper, c.half);
+      const double span_lo = std::max(c.s_lo, s_min), span_hi = std::min(c.s_hi, s_max);
+      bool hidden = false;
+      for (const Span& v : covered) hidden = hidden || (v.lo <= span_lo && v.hi >= span_hi);
+      if (std::abs(det) >= ddl.inclination_cos_on) {  // where c itself is fully on
+        const double a1 = (te - c.half - m0) / m1, a2 = (c.half - te - m0) / m1;
+        const double lo = std::max(span_lo, std::min(a1, a2)),
+                     hi = std::min(span_hi, std::max(a1, a2));
+        const double top = std::max(l0 + l1 * lo, l0 + l1 * hi);
+        if (lo < hi && l0 + l1 * lo > 0.0 && l0 + l1 * hi > 0.0 && top < lambda_max) {
+          pending.push_back({lo, hi, top});
+        }
+      }
+      if (hidden) continue;
+      for (double mu : {-c.half, c.half, te - c.half, c.half - te}) add_cut((mu - m0) / m1);
+      if (l1 != 0.0) {
+        add_cut(-l0 / l1);
+        add_cut((lambda_max - l0) / l1);
+      }
+      for (const auto& other : lines) {
+        if (other[1] != l1) add_cut((l0 - other[0]) / (other[1] - l1));
+      }
+      lines.push_back({l0, l1});
+    }
+    cuts.push_back(s_min);
+    cuts.push_back(s_max);
+    std::sort(cuts.begin(), cuts.end());
+    for (size_t piece = 0; piece + 1 < cuts.size(); ++piece) {
+      const double s0 = cuts[piece], s1 = cuts[piece + 1], len = s1 - s0, sm = 0.5 * (s0 + s1);
+      if (!(len > 0.0)) continue;
+      const Vec2 xm = ca + sm * ua;
+      RayHit hits[kMaxHits];
+      const int n = chain(xm, sm, hits);
+      if (n == 0) continue;
+      bool varies = false;  // a window varies along the piece (it spans t/2 of the hit platelet)
+      for (int k = 0; k < n; ++k) {
+        varies = varies || std::abs(hits[k].mu) > hits[k].half - std::min(taper, hits[k].half);
+      }
+      if (varies) {
+        // Two 4-point Gauss panels: the window is a quintic in s there. (One panel left the
+        // forces 5e-5 of the largest away from the energy's gradient in the random-assembly
+        // test, from the pieces' moving ends; two, below 1e-5.)
+        for (int u = 0; u < 2; ++u) {
+          const double sub = 0.5 * len, c0 = s0 + sub * (u + 0.5);
+          for (int g = 0; g < 4; ++g) {
+            sample(c0 + 0.5 * sub * kNode[g], 0.5 * 0.5 * sub * kWeight[g]);
+          }
+        }
+        continue;
+      }
+      // Every window is constant here, and each gap is linear in s: with U' = -V and
+      // V' = -2 Pi, the integrals of V, Pi and sigma Pi (sigma = s - sm) along the piece are
+      // (U0 - U1) / k, (V0 - V1) / (2 k) and (IV - len (V0 + V1) / 2) / (2 k), k = dh/ds.
+      // Where V hardly changes along the piece those differences lose digits: Gauss there.
+      struct Integrals {
+        double iv = 0.0, j0 = 0.0, j1 = 0.0, stiff = 0.0, l1 = 0.0, m1 = 0.0;
+      } in[kMaxHits];
+      for (int k = 0; k < n; ++k) {
+        const RayHit& hk = hits[k];
+        Integrals& q = in[k];
+        q.l1 = -cross(ua, hk.ub) / hk.det;
+        q.m1 = -cross(ua, m) / hk.det;
+        const double hm = 0.5 * (hk.lambda - thickness_m_), kh = 0.5 * q.l1;
+        const double h0 = hm - 0.5 * len * kh, h1 = hm + 0.5 * len * kh;
+        const GapEnergy::Point e0 = gap_energy.at(h0), e1 = gap_energy.at(h1);
+        if (!(std::abs(e0.v - e1.v) > 0.05 * std::max(std::abs(e0.v), std::abs(e1.v)))) {
+          for (int g = 0; g < 4; ++g) {
+            const double sigma = 0.5 * len * kNode[g], wg = 0.5 * len * kWeight[g];
+            const double h = hm + kh * sigma;
+            const pb::PressureSample ps = ddl.law->evaluate(std::max(h, ddl.floor_half_gap_m));
+            const double p = h < ddl.cutoff_half_gap_m ? ps.pressure_pa : 0.0;
+            q.iv += wg * gap_energy(h);
+            q.j0 += wg * p;
+            q.j1 += wg * sigma * p;
+            if (h > ddl.floor_half_gap_m && h < ddl.cutoff_half_gap_m)
+              q.stiff += wg * std::abs(ps.dpressure_dh_pa_per_m);
+          }
+        } else {
+          q.iv = (e0.u - e1.u) / kh;
+          q.j0 = (e0.v - e1.v) / (2.0 * kh);
+          q.j1 = (q.iv - 0.5 * len * (e0.v + e1.v)) / (2.0 * kh);
+          q.stiff = std::abs(e0.pressure_pa - e1.pressure_pa) / std::abs(kh);
+        }
+      }
+      // As for a sample, with the integrals for V and Pi; per unit length the weight is 1/2.
+      double p_front[kMaxHits], tail[kMaxHits + 1];
+      p_front[0] = 1.0;
+      for (int k = 1; k < n; ++k) p_front[k] = p_front[k - 1] * (1.0 - hits[k - 1].window);
+      tail[n] = 0.0;
+      for (int k = n - 1; k >= 0; --k)
+        tail[k] = hits[k].window * in[k].iv + (1.0 - hits[k].window) * tail[k + 1];
+      if (energy) e_sum += 0.5 * tail[0];
+      for (int k = 0; k < n; ++k) {
+        const RayHit& hk = hits[k];
+        const Integrals& q = in[k];
+        const double wk = p_front[k] * hk.window;
+        const double coef_w = 0.5 * p_front[k] * (q.iv - tail[k + 1]);
+        const double cl0 = -0.5 * wk * q.j0, cl1 = -0.5 * wk * q.j1;
+        if (cl0 == 0.0 && cl1 == 0.0 && coef_w == 0.0) continue;
+        apply(hk, sm, hk.mu, cl0, coef_w, cl0 * sm + cl1, cl0 * hk.lambda + cl1 * q.l1,
+              cl0 * hk.mu + cl1 * q.m1, 0.5 * wk * q.stiff);
       }
     }
   }
@@ -562,7 +748,7 @@ double World::double_layer_energy_j_per_m() const {
   std::vector<double> t(p_.size(), 0.0);
   double e = 0.0, xx = 0, yy = 0, xy = 0, k = 0;
   for (long a = 0; a < static_cast<long>(p_.size()); ++a) {
-    add_double_layer(a, ddl_->panels, f, t, xx, yy, xy, k, &e);
+    add_double_layer(a, ddl_->panels, ddl_->quadrature, f, t, xx, yy, xy, k, &e);
   }
   return e;
 }
@@ -576,7 +762,8 @@ World::QuadratureError World::double_layer_quadrature_error(int reference_panels
   const int threads = std::max(1, numerics_.threads);
   // The double layer alone, with the given panels: per-platelet forces, torques and the yy
   // virial, from per-thread buffers summed in thread order.
-  auto evaluate = [&](int panels, std::vector<Vec2>& f, std::vector<double>& t) {
+  auto evaluate = [&](int panels, DoubleLayer::Quadrature rule, std::vector<Vec2>& f,
+                      std::vector<double>& t) {
     std::vector<std::vector<Vec2>> tf(threads, std::vector<Vec2>(n, Vec2::Zero()));
     std::vector<std::vector<double>> tt(threads, std::vector<double>(n, 0.0));
     std::vector<double> yy(threads, 0.0);
@@ -586,7 +773,7 @@ World::QuadratureError World::double_layer_quadrature_error(int reference_panels
       double xx = 0.0, xy = 0.0, k = 0.0;
 #pragma omp for schedule(static)
       for (long a = 0; a < n; ++a)
-        add_double_layer(a, panels, tf[tid], tt[tid], xx, yy[tid], xy, k);
+        add_double_layer(a, panels, rule, tf[tid], tt[tid], xx, yy[tid], xy, k);
     }
     f.assign(n, Vec2::Zero());
     t.assign(n, 0.0);
@@ -602,8 +789,9 @@ World::QuadratureError World::double_layer_quadrature_error(int reference_panels
   };
   std::vector<Vec2> f, f_ref;
   std::vector<double> t, t_ref;
-  q.sigma_yy_pa = evaluate(q.panels, f, t);
-  q.reference_sigma_yy_pa = evaluate(reference_panels, f_ref, t_ref);
+  q.sigma_yy_pa = evaluate(q.panels, ddl_->quadrature, f, t);
+  q.reference_sigma_yy_pa =
+      evaluate(reference_panels, DoubleLayer::Quadrature::panels, f_ref, t_ref);
   double df2 = 0.0, dt2 = 0.0;
   for (long i = 0; i < n; ++i) {
     df2 += (f[i] - f_ref[i]).squaredNorm();

@@ -122,7 +122,7 @@ class World {
   // Double-layer energy (J/m) at the current positions: sum of w W V(h) over the samples.
   double double_layer_energy_j_per_m() const;
   // The double layer's quadrature error at the current positions: its forces, torques and
-  // sigma_yy with the configured panels against a reference with `reference_panels`
+  // sigma_yy with the configured quadrature against `reference_panels` fixed panels
   // (docs/numerics.md, "Quadrature error"). Changes nothing; without a double layer, all zero.
   struct QuadratureError {
     int panels = 0, reference_panels = 0;
@@ -152,9 +152,9 @@ class World {
   template <class Archive>
   void serialize_state(Archive& ar);  // everything a checkpoint holds
   void update_time_step();
-  void add_double_layer(long a, int panels, std::vector<Vec2>& force, std::vector<double>& torque,
-                        double& vxx, double& vyy, double& vxy, double& k_over_m,
-                        double* energy = nullptr) const;
+  void add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrature,
+                        std::vector<Vec2>& force, std::vector<double>& torque, double& vxx,
+                        double& vyy, double& vxy, double& k_over_m, double* energy = nullptr) const;
   void kick_one(long i, double half_dt);
   std::array<double, 3> kinetic_part(long lo, long hi) const;  // sum m v v over [lo, hi)
   void observe();

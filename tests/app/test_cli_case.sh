@@ -154,15 +154,16 @@ ok = len(rows) == 6 and all(r["quadrature_reference_panels"] == "256" and
                                              "quadrature_torque_error")) for r in rows)
 sys.exit(0 if ok else 1)
 PY
-out=$("$exe" quadrature "$tmp/ok" --out "$tmp/ok/out" --panels 4,64 --reference 256)
+out=$("$exe" quadrature "$tmp/ok" --out "$tmp/ok/out" --panels 0,4,64 --reference 256)
 check "quadrature exits 0" test $? -eq 0
 check "quadrature tables the panels" contains "$out" "| 64 | "
+check "quadrature tables the pieces" contains "$out" "| pieces | "
 "$exe" quadrature "$tmp/sweep" >"$tmp/out" 2>"$tmp/err"
 check "quadrature without a run exits 2" test $? -eq 2
 check "quadrature without a run says why" contains "$(cat "$tmp/err")" "no checkpoint"
-"$exe" quadrature "$tmp/ok" --out "$tmp/ok/out" --panels 0 >"$tmp/out" 2>"$tmp/err"
-check "quadrature --panels 0 exits 2" test $? -eq 2
-check "quadrature --panels 0 names the flag" contains "$(cat "$tmp/err")" "--panels"
+"$exe" quadrature "$tmp/ok" --out "$tmp/ok/out" --panels -1 >"$tmp/out" 2>"$tmp/err"
+check "quadrature --panels -1 exits 2" test $? -eq 2
+check "quadrature --panels -1 names the flag" contains "$(cat "$tmp/err")" "--panels"
 
 # Plots: PNGs when a Python with matplotlib and h5py is there; without one, a warning and the
 # data files all the same.

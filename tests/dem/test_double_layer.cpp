@@ -313,40 +313,47 @@ std::shared_ptr<pb::TabulatedPressureLaw> nacl_table(double conc) {
 // the energy in every coordinate of every platelet, in a random assembly where samples sit on
 // the end tapers, the inclination window and shielded second hits.
 TEST(DoubleLayerEnergy, ForcesAreTheGradientOfTheEnergy) {
-  auto w = random_ddl_world(3, 3.0, nacl_table(1e-3));
-  ASSERT_EQ(w->contact_count(), 0);
-  const Platelets ref = w->platelets();
-  double worst = 0.0, scale = 0.0;
-  for (size_t i = 0; i < ref.size(); ++i) scale = std::max(scale, ref.force_n_per_m[i].norm());
-  int checked = 0;
-  for (size_t i = 0; i < ref.size(); ++i) {
-    for (int c = 0; c < 3; ++c) {
-      const double base =
-          std::getenv("CLAYDEM_STEP") ? std::atof(std::getenv("CLAYDEM_STEP")) : 1e-13;
-      const double step = c < 2 ? base : base / ref.length_m[i];
-      double e[2];
-      for (int sgn = 0; sgn < 2; ++sgn) {
-        w->platelets() = ref;
-        const double d = sgn == 0 ? step : -step;
-        if (c < 2)
-          w->platelets().position_m[i][c] += d;
-        else
-          w->platelets().angle_rad[i] += d;
-        w->refresh_forces();
-        e[sgn] = w->double_layer_energy_j_per_m();
+  for (auto rule : {DoubleLayer::Quadrature::panels, DoubleLayer::Quadrature::pieces}) {
+    auto w = random_ddl_world(3, 3.0, nacl_table(1e-3));
+    DoubleLayer d = *w->double_layer();
+    d.quadrature = rule;
+    w->set_double_layer(d);
+    ASSERT_EQ(w->contact_count(), 0);
+    const Platelets ref = w->platelets();
+    double worst = 0.0, scale = 0.0;
+    for (size_t i = 0; i < ref.size(); ++i) scale = std::max(scale, ref.force_n_per_m[i].norm());
+    int checked = 0;
+    for (size_t i = 0; i < ref.size(); ++i) {
+      for (int c = 0; c < 3; ++c) {
+        const double base =
+            std::getenv("CLAYDEM_STEP") ? std::atof(std::getenv("CLAYDEM_STEP")) : 1e-13;
+        const double step = c < 2 ? base : base / ref.length_m[i];
+        double e[2];
+        for (int sgn = 0; sgn < 2; ++sgn) {
+          w->platelets() = ref;
+          const double delta = sgn == 0 ? step : -step;
+          if (c < 2)
+            w->platelets().position_m[i][c] += delta;
+          else
+            w->platelets().angle_rad[i] += delta;
+          w->refresh_forces();
+          e[sgn] = w->double_layer_energy_j_per_m();
+        }
+        const double numeric = -(e[0] - e[1]) / (2 * step);
+        const double analytic = c < 2 ? ref.force_n_per_m[i][c] : ref.torque_n[i];
+        const double unit = c < 2 ? scale : scale * ref.length_m[i];
+        if (std::getenv("CLAYDEM_DEBUG") && std::abs(numeric - analytic) / unit > 1e-5)
+          std::printf("platelet %zu coord %d numeric %g analytic %g\n", i, c, numeric, analytic);
+        worst = std::max(worst, std::abs(numeric - analytic) / unit);
+        ++checked;
       }
-      const double numeric = -(e[0] - e[1]) / (2 * step);
-      const double analytic = c < 2 ? ref.force_n_per_m[i][c] : ref.torque_n[i];
-      const double unit = c < 2 ? scale : scale * ref.length_m[i];
-      if (std::getenv("CLAYDEM_DEBUG") && std::abs(numeric - analytic) / unit > 1e-5)
-        std::printf("platelet %zu coord %d numeric %g analytic %g\n", i, c, numeric, analytic);
-      worst = std::max(worst, std::abs(numeric - analytic) / unit);
-      ++checked;
     }
+    const bool pieces = rule == DoubleLayer::Quadrature::pieces;
+    EXPECT_EQ(checked, 360);
+    EXPECT_LT(worst, 1e-5) << (pieces ? "pieces" : "panels");
+    RecordProperty(pieces ? "worst_gradient_error_pieces" : "worst_gradient_error_panels",
+                   std::to_string(worst));
   }
-  EXPECT_EQ(checked, 360);
-  EXPECT_LT(worst, 1e-5);
-  RecordProperty("worst_gradient_error", std::to_string(worst));
 }
 
 // Without damping the total energy (kinetic plus double layer) is conserved: the interaction
@@ -533,9 +540,11 @@ TEST(DoubleLayerQuadrature, ConvergesToTheIntegralAndItsErrorEstimateIsTheTrueEr
     exact[c] = -(up - exact_pair_energy(w, moved)) / (2.0 * step);
   }
   const double exact_energy = exact_pair_energy(w, ref);
-  auto with_panels = [&](int panels) {
+  auto with_panels = [&](int panels,
+                         DoubleLayer::Quadrature rule = DoubleLayer::Quadrature::panels) {
     DoubleLayer d = *w.double_layer();
     d.panels = panels;
+    d.quadrature = rule;
     w.set_double_layer(d);
     w.platelets() = ref;
     w.refresh_forces();
@@ -563,6 +572,13 @@ TEST(DoubleLayerQuadrature, ConvergesToTheIntegralAndItsErrorEstimateIsTheTrueEr
     EXPECT_LT(err, last) << panels << " panels";
     last = err;
   }
-  std::printf("tilted pair: force error %.3g at 4 panels (estimate %.3g), %.3g at 256\n",
-              true_error, estimate, last);
+  // The pieces: exact along each smooth piece, Gauss only where a window varies.
+  const Vec2 pieces = with_panels(4, DoubleLayer::Quadrature::pieces);
+  const double pieces_error = (pieces - exact).norm() / exact.norm();
+  EXPECT_LT(pieces_error, 1e-7);
+  EXPECT_NEAR(w.double_layer_energy_j_per_m() / exact_energy, 1.0, 1e-9);
+  std::printf(
+      "tilted pair: force error %.3g at 4 panels (estimate %.3g), %.3g at 256, %.3g "
+      "with the pieces\n",
+      true_error, estimate, last, pieces_error);
 }
