@@ -102,7 +102,7 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c,
   }
   if (const DoubleLayer* ddl = w.double_layer()) {
     // Once per stage: the same forces with many more panels (changes nothing in the world).
-    const auto q = w.double_layer_quadrature_error(quadrature_reference_panels(ddl->panels));
+    const auto q = w.double_layer_quadrature_error(quadrature_reference_panels(*ddl));
     r.quadrature_reference_panels = q.reference_panels;
     r.quadrature_stress_error = (q.sigma_yy_pa - q.reference_sigma_yy_pa) / target;
     r.quadrature_force_error = q.force_rms_error_n_per_m / (target * l_mean);
@@ -111,8 +111,8 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c,
   return r;
 }
 
-int quadrature_reference_panels(int panels) {
-  return std::max(256, 16 * panels);
+int quadrature_reference_panels(const DoubleLayer& ddl) {
+  return ddl.quadrature == DoubleLayer::Quadrature::pieces ? 4096 : std::max(256, 16 * ddl.panels);
 }
 
 }  // namespace claydem::dem

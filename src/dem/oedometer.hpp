@@ -52,10 +52,10 @@ struct StageRecord {
   double quadrature_force_error = 0.0, quadrature_torque_error = 0.0;
 };
 
-// The reference of a stage's quadrature-error estimate for a given number of panels: 16 times
-// as many, and at least 256 (converged to about 1 % in the forces of the random assemblies
-// measured; docs/numerics.md).
-int quadrature_reference_panels(int panels);
+// The reference of a stage's quadrature-error estimate: for panels, 16 times as many and at
+// least 256 (converged to about 1 % in the forces of the random assemblies measured); for the
+// pieces, 4096 panels, whose error is below theirs (docs/numerics.md, "Quadrature error").
+int quadrature_reference_panels(const DoubleLayer& ddl);
 
 // Called every check_every steps with the stage so far; returning true stops the stage
 // (recorded as interrupted, not converged).

@@ -154,6 +154,20 @@ ok = len(rows) == 6 and all(r["quadrature_reference_panels"] == "256" and
                                              "quadrature_torque_error")) for r in rows)
 sys.exit(0 if ok else 1)
 PY
+# The exact rule on the same stack: on the theory too, checked against 4096 panels.
+cp -r "$tmp/ok" "$tmp/pieces" && rm -rf "$tmp/pieces/out"
+sed -i 's/^\[contact\]/[double_layer]\nquadrature = "pieces"\n[contact]/' "$tmp/pieces/case.toml"
+"$exe" run "$tmp/pieces" --out "$tmp/pieces/out" -q
+check "pieces run exits 0" test $? -eq 0
+check "pieces stack matches theory" python3 - "$tmp/pieces/out" <<'PY'
+import csv, sys
+e = list(csv.DictReader(open(sys.argv[1] + "/e_logp.csv")))
+t = list(csv.DictReader(open(sys.argv[1] + "/theory.csv")))
+s = list(csv.DictReader(open(sys.argv[1] + "/stages.csv")))
+ok = len(e) == 6 and all(a["converged"] == "true" and abs(float(a["void_ratio"]) / float(b["void_ratio"]) - 1) < 0.005 for a, b in zip(e, t))
+ok = ok and all(r["quadrature_reference_panels"] == "4096" and abs(float(r["quadrature_stress_error"])) < 1e-3 for r in s)
+sys.exit(0 if ok else 1)
+PY
 out=$("$exe" quadrature "$tmp/ok" --out "$tmp/ok/out" --panels 0,4,64 --reference 256)
 check "quadrature exits 0" test $? -eq 0
 check "quadrature tables the panels" contains "$out" "| 64 | "
