@@ -541,6 +541,16 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
       }
       return n;
     };
+    // P_k = prod_{j<k} (1 - W_j), and T_k = W_k V_k + (1 - W_k) T_{k+1}: what shows from the
+    // k-th hit on, for V (or its integral along a piece) given per hit.
+    auto show_through = [](const RayHit* hits, int n, const auto& value, double* p_front,
+                           double* tail) {
+      p_front[0] = 1.0;
+      for (int k = 1; k < n; ++k) p_front[k] = p_front[k - 1] * (1.0 - hits[k - 1].window);
+      tail[n] = 0.0;
+      for (int k = n - 1; k >= 0; --k)
+        tail[k] = hits[k].window * value(k) + (1.0 - hits[k].window) * tail[k + 1];
+    };
     // One sample of the integrand at s with weight w (per unit length of the face: half the
     // rule's weight, for the neighbour samples the same gap from its side).
     auto sample = [&](double s, double w) {
@@ -558,12 +568,8 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
         if (h > ddl.floor_half_gap_m) dpdh[k] = ps.dpressure_dh_pa_per_m;
         if (n > 1 || hits[0].window < 1.0 || energy) v[k] = gap_energy(h);  // for the dW terms
       }
-      // P_k, and T_k = W_k V_k + (1 - W_k) T_{k+1}: what shows from k on (dV/dlambda = -Pi).
-      p_front[0] = 1.0;
-      for (int k = 1; k < n; ++k) p_front[k] = p_front[k - 1] * (1.0 - hits[k - 1].window);
-      tail[n] = 0.0;
-      for (int k = n - 1; k >= 0; --k)
-        tail[k] = hits[k].window * v[k] + (1.0 - hits[k].window) * tail[k + 1];
+      show_through(
+          hits, n, [&](int k) { return v[k]; }, p_front, tail);  // dV/dlambda = -Pi
       if (energy) e_sum += w * tail[0];
       for (int k = 0; k < n; ++k) {
         const RayHit& hk = hits[k];
@@ -719,11 +725,8 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
       }
       // As for a sample, with the integrals for V and Pi; per unit length the weight is 1/2.
       double p_front[kMaxHits], tail[kMaxHits + 1];
-      p_front[0] = 1.0;
-      for (int k = 1; k < n; ++k) p_front[k] = p_front[k - 1] * (1.0 - hits[k - 1].window);
-      tail[n] = 0.0;
-      for (int k = n - 1; k >= 0; --k)
-        tail[k] = hits[k].window * in[k].iv + (1.0 - hits[k].window) * tail[k + 1];
+      show_through(
+          hits, n, [&](int k) { return in[k].iv; }, p_front, tail);
       if (energy) e_sum += 0.5 * tail[0];
       for (int k = 0; k < n; ++k) {
         const RayHit& hk = hits[k];
