@@ -81,8 +81,8 @@ const std::vector<Key>& schema() {
        "law = fit: 'u = EXPR' or 'log10u = EXPR' pieces, 'for kd in [a, b]' (docs/pb.md)"},
       {"double_layer.panels", Kind::integer, "4", 1, 64, false, false, "",
        "panels per face, 4 Gauss points each"},
-      {"double_layer.quadrature", Kind::text, "panels", 0, 0, false, false, "panels|pieces",
-       "panels: fixed Gauss panels; pieces: exact integral per smooth piece of the facing region"},
+      {"double_layer.quadrature", Kind::text, "pieces", 0, 0, false, false, "pieces|panels",
+       "pieces: exact integral per smooth piece of the facing region; panels: fixed Gauss panels"},
       {"double_layer.cutoff_pressure_fraction", Kind::number, "1e-3", 0, 0.1, true, false, "",
        "drop gaps whose pressure is below this fraction of the stage stress"},
       {"double_layer.floor_half_gap_nm", Kind::number, "0.05", 0.01, 1, false, false, "",
@@ -509,7 +509,7 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
     reject_unused(r, "double_layer.fit", "unless law = \"fit\"");
   }
   dl.panels = static_cast<int>(r.number("double_layer.panels", 4));
-  dl.quadrature = r.text("double_layer.quadrature", "panels");
+  dl.quadrature = r.text("double_layer.quadrature", "pieces");
   dl.cutoff_pressure_fraction = r.number("double_layer.cutoff_pressure_fraction", 1e-3);
   dl.floor_half_gap_m = r.number("double_layer.floor_half_gap_nm", 0.05) * 1e-9;
   // contact

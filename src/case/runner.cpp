@@ -439,13 +439,18 @@ std::string report_text(const CaseSpec& spec, const Model& m, const Progress& pr
       force = std::max(force, s.record.quadrature_force_error);
     }
     r += fmt::format(
-        "Double-layer quadrature ({} panels per face; docs/numerics.md, \"Quadrature error\"): "
+        "Double-layer quadrature ({}; docs/numerics.md, \"Quadrature error\"): "
         "against {} panels, its share of sigma_v is off by at most {:.2g} of sigma_v and its "
         "forces on the platelets by {:.2g} of sigma_v x mean length (rms) over the stages; per "
         "stage in stages.csv.{}\n\n",
-        spec.double_layer.panels, pr.stages.front().record.quadrature_reference_panels, stress,
-        force,
-        stress > 0.01 ? " **More than 1 % of the stress: raise `double_layer.panels`.**" : "");
+        spec.double_layer.quadrature == "pieces"
+            ? std::string("exact pieces")
+            : fmt::format("{} panels per face", spec.double_layer.panels),
+        pr.stages.front().record.quadrature_reference_panels, stress, force,
+        stress > 0.01
+            ? " **More than 1 % of the stress: use `double_layer.quadrature = \"pieces\"` "
+              "or more `double_layer.panels`.**"
+            : "");
   }
   for (int k : pictures) r += fmt::format("![stage {0}](config_stage_{0:03d}.png)\n", k);
   r += "\nFiles: `e_logp.csv`, `stages.csv` (every recorded quantity per stage), `theory.csv`, "

@@ -30,7 +30,7 @@ struct DoubleLayerSpec {
   std::string law = "pb";  // pb | pb-direct | weak-overlap | strong-overlap | fit | none
   std::string fit;         // the u-Kd formula for law = fit
   int panels = 4;
-  std::string quadrature = "panels";  // panels | pieces (docs/numerics.md, "Quadrature error")
+  std::string quadrature = "pieces";  // pieces | panels (docs/numerics.md, "Quadrature error")
   double cutoff_pressure_fraction = 1e-3;
   double floor_half_gap_m = 0.05e-9;
 };

@@ -145,27 +145,27 @@ t = list(csv.DictReader(open(sys.argv[1] + "/theory.csv")))
 ok = len(e) == 6 and all(a["converged"] == "true" and abs(float(a["void_ratio"]) / float(b["void_ratio"]) - 1) < 0.005 for a, b in zip(e, t))
 sys.exit(0 if ok else 1)
 PY
-# Each stage's quadrature-error estimate (against 256 panels, the reference for 4).
+# Each stage's quadrature-error estimate (the default pieces, against 4096 panels).
 check "stages.csv has the quadrature estimate" python3 - "$tmp/ok/out" <<'PY'
 import csv, math, sys
 rows = list(csv.DictReader(open(sys.argv[1] + "/stages.csv")))
-ok = len(rows) == 6 and all(r["quadrature_reference_panels"] == "256" and
+ok = len(rows) == 6 and all(r["quadrature_reference_panels"] == "4096" and
     all(math.isfinite(float(r[k])) for k in ("quadrature_stress_error", "quadrature_force_error",
                                              "quadrature_torque_error")) for r in rows)
 sys.exit(0 if ok else 1)
 PY
-# The exact rule on the same stack: on the theory too, checked against 4096 panels.
-cp -r "$tmp/ok" "$tmp/pieces" && rm -rf "$tmp/pieces/out"
-sed -i 's/^\[contact\]/[double_layer]\nquadrature = "pieces"\n[contact]/' "$tmp/pieces/case.toml"
-"$exe" run "$tmp/pieces" --out "$tmp/pieces/out" -q
-check "pieces run exits 0" test $? -eq 0
-check "pieces stack matches theory" python3 - "$tmp/pieces/out" <<'PY'
+# The same stack with the fixed panels: on the theory too, checked against 256 panels.
+cp -r "$tmp/ok" "$tmp/panels" && rm -rf "$tmp/panels/out"
+sed -i 's/^\[contact\]/[double_layer]\nquadrature = "panels"\n[contact]/' "$tmp/panels/case.toml"
+"$exe" run "$tmp/panels" --out "$tmp/panels/out" -q
+check "panels run exits 0" test $? -eq 0
+check "panels stack matches theory" python3 - "$tmp/panels/out" <<'PY'
 import csv, sys
 e = list(csv.DictReader(open(sys.argv[1] + "/e_logp.csv")))
 t = list(csv.DictReader(open(sys.argv[1] + "/theory.csv")))
 s = list(csv.DictReader(open(sys.argv[1] + "/stages.csv")))
 ok = len(e) == 6 and all(a["converged"] == "true" and abs(float(a["void_ratio"]) / float(b["void_ratio"]) - 1) < 0.005 for a, b in zip(e, t))
-ok = ok and all(r["quadrature_reference_panels"] == "4096" and abs(float(r["quadrature_stress_error"])) < 1e-3 for r in s)
+ok = ok and all(r["quadrature_reference_panels"] == "256" and abs(float(r["quadrature_stress_error"])) < 1e-2 for r in s)
 sys.exit(0 if ok else 1)
 PY
 out=$("$exe" quadrature "$tmp/ok" --out "$tmp/ok/out" --panels 0,4,64 --reference 256)
