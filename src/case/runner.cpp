@@ -882,9 +882,6 @@ std::string quadrature_report(const std::vector<CaseSpec>& variants, const std::
     d.cutoff_half_gap_m = cutoff_half_gap_m(v, m, v.stages_pa[stage]);
     const int ddl_panels = ddl->panels;
     const double sigma = w->stress().yy;
-    double l_mean = 0.0;
-    for (double l : w->platelets().length_m)
-      l_mean += l / static_cast<double>(w->platelets().size());
     r += fmt::format(
         "## {}{}\n\nAt the last checkpoint (stage {}, {} platelets, sigma_yy {:.4g} kPa, cutoff "
         "half-gap {:.4g} nm), against {} panels per face:\n\n| panels | double-layer sigma_yy "
@@ -897,11 +894,9 @@ std::string quadrature_report(const std::vector<CaseSpec>& variants, const std::
       d.quadrature =
           p > 0 ? dem::DoubleLayer::Quadrature::panels : dem::DoubleLayer::Quadrature::pieces;
       w->set_double_layer(d);
-      const auto q = w->double_layer_quadrature_error(reference_panels);
+      const auto q = dem::scaled_quadrature_error(*w, reference_panels, sigma);
       r += fmt::format("| {} | {:.2e} | {:.2e} | {:.2e} |\n", p > 0 ? std::to_string(p) : "pieces",
-                       (q.sigma_yy_pa - q.reference_sigma_yy_pa) / sigma,
-                       q.force_rms_error_n_per_m / (sigma * l_mean),
-                       q.torque_rms_error_n / (sigma * l_mean * l_mean));
+                       q.stress, q.force, q.torque);
     }
     r += "\n";
   }

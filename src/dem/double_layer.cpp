@@ -74,10 +74,6 @@ GapEnergy::Point GapEnergy::at(double h) const {
   return p;
 }
 
-double GapEnergy::antiderivative(double h) const {
-  return at(h).u;
-}
-
 double GapEnergy::operator()(double h) const {
   if (h >= cutoff_m_) return 0.0;
   if (h <= floor_m_) return v_.front() - dv_.front() * (floor_m_ - h);

@@ -25,10 +25,9 @@ class GapEnergy {
   GapEnergy(const pb::PressureLaw& law, double floor_half_gap_m, double cutoff_half_gap_m,
             int nodes = 400);
   double operator()(double half_gap_m) const;
-  // U(h) = integral from h to the cutoff of V (J/m): the exact integral of the interpolant
-  // above (so dU/dh = -V to rounding), linear V below the floor, 0 beyond the cutoff.
-  double antiderivative(double half_gap_m) const;
-  // V, U and Pi = -V'/2 of the interpolant at once (one table lookup).
+  // V, U and Pi = -V'/2 of the interpolant at once (one table lookup). U(h) = integral from h
+  // to the cutoff of V (J/m): the exact integral of the interpolant (so dU/dh = -V to
+  // rounding), from the linear V below the floor, 0 beyond the cutoff.
   struct Point {
     double v = 0.0, u = 0.0, pressure_pa = 0.0;
   };

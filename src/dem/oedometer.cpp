@@ -102,13 +102,22 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c,
   }
   if (const DoubleLayer* ddl = w.double_layer()) {
     // Once per stage: the same forces with many more panels (changes nothing in the world).
-    const auto q = w.double_layer_quadrature_error(quadrature_reference_panels(*ddl));
-    r.quadrature_reference_panels = q.reference_panels;
-    r.quadrature_stress_error = (q.sigma_yy_pa - q.reference_sigma_yy_pa) / target;
-    r.quadrature_force_error = q.force_rms_error_n_per_m / (target * l_mean);
-    r.quadrature_torque_error = q.torque_rms_error_n / (target * l_mean * l_mean);
+    r.quadrature_reference_panels = quadrature_reference_panels(*ddl);
+    const auto q = scaled_quadrature_error(w, r.quadrature_reference_panels, target);
+    r.quadrature_stress_error = q.stress;
+    r.quadrature_force_error = q.force;
+    r.quadrature_torque_error = q.torque;
   }
   return r;
+}
+
+ScaledQuadratureError scaled_quadrature_error(const World& w, int reference_panels,
+                                              double sigma_pa) {
+  const auto q = w.double_layer_quadrature_error(reference_panels);
+  const double l_mean = mean_length(w.platelets());
+  return {(q.sigma_yy_pa - q.reference_sigma_yy_pa) / sigma_pa,
+          q.force_rms_error_n_per_m / (sigma_pa * l_mean),
+          q.torque_rms_error_n / (sigma_pa * l_mean * l_mean)};
 }
 
 int quadrature_reference_panels(const DoubleLayer& ddl) {

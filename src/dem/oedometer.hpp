@@ -57,6 +57,15 @@ struct StageRecord {
 // pieces, 4096 panels, whose error is below theirs (docs/numerics.md, "Quadrature error").
 int quadrature_reference_panels(const DoubleLayer& ddl);
 
+// The world's quadrature error at its current state, scaled as a StageRecord holds it: the
+// stress error over sigma_pa, the force and torque errors over sigma_pa L and sigma_pa L^2 with
+// L the platelets' mean length.
+struct ScaledQuadratureError {
+  double stress = 0.0, force = 0.0, torque = 0.0;
+};
+ScaledQuadratureError scaled_quadrature_error(const World& w, int reference_panels,
+                                              double sigma_pa);
+
 // Called every check_every steps with the stage so far; returning true stops the stage
 // (recorded as interrupted, not converged).
 using StageMonitor = std::function<bool(const World&, const StageRecord&)>;
