@@ -1,7 +1,9 @@
 #include "dem/double_layer.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 #include "pb/error.hpp"
 
@@ -16,14 +18,13 @@ GapEnergy::GapEnergy(const pb::PressureLaw& law, double floor, double cutoff, in
                                       0.8611363115940526};
   static constexpr double kWeight[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
                                         0.3478548451374538};
-  log_floor_ = std::log(floor);
-  const double step = (std::log(cutoff) - log_floor_) / (nodes - 1);
-  inv_log_step_ = 1.0 / step;
+  const double log_floor = std::log(floor);
+  const double step = (std::log(cutoff) - log_floor) / (nodes - 1);
   h_.resize(nodes);
   v_.assign(nodes, 0.0);
   dv_.resize(nodes);
   for (int k = 0; k < nodes; ++k) {
-    h_[k] = k == nodes - 1 ? cutoff : std::exp(log_floor_ + k * step);
+    h_[k] = k == nodes - 1 ? cutoff : std::exp(log_floor + k * step);
     dv_[k] = -2.0 * law.pressure_pa(h_[k]);
   }
   // From the cutoff inward, 4-point Gauss-Legendre per interval (relative error ~1e-10 here).
@@ -32,6 +33,16 @@ GapEnergy::GapEnergy(const pb::PressureLaw& law, double floor, double cutoff, in
     double sum = 0.0;
     for (int g = 0; g < 4; ++g) sum += kWeight[g] * law.pressure_pa(mid + half * kNode[g]);
     v_[k] = v_[k + 1] + 2.0 * half * sum;
+  }
+  // The interval search starts from a bucket of the bits of h: 2^kBucketBits buckets per
+  // binade, each narrower than two node steps, so the search below moves by one or two nodes.
+  first_bucket_ = std::bit_cast<std::uint64_t>(floor) >> (52 - kBucketBits);
+  const std::uint64_t last_bucket = std::bit_cast<std::uint64_t>(cutoff) >> (52 - kBucketBits);
+  bucket_start_.resize(last_bucket - first_bucket_ + 1);
+  for (std::uint64_t key = first_bucket_, k = 0; key <= last_bucket; ++key) {
+    const double lower = std::max(floor, std::bit_cast<double>(key << (52 - kBucketBits)));
+    while (k + 2 < h_.size() && h_[k + 1] <= lower) ++k;
+    bucket_start_[key - first_bucket_] = static_cast<int>(k);
   }
   // U at the nodes: the cubic Hermite interpolant of V integrated exactly over each interval.
   u_.assign(nodes, 0.0);
@@ -42,9 +53,9 @@ GapEnergy::GapEnergy(const pb::PressureLaw& law, double floor, double cutoff, in
 }
 
 int GapEnergy::interval(double h) const {
+  // floor < h < cutoff here
   const int last = static_cast<int>(h_.size()) - 2;
-  int k = std::clamp(static_cast<int>((std::log(h) - log_floor_) * inv_log_step_), 0, last);
-  while (k > 0 && h < h_[k]) --k;
+  int k = bucket_start_[(std::bit_cast<std::uint64_t>(h) >> (52 - kBucketBits)) - first_bucket_];
   while (k < last && h > h_[k + 1]) ++k;
   return k;
 }

@@ -9,6 +9,7 @@
 // torques are the exact gradient of that energy, so the interaction conserves energy,
 // momentum and angular momentum. Both platelets of a gap sample it, each with half weight: for
 // parallel plates the two samplings are identical and sum to Pi times the facing length.
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -36,8 +37,11 @@ class GapEnergy {
 
  private:
   int interval(double h) const;
-  double floor_m_, cutoff_m_, log_floor_, inv_log_step_;
+  static constexpr int kBucketBits = 7;
+  double floor_m_, cutoff_m_;
   std::vector<double> h_, v_, dv_, u_;  // nodes, V, dV/dh, U
+  std::uint64_t first_bucket_ = 0;
+  std::vector<int> bucket_start_;  // the interval at the lower edge of each bucket
 };
 
 struct DoubleLayer {

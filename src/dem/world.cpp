@@ -461,6 +461,16 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
     const Vec2 m = sg * na;  // ray direction, away from the face
     const auto& list = sides[side];
     if (list.empty()) continue;
+    // W = S((half - |mu|) / taper) S((|det| - cos_off) / span), and its slopes.
+    auto set_window = [&](RayHit& hit) {
+      const double ze = (hit.half - std::abs(hit.mu)) / std::min(taper, hit.half);
+      const double zi = (std::abs(hit.det) - cos_off) / cos_span;
+      const double we = smoothstep(ze), wi = smoothstep(zi);
+      hit.window = we * wi;
+      hit.d_window_d_mu =
+          -wi * smoothstep_slope(ze) * (hit.mu > 0 ? 1.0 : -1.0) / std::min(taper, hit.half);
+      hit.d_window_d_det = we * smoothstep_slope(zi) * (hit.det > 0 ? 1.0 : -1.0) / cos_span;
+    };
     // The nearest hit beyond lambda_min and within the cutoff, excluding platelet `skip`. A
     // platelet beyond the cutoff would shield only farther ones: no hit then, and no energy.
     auto nearest = [&](const Vec2& x, double s, double lambda_min, long skip) {
@@ -477,16 +487,7 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
           hit = {c.b, c.cb, c.ub, c.half, lambda, mu, det};
         }
       }
-      if (hit.b >= 0) {
-        // W = S((half - |mu|) / taper) S((|det| - cos_off) / span), and its slopes.
-        const double ze = (hit.half - std::abs(hit.mu)) / std::min(taper, hit.half);
-        const double zi = (std::abs(hit.det) - cos_off) / cos_span;
-        const double we = smoothstep(ze), wi = smoothstep(zi);
-        hit.window = we * wi;
-        hit.d_window_d_mu =
-            -wi * smoothstep_slope(ze) * (hit.mu > 0 ? 1.0 : -1.0) / std::min(taper, hit.half);
-        hit.d_window_d_det = we * smoothstep_slope(zi) * (hit.det > 0 ? 1.0 : -1.0) / cos_span;
-      }
+      if (hit.b >= 0) set_window(hit);
       return hit;
     };
     // The force, torques, virial and stiffness of one gap sample hit by the ray, with its
@@ -552,11 +553,7 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
     };
     // One sample of the integrand at s with weight w (per unit length of the face: half the
     // rule's weight, for the neighbour samples the same gap from its side).
-    auto sample = [&](double s, double w) {
-      const Vec2 x = ca + s * ua;
-      RayHit hits[kMaxHits];
-      const int n = chain(x, s, hits);
-      if (n == 0) return;
+    auto sample_hits = [&](const RayHit* hits, int n, double s, double w) {
       double pressure[kMaxHits], v[kMaxHits], dpdh[kMaxHits], p_front[kMaxHits], tail[kMaxHits + 1];
       for (int k = 0; k < n; ++k) {
         pressure[k] = v[k] = dpdh[k] = 0.0;
@@ -579,6 +576,11 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
         apply(hk, s, hk.mu, coef_l, coef_w, coef_l * s, coef_l * hk.lambda, coef_l * hk.mu,
               std::abs(dpdh[k]) * w * wk);
       }
+    };
+    auto sample = [&](double s, double w) {
+      RayHit hits[kMaxHits];
+      const int n = chain(ca + s * ua, s, hits);
+      if (n > 0) sample_hits(hits, n, s, w);
     };
     if (quadrature == DoubleLayer::Quadrature::panels) {
       for (int q = 0; q < panels; ++q) {
@@ -606,7 +608,7 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
     };
     thread_local std::vector<Span> pending;  // fully-on spans not yet below the bound
     thread_local std::vector<Span> covered;  // their union once below it (sorted, disjoint)
-    thread_local std::vector<std::array<double, 2>> lines;  // (l0, l1) of the visible ones
+    thread_local std::vector<std::array<double, 4>> lines;  // l0, l1 and the span of the visible
     pending.clear();
     covered.clear();
     lines.clear();
@@ -657,10 +659,17 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
         add_cut(-l0 / l1);
         add_cut((lambda_max - l0) / l1);
       }
+      // A crossing matters only where both lines face a (within both spans), in front of the
+      // face and within the cutoff.
       for (const auto& other : lines) {
-        if (other[1] != l1) add_cut((l0 - other[0]) / (other[1] - l1));
+        if (other[1] == l1) continue;
+        const double sx = (l0 - other[0]) / (other[1] - l1), lx = l0 + l1 * sx;
+        if (sx > std::max(span_lo, other[2]) && sx < std::min(span_hi, other[3]) && lx > 0.0 &&
+            lx < lambda_max) {
+          add_cut(sx);
+        }
       }
-      lines.push_back({l0, l1});
+      lines.push_back({l0, l1, span_lo, span_hi});
     }
     cuts.push_back(s_min);
     cuts.push_back(s_max);
@@ -679,11 +688,25 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
       if (varies) {
         // Two 4-point Gauss panels: the window is a quintic in s there. (One panel left the
         // forces 5e-5 of the largest away from the energy's gradient in the random-assembly
-        // test, from the pieces' moving ends; two, below 1e-5.)
+        // test, from the pieces' moving ends; two, below 1e-5.) The hits are the same along
+        // the piece, each with its lambda and mu linear in s: no search per sample.
+        double l1[kMaxHits], m1[kMaxHits];
+        for (int k = 0; k < n; ++k) {
+          l1[k] = -cross(ua, hits[k].ub) / hits[k].det;
+          m1[k] = -cross(ua, m) / hits[k].det;
+        }
+        RayHit at_s[kMaxHits];
         for (int u = 0; u < 2; ++u) {
           const double sub = 0.5 * len, c0 = s0 + sub * (u + 0.5);
           for (int g = 0; g < 4; ++g) {
-            sample(c0 + 0.5 * sub * kNode[g], 0.5 * 0.5 * sub * kWeight[g]);
+            const double s = c0 + 0.5 * sub * kNode[g];
+            for (int k = 0; k < n; ++k) {
+              at_s[k] = hits[k];
+              at_s[k].lambda += l1[k] * (s - sm);
+              at_s[k].mu += m1[k] * (s - sm);
+              set_window(at_s[k]);
+            }
+            sample_hits(at_s, n, s, 0.5 * 0.5 * sub * kWeight[g]);
           }
         }
         continue;

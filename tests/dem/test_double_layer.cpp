@@ -351,8 +351,8 @@ TEST(DoubleLayerEnergy, ForcesAreTheGradientOfTheEnergy) {
     const bool pieces = rule == DoubleLayer::Quadrature::pieces;
     EXPECT_EQ(checked, 360);
     EXPECT_LT(worst, 1e-5) << (pieces ? "pieces" : "panels");
-    RecordProperty(pieces ? "worst_gradient_error_pieces" : "worst_gradient_error_panels",
-                   std::to_string(worst));
+    std::printf("%s: worst gradient error %.3g of the largest force\n",
+                pieces ? "pieces" : "panels", worst);
   }
 }
 
