@@ -421,6 +421,7 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
   const Vec2 na(-ua.y(), ua.x());
   const double la = p_.length_m[a], panel = la / panels;
   const double lambda_max = thickness_m_ + 2.0 * ddl.cutoff_half_gap_m;
+  const double lambda_floor = thickness_m_ + 2.0 * ddl.floor_half_gap_m;
   // Candidates on each side of a, with the span of a's axis they cover and a lower bound on
   // their distance from a's line (at one of their ends), sorted by that bound: a ray stops
   // searching once the bound exceeds the nearest hit so far.
@@ -658,6 +659,7 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
       if (l1 != 0.0) {
         add_cut(-l0 / l1);
         add_cut((lambda_max - l0) / l1);
+        add_cut((lambda_floor - l0) / l1);  // Pi is held below the floor: a kink in Pi
       }
       // A crossing matters only where both lines face a (within both spans), in front of the
       // face and within the cutoff.
@@ -686,28 +688,32 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
         varies = varies || std::abs(hits[k].mu) > hits[k].half - std::min(taper, hits[k].half);
       }
       if (varies) {
-        // Two 4-point Gauss panels: the window is a quintic in s there. (One panel left the
-        // forces 5e-5 of the largest away from the energy's gradient in the random-assembly
-        // test, from the pieces' moving ends; two, below 1e-5.) The hits are the same along
-        // the piece, each with its lambda and mu linear in s: no search per sample.
+        // 6-point Gauss (exact to degree 11): the window is a quintic in s there, times a
+        // smooth V. (4 points left the forces 5e-5 of the largest away from the energy's
+        // gradient in the random-assembly test, from the pieces' moving ends; 6, 4e-8.) The
+        // hits are the same along the piece, each with its lambda and mu linear in s: no
+        // search per sample.
         double l1[kMaxHits], m1[kMaxHits];
         for (int k = 0; k < n; ++k) {
           l1[k] = -cross(ua, hits[k].ub) / hits[k].det;
           m1[k] = -cross(ua, m) / hits[k].det;
         }
+        static constexpr double kNode6[6] = {-0.9324695142031521, -0.6612093864662645,
+                                             -0.2386191860831969, 0.2386191860831969,
+                                             0.6612093864662645,  0.9324695142031521};
+        static constexpr double kWeight6[6] = {0.1713244923791704, 0.3607615730481386,
+                                               0.4679139345726910, 0.4679139345726910,
+                                               0.3607615730481386, 0.1713244923791704};
         RayHit at_s[kMaxHits];
-        for (int u = 0; u < 2; ++u) {
-          const double sub = 0.5 * len, c0 = s0 + sub * (u + 0.5);
-          for (int g = 0; g < 4; ++g) {
-            const double s = c0 + 0.5 * sub * kNode[g];
-            for (int k = 0; k < n; ++k) {
-              at_s[k] = hits[k];
-              at_s[k].lambda += l1[k] * (s - sm);
-              at_s[k].mu += m1[k] * (s - sm);
-              set_window(at_s[k]);
-            }
-            sample_hits(at_s, n, s, 0.5 * 0.5 * sub * kWeight[g]);
+        for (int g = 0; g < 6; ++g) {
+          const double sigma = 0.5 * len * kNode6[g];
+          for (int k = 0; k < n; ++k) {
+            at_s[k] = hits[k];
+            at_s[k].lambda += l1[k] * sigma;
+            at_s[k].mu += m1[k] * sigma;
+            set_window(at_s[k]);
           }
+          sample_hits(at_s, n, sm + sigma, 0.5 * 0.5 * len * kWeight6[g]);
         }
         continue;
       }
