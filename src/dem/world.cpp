@@ -397,6 +397,7 @@ struct RayHit {
   long b = -1;
   Vec2 cb, ub;
   double half = 0.0, lambda = 0.0, mu = 0.0, det = 0.0;
+  double l1 = 0.0, m1 = 0.0;  // d lambda / ds and d mu / ds along a's face
   double window = 0.0, d_window_d_mu = 0.0, d_window_d_det = 0.0;
 };
 
@@ -424,11 +425,13 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
   const double lambda_floor = thickness_m_ + 2.0 * ddl.floor_half_gap_m;
   // Candidates on each side of a, with the span of a's axis they cover and a lower bound on
   // their distance from a's line (at one of their ends), sorted by that bound: a ray stops
-  // searching once the bound exceeds the nearest hit so far.
+  // searching once the bound exceeds the nearest hit so far. The ray from c_a + s u_a along
+  // m = side n_a meets b's axis at lambda = l0 + l1 s, mu = m0 + m1 s, with det = m x u_b.
   struct Candidate {
     long b;
     Vec2 cb, ub;
     double half, s_lo, s_hi, d_lo;
+    double det, l0, l1, m0, m1;
   };
   thread_local std::vector<Candidate> sides[2];
   sides[0].clear();
@@ -448,8 +451,14 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
     const double d_lo = crosses ? 0.0 : std::min(std::abs(d1), std::abs(d2));
     // Every ray meets b beyond the cutoff: b adds nothing, and what it shields is farther.
     if (d_lo >= lambda_max) continue;
-    if (d1 < 0 || d2 < 0) sides[0].push_back({b, cb, ub, half, s_lo, s_hi, d_lo});
-    if (d1 > 0 || d2 > 0) sides[1].push_back({b, cb, ub, half, s_lo, s_hi, d_lo});
+    auto add = [&](int side) {
+      const Vec2 m = (side == 0 ? -1.0 : 1.0) * na, r0 = cb - ca;
+      const double det = cross(m, ub);
+      sides[side].push_back({b, cb, ub, half, s_lo, s_hi, d_lo, det, cross(r0, ub) / det,
+                             -cross(ua, ub) / det, cross(r0, m) / det, -cross(ua, m) / det});
+    };
+    if (d1 < 0 || d2 < 0) add(0);
+    if (d1 > 0 || d2 > 0) add(1);
   }
   for (auto& list : sides) {
     std::sort(list.begin(), list.end(), [](const Candidate& x, const Candidate& y) {
@@ -474,19 +483,24 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
     };
     // The nearest hit beyond lambda_min and within the cutoff, excluding platelet `skip`. A
     // platelet beyond the cutoff would shield only farther ones: no hit then, and no energy.
-    auto nearest = [&](const Vec2& x, double s, double lambda_min, long skip) {
+    auto nearest = [&](double s, double lambda_min, long skip) {
       RayHit hit;
       double best = lambda_max;
+      const Candidate* found = nullptr;
       for (const auto& c : list) {
         if (c.d_lo >= best) break;
         if (c.b == skip || s < c.s_lo || s > c.s_hi) continue;
-        const double det = cross(m, c.ub);
-        const Vec2 r = c.cb - x;
-        const double lambda = cross(r, c.ub) / det, mu = cross(r, m) / det;
-        if (lambda > lambda_min && lambda < best && std::abs(mu) < c.half) {
+        const double lambda = c.l0 + c.l1 * s;
+        if (lambda > lambda_min && lambda < best && std::abs(c.m0 + c.m1 * s) < c.half) {
           best = lambda;
-          hit = {c.b, c.cb, c.ub, c.half, lambda, mu, det};
+          found = &c;
         }
+      }
+      if (found) {
+        const Candidate& c = *found;
+        hit = {c.b, c.cb, c.ub, c.half, best, c.m0 + c.m1 * s, c.det};
+        hit.l1 = c.l1;
+        hit.m1 = c.m1;
       }
       if (hit.b >= 0) set_window(hit);
       return hit;
@@ -529,12 +543,12 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
     // wherever a window fades, a platelet ends or two lines cross (with only the nearest two,
     // a third popped in where the second ended behind a fading first).
     constexpr int kMaxHits = 8;
-    auto chain = [&](const Vec2& x, double s, RayHit* hits) {
+    auto chain = [&](double s, RayHit* hits) {
       int n = 0;
       double lambda_min = 0.0;
       long skip = -1;
       while (n < kMaxHits) {
-        hits[n] = nearest(x, s, lambda_min, skip);
+        hits[n] = nearest(s, lambda_min, skip);
         if (hits[n].b < 0) break;
         lambda_min = hits[n].lambda;
         skip = hits[n].b;
@@ -580,7 +594,7 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
     };
     auto sample = [&](double s, double w) {
       RayHit hits[kMaxHits];
-      const int n = chain(ca + s * ua, s, hits);
+      const int n = chain(s, hits);
       if (n > 0) sample_hits(hits, n, s, w);
     };
     if (quadrature == DoubleLayer::Quadrature::panels) {
@@ -637,10 +651,7 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
           ++k;
         }
       }
-      const double det = cross(m, c.ub);
-      const Vec2 r0 = c.cb - ca;
-      const double l0 = cross(r0, c.ub) / det, l1 = -cross(ua, c.ub) / det;
-      const double m0 = cross(r0, m) / det, m1 = -cross(ua, m) / det;
+      const double det = c.det, l0 = c.l0, l1 = c.l1, m0 = c.m0, m1 = c.m1;
       const double te = std::min(taper, c.half);
       const double span_lo = std::max(c.s_lo, s_min), span_hi = std::min(c.s_hi, s_max);
       bool hidden = false;
@@ -679,9 +690,8 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
     for (size_t piece = 0; piece + 1 < cuts.size(); ++piece) {
       const double s0 = cuts[piece], s1 = cuts[piece + 1], len = s1 - s0, sm = 0.5 * (s0 + s1);
       if (!(len > 0.0)) continue;
-      const Vec2 xm = ca + sm * ua;
       RayHit hits[kMaxHits];
-      const int n = chain(xm, sm, hits);
+      const int n = chain(sm, hits);
       if (n == 0) continue;
       bool varies = false;  // a window varies along the piece (it spans t/2 of the hit platelet)
       for (int k = 0; k < n; ++k) {
@@ -693,11 +703,6 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
         // gradient in the random-assembly test, from the pieces' moving ends; 6, 4e-8.) The
         // hits are the same along the piece, each with its lambda and mu linear in s: no
         // search per sample.
-        double l1[kMaxHits], m1[kMaxHits];
-        for (int k = 0; k < n; ++k) {
-          l1[k] = -cross(ua, hits[k].ub) / hits[k].det;
-          m1[k] = -cross(ua, m) / hits[k].det;
-        }
         static constexpr double kNode6[6] = {-0.9324695142031521, -0.6612093864662645,
                                              -0.2386191860831969, 0.2386191860831969,
                                              0.6612093864662645,  0.9324695142031521};
@@ -709,8 +714,8 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
           const double sigma = 0.5 * len * kNode6[g];
           for (int k = 0; k < n; ++k) {
             at_s[k] = hits[k];
-            at_s[k].lambda += l1[k] * sigma;
-            at_s[k].mu += m1[k] * sigma;
+            at_s[k].lambda += hits[k].l1 * sigma;
+            at_s[k].mu += hits[k].m1 * sigma;
             set_window(at_s[k]);
           }
           sample_hits(at_s, n, sm + sigma, 0.5 * 0.5 * len * kWeight6[g]);
@@ -722,14 +727,12 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
       // (U0 - U1) / k, (V0 - V1) / (2 k) and (IV - len (V0 + V1) / 2) / (2 k), k = dh/ds.
       // Where V hardly changes along the piece those differences lose digits: Gauss there.
       struct Integrals {
-        double iv = 0.0, j0 = 0.0, j1 = 0.0, stiff = 0.0, l1 = 0.0, m1 = 0.0;
+        double iv = 0.0, j0 = 0.0, j1 = 0.0, stiff = 0.0;
       } in[kMaxHits];
       for (int k = 0; k < n; ++k) {
         const RayHit& hk = hits[k];
         Integrals& q = in[k];
-        q.l1 = -cross(ua, hk.ub) / hk.det;
-        q.m1 = -cross(ua, m) / hk.det;
-        const double hm = 0.5 * (hk.lambda - thickness_m_), kh = 0.5 * q.l1;
+        const double hm = 0.5 * (hk.lambda - thickness_m_), kh = 0.5 * hk.l1;
         const double h0 = hm - 0.5 * len * kh, h1 = hm + 0.5 * len * kh;
         const GapEnergy::Point e0 = gap_energy.at(h0), e1 = gap_energy.at(h1);
         if (!(std::abs(e0.v - e1.v) > 0.05 * std::max(std::abs(e0.v), std::abs(e1.v)))) {
@@ -763,8 +766,8 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
         const double coef_w = 0.5 * p_front[k] * (q.iv - tail[k + 1]);
         const double cl0 = -0.5 * wk * q.j0, cl1 = -0.5 * wk * q.j1;
         if (cl0 == 0.0 && cl1 == 0.0 && coef_w == 0.0) continue;
-        apply(hk, sm, hk.mu, cl0, coef_w, cl0 * sm + cl1, cl0 * hk.lambda + cl1 * q.l1,
-              cl0 * hk.mu + cl1 * q.m1, 0.5 * wk * q.stiff);
+        apply(hk, sm, hk.mu, cl0, coef_w, cl0 * sm + cl1, cl0 * hk.lambda + cl1 * hk.l1,
+              cl0 * hk.mu + cl1 * hk.m1, 0.5 * wk * q.stiff);
       }
     }
   }
