@@ -393,12 +393,14 @@ namespace {
 // b's axis at x + lambda m = c_b + mu u_b; det = m x u_b (|det| = |cos| of the inclination).
 // The gradients of lambda, mu and det with respect to c_b (those with respect to c_a are the
 // negatives), theta_a and theta_b are closed forms of these (docs/dem.md, "Double layer").
+// Only b is initialised (-1: no hit); the rest is set with a hit (arrays of these are made
+// per sample and piece, and zeroing them cost 2 % of the double layer).
 struct RayHit {
   long b = -1;
   Vec2 cb, ub;
-  double half = 0.0, lambda = 0.0, mu = 0.0, det = 0.0;
-  double l1 = 0.0, m1 = 0.0;  // d lambda / ds and d mu / ds along a's face
-  double window = 0.0, d_window_d_mu = 0.0, d_window_d_det = 0.0;
+  double half, lambda, mu, det;
+  double l1, m1;  // d lambda / ds and d mu / ds along a's face
+  double window, d_window_d_mu, d_window_d_det;
 };
 
 struct Gradient {  // of a scalar with respect to c_b, theta_a, theta_b
@@ -498,9 +500,7 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
       }
       if (found) {
         const Candidate& c = *found;
-        hit = {c.b, c.cb, c.ub, c.half, best, c.m0 + c.m1 * s, c.det};
-        hit.l1 = c.l1;
-        hit.m1 = c.m1;
+        hit = {c.b, c.cb, c.ub, c.half, best, c.m0 + c.m1 * s, c.det, c.l1, c.m1, 0.0, 0.0, 0.0};
       }
       if (hit.b >= 0) set_window(hit);
       return hit;
