@@ -20,6 +20,11 @@ struct StressServo {
   double integral_per_s2 = 0.0;
   double max_strain_rate_per_s = 1.0;
   double integral_error_s = 0.0;  // controller state (checkpointed)
+  // The sample's measured stiffness, -d(sigma_yy / target)/d(strain), from the stress change
+  // that followed each large enough strain step; it caps the gain so that one step's strain
+  // corrects at most half the error (docs/numerics.md, "Stress servo"). Checkpointed.
+  double stiffness = 0.0;
+  double last_sigma_yy_pa = 0.0, last_strain = 0.0;
   // Returns the strain rate for the next step from the current sigma_yy.
   double update(double sigma_yy_pa, double dt_s);
 };

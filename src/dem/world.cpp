@@ -920,7 +920,9 @@ double World::unbalanced_force_ratio() const {
 
 // ---- checkpoints ------------------------------------------------------------------------
 namespace {
-constexpr char kMagic[16] = "claydem-ckpt-v3";
+constexpr char kMagic[16] = "claydem-ckpt-v4";
+// Version 3 (before the servo's stiffness estimate) is still read: its servo starts afresh.
+constexpr char kMagicV3[16] = "claydem-ckpt-v3";
 
 using io::get;
 using io::put;
@@ -930,13 +932,18 @@ using Reader = io::BinaryReader;
 
 // The one list of what a checkpoint holds, for writing and reading alike.
 template <class Archive>
-void World::serialize_state(Archive& ar) {
+void World::serialize_state(Archive& ar, int version) {
   ar.value(step_);
   ar.value(time_s_);
   ar.value(dt_);
   ar.value(cell_);
   ar.value(control_);
-  ar.value(servo_);
+  // The servo's first five fields, as version 3 wrote the whole struct; the rest below.
+  ar.value(servo_.target_sigma_yy_pa);
+  ar.value(servo_.proportional_per_s);
+  ar.value(servo_.integral_per_s2);
+  ar.value(servo_.max_strain_rate_per_s);
+  ar.value(servo_.integral_error_s);
   ar.array(p_.position_m);
   ar.array(p_.angle_rad);
   ar.array(p_.length_m);
@@ -966,6 +973,11 @@ void World::serialize_state(Archive& ar) {
   ar.value(contact_virial_yy_);
   ar.value(ddl_virial_yy_);
   ar.value(ddl_stiffness_over_mass_);
+  if (version >= 4) {
+    ar.value(servo_.stiffness);
+    ar.value(servo_.last_sigma_yy_pa);
+    ar.value(servo_.last_strain);
+  }
 }
 
 void World::save_checkpoint(const std::string& path) const {
@@ -995,11 +1007,13 @@ void World::load_checkpoint(const std::string& path) {
   if (!in) throw InputError(fmt::format("{}: cannot open the checkpoint", path));
   char magic[16] = {};
   in.read(magic, sizeof magic);
-  if (std::string(magic, 15) != std::string(kMagic, 15)) {
-    throw InputError(fmt::format("{}: not a claydem checkpoint (version 3)", path));
+  const bool v3 = std::string(magic, 15) == std::string(kMagicV3, 15);
+  if (!v3 && std::string(magic, 15) != std::string(kMagic, 15)) {
+    throw InputError(fmt::format("{}: not a claydem checkpoint (version 3 or 4)", path));
   }
   Reader reader{in};
-  serialize_state(reader);
+  servo_ = StressServo{};
+  serialize_state(reader, v3 ? 3 : 4);
   candidates_build_ = -1;  // rebuilt from the loaded list's reference state
   std::uint64_t n = 0;
   get(in, n);

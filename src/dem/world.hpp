@@ -150,7 +150,7 @@ class World {
  private:
   void compute_forces();
   template <class Archive>
-  void serialize_state(Archive& ar);  // everything a checkpoint holds
+  void serialize_state(Archive& ar, int version = 4);  // everything a checkpoint holds
   void update_time_step();
   void add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrature,
                         std::vector<Vec2>& force, std::vector<double>& torque, double& vxx,

@@ -3,10 +3,12 @@
 // parallel stack, and bit-identical restarts.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <random>
+#include <vector>
 
 #include "dem/generation.hpp"
 #include "dem/world.hpp"
@@ -177,6 +179,44 @@ World parallel_stack(int rows, double gap_fraction, ContactLaw law, Numerics num
   return World(p, cell, kT, kRho, law, num);
 }
 }  // namespace
+
+// The servo on a sample that answers a strain step at once, sigma -> sigma - M T strain (the
+// affine response of a stiff, contact-bound sample, where M = 2200 was measured in the
+// quickstart's last stage). With the nominal gain one full-rate step overshoots by three times
+// the error: the loop flipped between +-servo_band every step for 45000 steps. With the gain
+// capped by the measured stiffness the error falls by exactly one half each step, the
+// discrete loop's closed form for a gain of 0.5 / (M dt).
+TEST(StressServo, StiffSampleConvergesInsteadOfFlipping) {
+  const double target = 1.6e5, dt = 1e-12, m = 2200.0;
+  for (bool capped : {false, true}) {
+    StressServo servo;
+    servo.target_sigma_yy_pa = target;
+    servo.max_strain_rate_per_s = 3.0 / (m * dt) * 0.05;  // full rate at servo_band 0.05
+    servo.proportional_per_s = servo.max_strain_rate_per_s / 0.05;
+    double sigma = 0.9 * target;  // 10 % below: full rate at first
+    std::vector<double> error;
+    for (int n = 0; n < 80; ++n) {
+      // Uncapped: the servo's law before the stiffness estimate, to show the test's sample
+      // does flip without it.
+      const double rate =
+          capped ? servo.update(sigma, dt)
+                 : std::clamp(-servo.proportional_per_s * (target - sigma) / target,
+                              -servo.max_strain_rate_per_s, servo.max_strain_rate_per_s);
+      sigma -= m * target * rate * dt;
+      error.push_back(sigma / target - 1.0);
+    }
+    if (!capped) {
+      // A limit cycle at the clamp: |error| stays at the band's size, its sign flipping.
+      EXPECT_GT(std::abs(error.back()), 0.04);
+      EXPECT_LT(error[error.size() - 1] * error[error.size() - 2], 0.0);
+    } else {
+      EXPECT_LT(std::abs(error.back()), 1e-12);
+      // (From the third step, once the first full-rate step has been measured, until the
+      // error nears the rounding of sigma.)
+      for (size_t n = 2; n < 25; ++n) EXPECT_NEAR(error[n + 1] / error[n], 0.5, 1e-6) << n;
+    }
+  }
+}
 
 // A parallel stack compressed by the servo reaches the target stress within 0.1 %, and its
 // height is the elastic one: each platelet pair carries sigma W / 2 on two springs.
