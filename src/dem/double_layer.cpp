@@ -35,7 +35,9 @@ GapEnergy::GapEnergy(const pb::PressureLaw& law, double floor, double cutoff, in
     v_[k] = v_[k + 1] + 2.0 * half * sum;
   }
   // The interval search starts from a bucket of the bits of h: 2^kBucketBits buckets per
-  // binade, each narrower than two node steps, so the search below moves by one or two nodes.
+  // binade (0.8 % of h at most), narrower than a node step for the usual range (a 600-fold
+  // one gives 1.6 % steps), so the search below moves by a node or two; it stays correct, if
+  // slower, for narrower ranges.
   first_bucket_ = std::bit_cast<std::uint64_t>(floor) >> (52 - kBucketBits);
   const std::uint64_t last_bucket = std::bit_cast<std::uint64_t>(cutoff) >> (52 - kBucketBits);
   bucket_start_.resize(last_bucket - first_bucket_ + 1);
