@@ -501,8 +501,8 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
       if (found) {
         const Candidate& c = *found;
         hit = {c.b, c.cb, c.ub, c.half, best, c.m0 + c.m1 * s, c.det, c.l1, c.m1, 0.0, 0.0, 0.0};
+        set_window(hit);
       }
-      if (hit.b >= 0) set_window(hit);
       return hit;
     };
     // The force, torques, virial and stiffness of one gap sample hit by the ray, with its
