@@ -1,26 +1,31 @@
 #!/usr/bin/env bash
-# The double-layer scene, best of R interleaved rounds of: the exact pieces, the benchmark's 2
-# panels, and contact only (the double layer off), on one core (the last one) and one thread.
+# The double-layer scene, best of R interleaved rounds of: the exact pieces and the benchmark's
+# 2 panels, each held between evaluations (multiple time steps, the default) and evaluated every
+# step, and contact only (the double layer off); on one core (the last one) and one thread.
 # Usage: bench/run_ddl.sh [CLAYDEM] [PLATELETS] [ROUNDS]
 set -euo pipefail
 exe=${1:-build/claydem}
 n=${2:-1000}
 rounds=${3:-5}
 core=$(($(nproc) - 1))
-declare -A best=([pieces]=0 [panels]=0 [off]=0)
+variants=(pieces panels pieces_every_step panels_every_step off)
+declare -A best
+for q in "${variants[@]}"; do best[$q]=0; done
 for ((r = 0; r < rounds; ++r)); do
-  for q in pieces panels off; do
-    if [ "$q" = off ]; then
-      args=(--double-layer off --steps 2000)
-    else
-      args=(--quadrature "$q" --steps 400)
-    fi
+  for q in "${variants[@]}"; do
+    case $q in
+      off) args=(--double-layer off --steps 4000) ;;
+      *_every_step) args=(--quadrature "${q%_every_step}" --max-interval 1 --steps 400) ;;
+      *) args=(--quadrature "$q" --steps 2000) ;;
+    esac
     v=$(taskset -c "$core" "$exe" bench ddl --platelets "$n" --threads 1 "${args[@]}" |
       sed -n 's/^platelet_steps_per_s=//p')
     best[$q]=$(awk -v a="${best[$q]}" -v b="$v" 'BEGIN { print (b > a ? b : a) }')
   done
 done
-echo "platelets=$n rounds=$rounds best platelet-steps/s: pieces=${best[pieces]}" \
-  "panels=${best[panels]} contact_only=${best[off]}"
-awk -v p="${best[pieces]}" -v q="${best[panels]}" -v c="${best[off]}" \
-  'BEGIN { printf "cost over contact only: pieces %.0fx, panels %.0fx\n", c / p, c / q }'
+echo "platelets=$n rounds=$rounds best platelet-steps/s:"
+for q in "${variants[@]}"; do echo "  $q=${best[$q]}"; done
+for q in pieces panels pieces_every_step panels_every_step; do
+  awk -v q="$q" -v p="${best[$q]}" -v c="${best[off]}" \
+    'BEGIN { printf "cost over contact only: %s %.1fx\n", q, c / p }'
+done

@@ -16,6 +16,7 @@ namespace {
 void report(dem::World& world, const char* scene, int n, long steps, int threads, long warmup) {
   world.run(warmup);  // untimed: the lattice's initial tilts relax first
   const long builds0 = world.neighbors().builds;
+  const long evaluations0 = world.double_layer_evaluations();
   const auto start = std::chrono::steady_clock::now();
   world.run(steps);
   const double seconds =
@@ -27,6 +28,13 @@ void report(dem::World& world, const char* scene, int n, long steps, int threads
              world.neighbors().pairs.size(), world.neighbors().builds - builds0);
   fmt::print("pair-loop candidates {}, double-layer candidate entries {}\n",
              world.contact_candidate_pairs(), world.double_layer_candidate_entries());
+  if (world.double_layer() != nullptr) {
+    // Evaluations count platelets: steps x platelets over them is the mean hold.
+    fmt::print("double layer held {:.3g} steps on average, at most {} now\n",
+               static_cast<double>(steps) * n /
+                   static_cast<double>(world.double_layer_evaluations() - evaluations0),
+               world.double_layer_interval());
+  }
   fmt::print("wall {:.4f} s\n", seconds);
   fmt::print("platelet_steps_per_s={:.6g}\n", rate);
 }
@@ -68,14 +76,21 @@ void add_bench_command(CLI::App& app) {
   ddl->add_option("--quadrature", *rule, "the double layer's quadrature: panels or pieces")
       ->check(CLI::IsMember({"panels", "pieces"}))
       ->capture_default_str();
+  auto interval = std::make_shared<int>(32);  // as a case's numerics.double_layer_max_interval
+  ddl->add_option("--max-interval", *interval,
+                  "multiple time steps: hold the double layer for up to this many steps "
+                  "(within its stability limit; 1: every step)")
+      ->capture_default_str();
   ddl->callback([=] {
+    if (*interval < 1) throw InputError("--max-interval must be at least 1");
     if (*dn < 32) throw InputError("--platelets must be at least 32");
     if (*dsteps < 1) throw InputError("--steps must be at least 1");
     if (*dthreads < 1) throw InputError("--threads must be at least 1");
     if (*dwarm < 0) throw InputError("--warmup must be at least 0");
     auto world = dem::ddl_benchmark_scene(*dn, *dthreads, *with == "on", 1,
                                           *rule == "pieces" ? dem::DoubleLayer::Quadrature::pieces
-                                                            : dem::DoubleLayer::Quadrature::panels);
+                                                            : dem::DoubleLayer::Quadrature::panels,
+                                          *interval);
     report(*world, *with == "on" ? "ddl" : "ddl scene, contact only", *dn, *dsteps, *dthreads,
            *dwarm);
   });

@@ -255,6 +255,7 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
                 : s.numerics.damping == "viscous" ? Damping::viscous
                                                   : Damping::none;
   num.damping_coefficient = s.numerics.damping_coefficient;
+  num.double_layer_max_interval = s.numerics.double_layer_max_interval;
   num.threads = threads;
   auto w =
       std::make_unique<World>(std::move(p), cell, t, s.clay.solid_density_kg_per_m3, contact, num);

@@ -592,10 +592,16 @@ Outcome run_variant(const VariantRun& v) {
       write_tables();
       log.line(fmt::format(
           "stage {}/{} {}: sigma_v {:.4g} kPa, e {:.4g} (theory {:.4g}), K0 {:.3f}, Z {:.2f}, "
-          "contact share {:.3f}, {} steps, {:.1f} s{}",
+          "contact share {:.3f}, {} steps, {:.1f} s{}{}",
           k + 1, n_stages, r.converged ? "converged" : "NOT converged (budget spent)",
           r.sigma_v_pa / 1e3, r.void_ratio, m.theory[k].void_ratio, r.sigma_h_pa / r.sigma_v_pa,
           r.coordination, r.contact_share, r.steps, sr.wall_s,
+          spec.numerics.double_layer_max_interval > 1 && r.double_layer_evaluations > 0
+              ? fmt::format("; double layer held {:.3g} steps on average",
+                            static_cast<double>(r.steps) *
+                                static_cast<double>(w->platelets().size()) /
+                                static_cast<double>(r.double_layer_evaluations))
+              : "",
           r.quadrature_reference_panels > 0
               ? fmt::format("; double-layer quadrature error {:.2g} of sigma_v, forces {:.2g}",
                             r.quadrature_stress_error, r.quadrature_force_error)

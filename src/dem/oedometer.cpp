@@ -61,9 +61,11 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c,
       c.inertial_number * std::sqrt(target / c.solid_density_kg_per_m3) / l_mean;
   servo.proportional_per_s = servo.max_strain_rate_per_s / c.servo_band;
   long steps = 0;
+  const long evaluations0 = w.double_layer_evaluations();
   while (steps < c.max_steps) {
     w.run(c.check_every);
     steps += c.check_every;
+    w.refresh_double_layer();  // with multiple time steps, judge the stage on fresh forces
     double unbalanced = 0.0;
     for (const auto& f : w.platelets().force_n_per_m) unbalanced += f.norm();
     r.unbalanced_force_ratio =
@@ -86,6 +88,7 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c,
     }
   }
   r.steps = steps;
+  r.double_layer_evaluations = w.double_layer_evaluations() - evaluations0;
   r.sigma_v_pa = w.stress().yy;
   r.sigma_h_pa = w.stress().xx;
   r.void_ratio = w.void_ratio();

@@ -42,6 +42,7 @@ struct StageRecord {
   bool converged = false;
   bool interrupted = false;  // stopped by the caller's stop test
   long steps = 0;
+  long double_layer_evaluations = 0;  // with multiple time steps, fewer than steps
   double unbalanced_force_ratio = 0.0, kinetic_energy_ratio = 0.0;
   // The double layer's quadrature error at the stage's end, against a reference with
   // quadrature_reference_panels (docs/numerics.md, "Quadrature error"): the error of its

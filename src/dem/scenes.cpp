@@ -16,7 +16,7 @@ constexpr double kThickness = 1e-9, kLength = 10 * kThickness;
 // row_spacing apart, 1 degree tilt spread; contact law and local damping as documented in
 // bench/README.md; compressed at 1 % vertical strain per 10^4 steps.
 std::unique_ptr<World> lattice_world(int platelets, int threads, double row_spacing_m,
-                                     unsigned seed,
+                                     unsigned seed, int max_interval,
                                      const std::function<void(World&)>& before_strain = {}) {
   // rows = 2 columns keeps the cell roughly square in nm.
   const int columns = std::max(4, static_cast<int>(std::lround(std::sqrt(platelets / 2.0))));
@@ -35,6 +35,7 @@ std::unique_ptr<World> lattice_world(int platelets, int threads, double row_spac
   num.damping = Damping::local;
   num.damping_coefficient = 0.7;
   num.threads = threads;
+  num.double_layer_max_interval = max_interval;
   auto w = std::make_unique<World>(std::move(p), cell, kThickness, 2750.0, law, num);
   if (before_strain) before_strain(*w);
   w->set_height_control(HeightControl::strain_rate);
@@ -45,11 +46,12 @@ std::unique_ptr<World> lattice_world(int platelets, int threads, double row_spac
 
 std::unique_ptr<World> contact_benchmark_scene(int platelets, int threads, unsigned seed) {
   if (platelets < 32) throw InputError("the contact benchmark needs at least 32 platelets");
-  return lattice_world(platelets, threads, 0.99 * kThickness, seed);
+  return lattice_world(platelets, threads, 0.99 * kThickness, seed, 1);
 }
 
 std::unique_ptr<World> ddl_benchmark_scene(int platelets, int threads, bool double_layer,
-                                           unsigned seed, DoubleLayer::Quadrature quadrature) {
+                                           unsigned seed, DoubleLayer::Quadrature quadrature,
+                                           int max_interval) {
   if (platelets < 32) throw InputError("the double-layer benchmark needs at least 32 platelets");
   const double sigma = 1e5;
   pb::Fluid fluid;
@@ -60,7 +62,7 @@ std::unique_ptr<World> ddl_benchmark_scene(int platelets, int threads, bool doub
     return pb::half_gap_for_pressure(*law, p, law->min_half_gap_m(), law->max_half_gap_m());
   };
   const double d = gap_for(sigma);
-  return lattice_world(platelets, threads, kThickness + 2 * d, seed, [&](World& w) {
+  return lattice_world(platelets, threads, kThickness + 2 * d, seed, max_interval, [&](World& w) {
     if (!double_layer) return;
     DoubleLayer ddl;
     ddl.law = law;

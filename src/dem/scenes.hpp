@@ -16,9 +16,10 @@ std::unique_ptr<World> contact_benchmark_scene(int platelets, int threads, unsig
 // 2 d + t with Pi(d) = 100 kPa for montmorillonite in 1e-3 M NaCl (a mid-stage density),
 // double layer from the tabulated exact PB law (cut where Pi < 1e-3 x 100 kPa), compressed at
 // a constant strain rate. With double_layer = false the same scene runs with contact only;
-// the double layer's quadrature is either rule (2 panels per face, or the pieces).
+// the double layer's quadrature is either rule (2 panels per face, or the pieces), evaluated
+// every step or held for up to max_interval steps (multiple time steps).
 std::unique_ptr<World> ddl_benchmark_scene(
     int platelets, int threads, bool double_layer, unsigned seed = 1,
-    DoubleLayer::Quadrature quadrature = DoubleLayer::Quadrature::panels);
+    DoubleLayer::Quadrature quadrature = DoubleLayer::Quadrature::panels, int max_interval = 1);
 
 }  // namespace claydem::dem

@@ -73,17 +73,18 @@ void World::set_double_layer(DoubleLayer ddl) {
   update_time_step();
 }
 
+double World::double_layer_step_s(double stiffness_over_mass) const {
+  if (!(stiffness_over_mass > 0.0)) return HUGE_VAL;
+  const double omega =
+      std::sqrt(12.0 * stiffness_over_mass *
+                (1.0 + 0.25 * max_length_ * max_length_ * min_mass_ / min_inertia_));
+  return numerics_.time_step_factor * 2.0 / omega;
+}
+
 void World::update_time_step() {
   // The double layer's stiffness dPi/dh grows without bound as gaps close: the step follows it
   // (docs/dem.md, "Adaptive time step"), never exceeding the contact law's own.
-  if (!ddl_ || ddl_stiffness_over_mass_ <= 0.0) {
-    dt_ = dt_contact_;
-    return;
-  }
-  const double omega =
-      std::sqrt(12.0 * ddl_stiffness_over_mass_ *
-                (1.0 + 0.25 * max_length_ * max_length_ * min_mass_ / min_inertia_));
-  dt_ = std::min(dt_contact_, numerics_.time_step_factor * 2.0 / omega);
+  dt_ = ddl_ ? std::min(dt_contact_, double_layer_step_s(ddl_stiffness_over_mass_)) : dt_contact_;
 }
 
 void World::build_adjacency() {
@@ -175,8 +176,11 @@ double World::pair_law_range_m() const {
 void World::refresh_forces() {
   double range = pair_law_range_m();
   if (ddl_) range = std::max(range, ddl_->range_m(thickness_m_));
-  if (neighbors_.needs_rebuild(p_, cell_, numerics_.threads) || neighbors_.range_m != range) {
-    neighbors_.build(p_, cell_, range, numerics_.skin_fraction * thickness_m_);
+  const double skin =
+      (ddl_ ? numerics_.double_layer_skin_fraction : numerics_.skin_fraction) * thickness_m_;
+  if (neighbors_.needs_rebuild(p_, cell_, numerics_.threads) || neighbors_.range_m != range ||
+      neighbors_.skin_m != skin) {
+    neighbors_.build(p_, cell_, range, skin);
   }
   compute_forces();
   observe();
@@ -239,7 +243,7 @@ void World::step() {
   if (!listed || neighbors_.rebuild_due(worst, cell_)) {
     neighbors_.build(p_, cell_, neighbors_.range_m, neighbors_.skin_m);
   }
-  compute_forces();
+  compute_forces(false);  // the double layer of the sources whose hold is over
   std::vector<std::array<double, 3>> part(threads, {0.0, 0.0, 0.0});
   long bad = -1;  // a platelet with a non-finite state
 #pragma omp parallel num_threads(threads) reduction(max : bad)
@@ -268,7 +272,7 @@ bool World::finite_state(long i) const {
          std::isfinite(p_.force_n_per_m[i].x()) && std::isfinite(p_.angle_rad[i]);
 }
 
-void World::compute_forces() {
+void World::compute_forces(bool evaluate_double_layer) {
   const int threads = std::max(1, numerics_.threads);
   const size_t n = p_.size();
   axes_.resize(n);
@@ -277,13 +281,12 @@ void World::compute_forces() {
   std::vector<double> vxx(threads, 0), vyy(threads, 0), vxy(threads, 0), overlap(threads, 0),
       normal(threads, 0);
   std::vector<long> touching(threads, 0);
-  std::vector<double> ddl_yy(threads, 0.0), ddl_stiff(threads, 0.0);
   if (candidates_build_ != neighbors_.builds) build_candidates();
   auto& pairs = neighbors_.pairs;
   const long npairs = static_cast<long>(contact_candidates_.size());
   const double law_range = pair_law_range_m();
   const long count = static_cast<long>(n);
-  // One parallel region for the whole force computation: axes, pairs, reduction.
+  // One parallel region for the pair laws: axes, pairs, reduction.
 #pragma omp parallel num_threads(threads)
   {
     // Axes once per platelet per step, not once per pair.
@@ -335,27 +338,15 @@ void World::compute_forces() {
       normal_local += f.normal_force_n_per_m;
       overlap_local = std::max(overlap_local, f.max_overlap_m);
     }
-    // The double layer: per platelet face, in the same region (docs/dem.md, "Double layer").
-    double dxx = 0, dyy = 0, dxy = 0, stiff = 0;
-    if (ddl_) {
-#pragma omp for schedule(static)
-      for (long a = 0; a < count; ++a) {
-        double k_over_m = 0.0;
-        add_double_layer(a, ddl_->panels, ddl_->quadrature, tf, tt, dxx, dyy, dxy, k_over_m);
-        stiff = std::max(stiff, k_over_m);
-      }
-    }
-    vxx[tid] = sxx + dxx;
-    vyy[tid] = syy + dyy;
-    vxy[tid] = sxy + dxy;
-    ddl_yy[tid] = dyy;
-    ddl_stiff[tid] = stiff;
+    vxx[tid] = sxx;
+    vyy[tid] = syy;
+    vxy[tid] = sxy;
     normal[tid] = normal_local;
     overlap[tid] = overlap_local;
     touching[tid] = touching_local;
+    if (threads > 1) {
 #pragma omp for schedule(static)
-    for (long i = 0; i < count; ++i) {
-      if (threads > 1) {
+      for (long i = 0; i < count; ++i) {
         Vec2 f = Vec2::Zero();
         double t = 0.0;
         for (int k = 0; k < threads; ++k) {  // fixed order: deterministic for a thread count
@@ -365,7 +356,6 @@ void World::compute_forces() {
         p_.force_n_per_m[i] = f;
         p_.torque_n[i] = t;
       }
-      p_.force_n_per_m[i] += p_.external_force_n_per_m[i];
     }
   }
   virial_xx_ = virial_yy_ = virial_xy_ = max_overlap_m_ = sum_normal_force_ = 0.0;
@@ -378,14 +368,142 @@ void World::compute_forces() {
     sum_normal_force_ += normal[k];
     max_overlap_m_ = std::max(max_overlap_m_, overlap[k]);
   }
-  ddl_virial_yy_ = ddl_stiffness_over_mass_ = 0.0;
-  for (int k = 0; k < threads; ++k) {
-    ddl_virial_yy_ += ddl_yy[k];
-    ddl_stiffness_over_mass_ = std::max(ddl_stiffness_over_mass_, ddl_stiff[k]);
-  }
-  contact_virial_yy_ = virial_yy_ - ddl_virial_yy_;
+  contact_virial_yy_ = virial_yy_;
   contacts_ = contacts;
   coordination_ = 2.0 * static_cast<double>(contacts) / static_cast<double>(n);
+  // The double layer (docs/dem.md, "Double layer"): the sources due now, the others held.
+  if (ddl_) {
+    update_double_layer(evaluate_double_layer);
+  } else {
+    ddl_force_.clear();
+    ddl_torque_.clear();
+    ddl_sources_.clear();
+    ddl_shares_.clear();
+    ddl_virial_xx_ = ddl_virial_yy_ = ddl_virial_xy_ = ddl_stiffness_over_mass_ = 0.0;
+  }
+  for (long i = 0; i < count; ++i) {
+    if (ddl_) {
+      p_.force_n_per_m[i] += ddl_force_[i];
+      p_.torque_n[i] += ddl_torque_[i];
+    }
+    p_.force_n_per_m[i] += p_.external_force_n_per_m[i];
+  }
+  virial_xx_ += ddl_virial_xx_;
+  virial_yy_ += ddl_virial_yy_;
+  virial_xy_ += ddl_virial_xy_;
+}
+
+void World::update_double_layer(bool all) {
+  const int threads = std::max(1, numerics_.threads);
+  const size_t n = p_.size();
+  if (ddl_sources_.size() != n || ddl_shares_.size() != n) {
+    ddl_sources_.assign(n, DoubleLayerSource{});
+    ddl_shares_.assign(n, {});
+    all = true;
+  }
+  // Due: every source whose hold is over (docs/numerics.md, "Multiple time steps").
+  ddl_due_.clear();
+  for (size_t a = 0; a < n; ++a) {
+    DoubleLayerSource& src = ddl_sources_[a];
+    if (all || src.age + 1 >= src.interval) {
+      ddl_due_.push_back(static_cast<std::uint32_t>(a));
+    } else {
+      ++src.age;
+    }
+  }
+  thread_ddl_force_.resize(threads);
+  thread_ddl_torque_.resize(threads);
+  const long due = static_cast<long>(ddl_due_.size());
+  // Each source is evaluated on its own into a zeroed scratch array, and its shares (on itself
+  // and on the candidates its rays can hit) are taken out: what a source holds does not depend
+  // on the thread, so neither does the sum below.
+#pragma omp parallel num_threads(threads)
+  {
+    const int tid = omp_get_thread_num();
+    auto& sf = thread_ddl_force_[tid];
+    auto& st = thread_ddl_torque_[tid];
+    if (sf.size() != n) {
+      sf.assign(n, Vec2::Zero());
+      st.assign(n, 0.0);
+    }
+#pragma omp for schedule(dynamic, 8)
+    for (long k = 0; k < due; ++k) {
+      const std::uint32_t a = ddl_due_[k];
+      DoubleLayerSource& src = ddl_sources_[a];
+      src = DoubleLayerSource{};
+      add_double_layer(a, ddl_->panels, ddl_->quadrature, sf, st, src.vxx, src.vyy, src.vxy,
+                       src.stiffness_over_mass);
+      auto& shares = ddl_shares_[a];
+      shares.clear();
+      auto take = [&](std::uint32_t b) {
+        if (!sf[b].isZero(0.0) || st[b] != 0.0) shares.push_back({sf[b], st[b], b});
+        sf[b] = Vec2::Zero();
+        st[b] = 0.0;
+      };
+      take(a);
+      for (std::uint32_t e = adjacency_offset_[a]; e < adjacency_offset_[a + 1]; ++e) {
+        take(adjacency_[e]);
+      }
+    }
+  }
+  ddl_force_.assign(n, Vec2::Zero());
+  ddl_torque_.assign(n, 0.0);
+  ddl_virial_xx_ = ddl_virial_yy_ = ddl_virial_xy_ = ddl_stiffness_over_mass_ = 0.0;
+  for (size_t a = 0; a < n; ++a) {  // source order: deterministic
+    for (const auto& sh : ddl_shares_[a]) {
+      ddl_force_[sh.target] += sh.force;
+      ddl_torque_[sh.target] += sh.torque;
+    }
+    const DoubleLayerSource& src = ddl_sources_[a];
+    ddl_virial_xx_ += src.vxx;
+    ddl_virial_yy_ += src.vyy;
+    ddl_virial_xy_ += src.vxy;
+    ddl_stiffness_over_mass_ = std::max(ddl_stiffness_over_mass_, src.stiffness_over_mass);
+  }
+  // The hold of each source just evaluated: as long as keeps n dt within the hold fraction of
+  // the stable step of its own stiffness (taken on the lightest platelet, since its shares act
+  // on others too), with dt the step that the largest stiffness gives.
+  const double dt = std::min(dt_contact_, double_layer_step_s(ddl_stiffness_over_mass_));
+  const double max_interval = std::max(1, numerics_.double_layer_max_interval);
+  for (std::uint32_t a : ddl_due_) {
+    DoubleLayerSource& src = ddl_sources_[a];
+    const double k = src.stiffness_over_mass * p_.mass_kg_per_m[a] / min_mass_;
+    const double hold =
+        std::floor(numerics_.double_layer_hold_fraction * double_layer_step_s(k) / dt);
+    src.interval = static_cast<int>(std::clamp(hold, 1.0, max_interval));
+    src.age = 0;
+  }
+  ddl_interval_ = 1;
+  for (const auto& src : ddl_sources_) ddl_interval_ = std::max(ddl_interval_, src.interval);
+  ddl_evaluations_ += due;
+}
+
+void World::refresh_double_layer() {
+  if (!ddl_ || ddl_sources_.size() != p_.size() || ddl_force_.size() != p_.size()) return;
+  const long count = static_cast<long>(p_.size());
+  if (axes_.size() != p_.size()) {
+    axes_.resize(p_.size());
+    for (long i = 0; i < count; ++i) axes_[i] = axis_of(p_.angle_rad[i]);
+  }
+  if (candidates_build_ != neighbors_.builds) build_candidates();
+  // Take the held double layer out of the forces and the virial, and put the fresh one in.
+  for (long i = 0; i < count; ++i) {
+    p_.force_n_per_m[i] -= ddl_force_[i];
+    p_.torque_n[i] -= ddl_torque_[i];
+  }
+  virial_xx_ -= ddl_virial_xx_;
+  virial_yy_ -= ddl_virial_yy_;
+  virial_xy_ -= ddl_virial_xy_;
+  update_double_layer(true);
+  for (long i = 0; i < count; ++i) {
+    p_.force_n_per_m[i] += ddl_force_[i];
+    p_.torque_n[i] += ddl_torque_[i];
+  }
+  virial_xx_ += ddl_virial_xx_;
+  virial_yy_ += ddl_virial_yy_;
+  virial_xy_ += ddl_virial_xy_;
+  observe();
+  update_time_step();
 }
 
 namespace {
@@ -920,8 +1038,11 @@ double World::unbalanced_force_ratio() const {
 
 // ---- checkpoints ------------------------------------------------------------------------
 namespace {
-constexpr char kMagic[16] = "claydem-ckpt-v4";
-// Version 3 (before the servo's stiffness estimate) is still read: its servo starts afresh.
+constexpr char kMagic[16] = "claydem-ckpt-v5";
+// Older versions are still read: version 3 (before the servo's stiffness estimate) with a
+// fresh servo, versions 3 and 4 (before multiple time steps) with the double layer evaluated
+// at the next step.
+constexpr char kMagicV4[16] = "claydem-ckpt-v4";
 constexpr char kMagicV3[16] = "claydem-ckpt-v3";
 
 using io::get;
@@ -978,6 +1099,16 @@ void World::serialize_state(Archive& ar, int version) {
     ar.value(servo_.last_sigma_yy_pa);
     ar.value(servo_.last_strain);
   }
+  if (version >= 5) {  // the held double layer (multiple time steps)
+    ar.sequence(ddl_shares_, [&](std::vector<DoubleLayerShare>& shares) { ar.array(shares); });
+    ar.array(ddl_sources_);
+    ar.array(ddl_force_);
+    ar.array(ddl_torque_);
+    ar.value(ddl_virial_xx_);
+    ar.value(ddl_virial_xy_);
+    ar.value(ddl_interval_);
+    ar.value(ddl_evaluations_);
+  }
 }
 
 void World::save_checkpoint(const std::string& path) const {
@@ -1007,13 +1138,22 @@ void World::load_checkpoint(const std::string& path) {
   if (!in) throw InputError(fmt::format("{}: cannot open the checkpoint", path));
   char magic[16] = {};
   in.read(magic, sizeof magic);
-  const bool v3 = std::string(magic, 15) == std::string(kMagicV3, 15);
-  if (!v3 && std::string(magic, 15) != std::string(kMagic, 15)) {
-    throw InputError(fmt::format("{}: not a claydem checkpoint (version 3 or 4)", path));
+  const std::string head(magic, 15);
+  const int version = head == std::string(kMagic, 15)     ? 5
+                      : head == std::string(kMagicV4, 15) ? 4
+                      : head == std::string(kMagicV3, 15) ? 3
+                                                          : 0;
+  if (version == 0) {
+    throw InputError(fmt::format("{}: not a claydem checkpoint (version 3, 4 or 5)", path));
   }
   Reader reader{in};
   servo_ = StressServo{};
-  serialize_state(reader, v3 ? 3 : 4);
+  ddl_shares_.clear();  // versions 3 and 4: evaluated afresh at the next step
+  ddl_sources_.clear();
+  ddl_force_.clear();
+  ddl_torque_.clear();
+  ddl_virial_xx_ = ddl_virial_xy_ = 0.0;
+  serialize_state(reader, version);
   candidates_build_ = -1;  // rebuilt from the loaded list's reference state
   std::uint64_t n = 0;
   get(in, n);

@@ -4,7 +4,9 @@
 //   2. drift:       x += v dt, theta += omega dt
 //   3. cell:        H *= 1 + rate dt; positions follow affinely; wrap into the cell
 //   4. neighbours:  rebuild the Verlet list if any end moved more than skin/2
-//   5. forces:      every pair law on every listed pair (OpenMP, deterministic per thread count)
+//   5. forces:      every pair law on every listed pair (OpenMP, deterministic per thread count);
+//                   each platelet's double layer every n-th step, n from its own stiffness,
+//                   held in between (multiple time steps)
 //   6. half kick:   v += (F_d / m) dt/2
 //   7. observe:     stress from the virial plus kinetic part; the servo sets the next rate
 //   8. check:       stop with a diagnostic on NaN or runaway overlap
@@ -59,11 +61,21 @@ struct Numerics {
   Damping damping = Damping::none;
   double damping_coefficient = 0.0;  // viscous: 1/s; local (Cundall): alpha in [0, 1)
   double skin_fraction = 0.3;        // Verlet skin as a fraction of the thickness
+  // ... while the double layer is on: its list reaches tens of thicknesses, and rebuilding it
+  // (with the double layer's candidates) is what is left to pay between held evaluations.
+  double double_layer_skin_fraction = 2.0;
   int threads = 1;
   // Leave out of the pair loop and of the double layer's candidates the listed neighbours that
   // cannot act before the next list rebuild (World::build_candidates). Off only to test that it
   // changes nothing.
   bool candidate_filter = true;
+  // Multiple time steps (docs/numerics.md, "Multiple time steps"): each platelet's double
+  // layer (its faces' samples) is evaluated every n steps and held in between, with n the
+  // largest that keeps n dt within double_layer_hold_fraction of the stable step of its own
+  // stiffness (time_step_factor x 2 / omega), and at most double_layer_max_interval.
+  // 1: every step.
+  int double_layer_max_interval = 1;
+  double double_layer_hold_fraction = 0.25;  // n dt omega <= 0.25 with the default factor 0.5
 };
 
 struct StressTensor {
@@ -89,6 +101,14 @@ class World {
   const ContactLaw& contact_law() const { return contact_; }
   // Switches on the double layer; the time step then adapts to its stiffness every step.
   void set_double_layer(DoubleLayer ddl);
+  // Evaluates the double layer now at the current positions, replacing the held one, with no
+  // other side effect (a stage check then reads fresh forces and stress).
+  void refresh_double_layer();
+  // The longest hold of any platelet's double layer now (1 without multiple time steps), and
+  // the platelet evaluations so far: steps x platelets / evaluations is the mean hold
+  // (diagnostics and the benchmark).
+  int double_layer_interval() const { return ddl_interval_; }
+  long double_layer_evaluations() const { return ddl_evaluations_; }
   const DoubleLayer* double_layer() const { return ddl_ ? &*ddl_ : nullptr; }
   // Directed (platelet, candidate) entries the double layer tests each step (diagnostics).
   size_t double_layer_candidate_entries() const { return adjacency_.size(); }
@@ -148,9 +168,14 @@ class World {
   void load_checkpoint(const std::string& path);
 
  private:
-  void compute_forces();
+  // The pair laws and the double layer: of every source when `evaluate_double_layer`, else of
+  // the sources whose hold is over, the others' held.
+  void compute_forces(bool evaluate_double_layer = true);
+  void update_double_layer(bool all);  // into ddl_force_, ddl_torque_ and the ddl sums
+  // factor x 2 / omega for a double-layer stiffness over mass (HUGE_VAL for none).
+  double double_layer_step_s(double stiffness_over_mass) const;
   template <class Archive>
-  void serialize_state(Archive& ar, int version = 4);  // everything a checkpoint holds
+  void serialize_state(Archive& ar, int version = 5);  // everything a checkpoint holds
   void update_time_step();
   void add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrature,
                         std::vector<Vec2>& force, std::vector<double>& torque, double& vxx,
@@ -174,6 +199,26 @@ class World {
   std::optional<DoubleLayer> ddl_;
   double dt_contact_ = 0.0, min_mass_ = 0.0, min_inertia_ = 0.0, max_length_ = 0.0;
   double contact_virial_yy_ = 0.0, ddl_virial_yy_ = 0.0, ddl_stiffness_over_mass_ = 0.0;
+  // The double layer per source platelet a (the samples on a's faces) as last evaluated, held
+  // for its interval (multiple time steps): its shares of force and torque on a and on the
+  // platelets its rays hit, its virial and its stiffness. Plain records (checkpointed).
+  struct DoubleLayerShare {
+    Vec2 force;
+    double torque;
+    std::uint64_t target;
+  };
+  struct DoubleLayerSource {
+    double vxx = 0.0, vyy = 0.0, vxy = 0.0, stiffness_over_mass = 0.0;
+    int interval = 1, age = 0;  // age: steps since the evaluation
+  };
+  std::vector<std::vector<DoubleLayerShare>> ddl_shares_;
+  std::vector<DoubleLayerSource> ddl_sources_;
+  std::vector<std::uint32_t> ddl_due_;
+  std::vector<Vec2> ddl_force_;  // the shares summed per platelet
+  std::vector<double> ddl_torque_;
+  double ddl_virial_xx_ = 0.0, ddl_virial_xy_ = 0.0;
+  int ddl_interval_ = 1;      // the longest hold of any source now
+  long ddl_evaluations_ = 0;  // source evaluations so far
   std::vector<std::uint32_t> adjacency_offset_, adjacency_;  // neighbours of each platelet
   std::vector<std::uint32_t> contact_candidates_;  // indices into the neighbour list's pairs
   long candidates_build_ = -1;
@@ -192,6 +237,8 @@ class World {
   // Per-thread force buffers, reduced in thread order (deterministic for a fixed count).
   std::vector<std::vector<Vec2>> thread_force_;
   std::vector<std::vector<double>> thread_torque_;
+  std::vector<std::vector<Vec2>> thread_ddl_force_;
+  std::vector<std::vector<double>> thread_ddl_torque_;
 };
 
 }  // namespace claydem::dem

@@ -12,6 +12,9 @@ out=$("$exe" bench ddl --platelets 1000 --steps 2 --warmup 0)
 check "ddl bench last line" bash -c "printf '%s\n' \"\$1\" | tail -1 | grep -Eq '^platelet_steps_per_s=[0-9.e+]+$'" _ "$out"
 "$exe" bench ddl --double-layer maybe >/dev/null 2>&1
 check "ddl bad switch exits 2" test $? -eq 2
+out=$("$exe" bench ddl --max-interval 0 2>&1)
+check "ddl --max-interval 0 exits 2" test $? -eq 2
+check "ddl --max-interval 0 says what is allowed" grep -q "max-interval must be at least 1" <<<"$out"
 "$exe" bench contact --platelets 10 >/dev/null 2>&1
 check "too few platelets exits 2" test $? -eq 2
 "$exe" bench contact --threads 0 >/dev/null 2>&1

@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <memory>
 #include <vector>
 
@@ -124,7 +126,9 @@ struct Pair {
 };
 // The upper one may be tilted anticlockwise by tilt_rad, with its lower (left) end kept at the
 // given half-gap: the closest approach stays fixed.
-Pair two_platelets(double half_gap_m, double tilt_rad, const char* salt = "NaCl:1e-3") {
+// With max_interval > 1 the double layer is held between evaluations (multiple time steps).
+Pair two_platelets(double half_gap_m, double tilt_rad, const char* salt = "NaCl:1e-3",
+                   int max_interval = 1, double hold_fraction = 0.25) {
   pb::Fluid fluid;
   fluid.ions = pb::parse_electrolyte(salt, 0.0);
   auto law = std::make_shared<pb::TabulatedPressureLaw>(
@@ -141,6 +145,8 @@ Pair two_platelets(double half_gap_m, double tilt_rad, const char* salt = "NaCl:
   Numerics num;
   num.damping = Damping::local;
   num.damping_coefficient = 0.7;
+  num.double_layer_max_interval = max_interval;
+  num.double_layer_hold_fraction = hold_fraction;
   auto w = std::make_unique<World>(p, PeriodicCell{800e-9, 800e-9}, kT, kRho, contact, num);
   DoubleLayer ddl;
   ddl.law = law;
@@ -153,24 +159,33 @@ Pair two_platelets(double half_gap_m, double tilt_rad, const char* salt = "NaCl:
 }  // namespace
 
 // Verification 2: under a normal force per length F, two platelets settle at the half-gap the
-// PB module gives for the pressure F / L.
+// PB module gives for the pressure F / L; also with the double layer held between evaluations
+// (multiple time steps), which must not move the equilibrium.
 TEST(DoubleLayerPair, SettlesAtThePbHalfGap) {
-  for (double pressure : {2e4, 1e6}) {  // soft and stiff double layer
-    const double length = 200e-9;
-    auto pair = two_platelets(5e-9, 0.0);
-    World& w = *pair.world;
-    w.platelets().mass_kg_per_m[0] *= 1e12;
-    w.platelets().inertia_kg_m[0] *= 1e12;
-    w.platelets().external_force_n_per_m[1] = Vec2(0.0, -pressure * length);
-    w.refresh_forces();
-    for (int k = 0; k < 400 && !(w.platelets().kinetic_energy_j_per_m() < 1e-40 && k > 20); ++k) {
-      w.run(500);
+  for (int max_interval : {1, 64}) {
+    for (double pressure : {2e4, 1e6}) {  // soft and stiff double layer
+      const double length = 200e-9;
+      auto pair = two_platelets(5e-9, 0.0, "NaCl:1e-3", max_interval);
+      World& w = *pair.world;
+      w.platelets().mass_kg_per_m[0] *= 1e12;
+      w.platelets().inertia_kg_m[0] *= 1e12;
+      w.platelets().external_force_n_per_m[1] = Vec2(0.0, -pressure * length);
+      w.refresh_forces();
+      for (int k = 0; k < 400 && !(w.platelets().kinetic_energy_j_per_m() < 1e-40 && k > 20);
+           ++k) {
+        w.run(500);
+      }
+      const double gap = w.platelets().position_m[1].y() - w.platelets().position_m[0].y() - kT;
+      const double expected = pb::half_gap_for_pressure(
+          *pair.law, pressure, pair.law->min_half_gap_m(), pair.law->max_half_gap_m());
+      EXPECT_NEAR(0.5 * gap / expected, 1.0, 0.005)
+          << pressure << " Pa, max interval " << max_interval;
+      EXPECT_NEAR(w.platelets().angle_rad[1], 0.0, 1e-9);
+      if (max_interval > 1 && pressure < 1e5) {  // the hold was used (at 1 MPa dt is the
+                                                  // double layer's: n = 1)
+        EXPECT_GT(2 * w.step_count(), 8 * w.double_layer_evaluations()) << pressure << " Pa";
+      }
     }
-    const double gap = w.platelets().position_m[1].y() - w.platelets().position_m[0].y() - kT;
-    const double expected = pb::half_gap_for_pressure(
-        *pair.law, pressure, pair.law->min_half_gap_m(), pair.law->max_half_gap_m());
-    EXPECT_NEAR(0.5 * gap / expected, 1.0, 0.005) << pressure << " Pa";
-    EXPECT_NEAR(w.platelets().angle_rad[1], 0.0, 1e-9);
   }
 }
 
@@ -227,6 +242,59 @@ TEST(DoubleLayerPair, TimeStepFollowsTheDoubleLayerStiffness) {
   EXPECT_NEAR(0.5 * gap / 0.2e-9, 1.0, 0.01);
 }
 
+// Multiple time steps: each platelet's double layer is held for n steps, n the largest with
+// n dt within a quarter of its own stable step (factor x 2 / omega, omega from the law's slope
+// as above), so the hold shortens as the gap closes and dPi/dh grows. Pushed from 5 to 4 nm,
+// the pair settles where it should; held 128 times as long (hold fraction 32), the same pair
+// diverges. (The line printed gives the margin, docs/numerics.md, "Multiple time steps".)
+TEST(DoubleLayerMultipleTimeSteps, HoldFollowsTheStiffnessAndKeepsThePairStable) {
+  const double length = 200e-9, m = kRho * length * kT;
+  int last_interval = 1 << 30;
+  for (double h : {20e-9, 10e-9, 5e-9, 3e-9, 0.3e-9}) {  // measured n = 38, 12, 4, 2, 1
+    auto pair = two_platelets(h, 0.0, "NaCl:1e-3", 100000);
+    const World& w = *pair.world;
+    const double k = 0.5 * std::abs(pair.law->evaluate(h).dpressure_dh_pa_per_m) * length * 0.5;
+    const double dt_ddl = 0.5 * 2.0 / std::sqrt(12.0 * 2.0 * k / m * 4.0);
+    const int n = w.double_layer_interval();
+    if (n > 1) {
+      EXPECT_LE(n * w.time_step_s(), 0.25 * dt_ddl * 1.02) << h;
+    }
+    EXPECT_GT((n + 1) * w.time_step_s(), 0.25 * dt_ddl * 0.98) << h;
+    EXPECT_LT(n, last_interval) << h;
+    last_interval = n;
+  }
+  EXPECT_EQ(last_interval, 1);  // at 0.3 nm the double layer sets dt itself: no hold
+  const double h_end = 4e-9;  // pushed from 5 nm to settle at 4 nm
+  auto settle = [&](double hold_fraction) {
+    auto pair = two_platelets(5e-9, 0.0, "NaCl:1e-3", 100000, hold_fraction);
+    World& w = *pair.world;
+    w.platelets().mass_kg_per_m[0] *= 1e12;
+    w.platelets().inertia_kg_m[0] *= 1e12;
+    w.platelets().external_force_n_per_m[1] = Vec2(0.0, -pair.law->pressure_pa(h_end) * length);
+    w.refresh_forces();
+    double worst = 0.0;  // the largest relative gap error over the last 10000 steps
+    try {
+      w.run(20000);
+      for (int k = 0; k < 20; ++k) {
+        w.run(500);
+        const double gap = w.platelets().position_m[1].y() - w.platelets().position_m[0].y() - kT;
+        worst = std::max(worst, std::abs(0.5 * gap / h_end - 1.0));
+      }
+    } catch (const DivergenceError&) {
+      worst = HUGE_VAL;
+    }
+    return std::pair{worst, w.double_layer_interval()};
+  };
+  const auto [stable, n_stable] = settle(0.25);
+  EXPECT_GE(n_stable, 2);  // held, not evaluated every step
+  EXPECT_LT(stable, 0.01);
+  const double unstable = settle(32.0).first;
+  EXPECT_GT(unstable, 0.05);
+  // For the record (docs/numerics.md): the margin, at hold fraction 8.
+  std::printf("hold 0.25: n %d, gap error %.2g; hold 8: gap error %.2g; hold 32: gap error %.2g\n",
+              n_stable, stable, settle(8.0).first, unstable);
+}
+
 // The tabulated law against `pb-direct` (a CVODE solve at every ray) in the loaded stack: at each
 // stage's configuration the two give the same stress to 1e-8, so the stage's void ratio moves
 // by |d ln e / d ln sigma| times that, far below the 1e-6 asked for.
@@ -274,7 +342,8 @@ namespace {
 std::unique_ptr<World> random_ddl_world(unsigned seed, double clearance_fraction,
                                         std::shared_ptr<const pb::PressureLaw> law,
                                         Damping damping = Damping::none,
-                                        bool candidate_filter = true, double friction = 0.0) {
+                                        bool candidate_filter = true, double friction = 0.0,
+                                        int max_interval = 1, int threads = 1) {
   const int n = 120;
   LengthDistribution lengths;
   lengths.kind = LengthDistribution::Kind::uniform;
@@ -291,6 +360,9 @@ std::unique_ptr<World> random_ddl_world(unsigned seed, double clearance_fraction
   num.damping = damping;
   num.damping_coefficient = damping == Damping::none ? 0.0 : 0.7;
   num.candidate_filter = candidate_filter;
+  num.double_layer_skin_fraction = 0.3;  // the filters' tests want many list rebuilds
+  num.double_layer_max_interval = max_interval;
+  num.threads = threads;
   auto w = std::make_unique<World>(p, cell, kT, kRho, contact, num);
   DoubleLayer ddl;
   ddl.law = std::move(law);
@@ -416,6 +488,71 @@ void run_side_by_side(World& a, World& b, long steps) {
   }
 }
 }  // namespace
+
+// A stage is judged on fresh forces: after held steps, refresh_double_layer gives the double
+// layer's stress that an evaluation from scratch gives (World::double_layer_quadrature_error
+// evaluates it along its own path), where the held one differs.
+TEST(DoubleLayerMultipleTimeSteps, RefreshGivesTheFreshDoubleLayer) {
+  auto w = random_ddl_world(5, 1.5, nacl_table(1e-3), Damping::local, true, 0.0, 64);
+  w->run(2000);
+  ASSERT_GE(w->double_layer_interval(), 2);
+  double fresh = 0.0, held = 0.0;
+  for (int k = 0; k < 100; ++k) {  // up to a step whose held stress is measurably stale
+    w->run(1);
+    fresh = w->double_layer_quadrature_error(8).sigma_yy_pa;
+    held = w->double_layer_sigma_yy_pa();
+    if (std::abs(held - fresh) > 1e-9 * std::abs(fresh)) break;
+  }
+  ASSERT_GT(std::abs(held - fresh), 1e-9 * std::abs(fresh));
+  w->refresh_double_layer();
+  EXPECT_NEAR(w->double_layer_sigma_yy_pa(), fresh, 1e-12 * std::abs(fresh));
+}
+
+// Each platelet's double layer is computed on its own and the shares are summed in platelet
+// order, so its forces are the same bits on any thread count (no contact acts here).
+TEST(DoubleLayerMultipleTimeSteps, ForcesDoNotDependOnTheThreadCount) {
+  auto one = random_ddl_world(5, 1.5, nacl_table(1e-3), Damping::local, true, 0.0, 32, 1);
+  auto two = random_ddl_world(5, 1.5, nacl_table(1e-3), Damping::local, true, 0.0, 32, 2);
+  ASSERT_EQ(one->contact_count(), 0);
+  ASSERT_NO_FATAL_FAILURE(run_side_by_side(*one, *two, 300));
+  const auto& a = one->platelets();
+  const auto& b = two->platelets();
+  EXPECT_EQ(std::memcmp(a.force_n_per_m.data(), b.force_n_per_m.data(), a.size() * sizeof(Vec2)),
+            0);
+  EXPECT_EQ(std::memcmp(a.torque_n.data(), b.torque_n.data(), a.size() * sizeof(double)), 0);
+}
+
+// A restart in the middle of a hold continues bit for bit: the held forces, the hold's age and
+// length are in the checkpoint.
+TEST(DoubleLayerMultipleTimeSteps, RestartMidHoldIsBitIdentical) {
+  for (int threads : {1, 2}) {
+    auto make = [&] {
+      auto w = random_ddl_world(5, 1.5, nacl_table(1e-3), Damping::local, true, 0.0, 64, threads);
+      w->set_height_control(HeightControl::stress_servo);
+      w->servo().target_sigma_yy_pa = 2e5;
+      w->servo().proportional_per_s = 1e7;
+      w->servo().max_strain_rate_per_s = 1e7;
+      return w;
+    };
+    auto straight = make();
+    straight->run(3001);
+    auto first = make();
+    first->run(1501);
+    ASSERT_GE(first->double_layer_interval(), 2);
+    const auto path = std::filesystem::temp_directory_path() /
+                      ("claydem_mts_ckpt_" + std::to_string(threads));
+    first->save_checkpoint(path.string());
+    auto resumed = make();
+    resumed->load_checkpoint(path.string());
+    resumed->run(1500);
+    std::filesystem::remove(path);
+    EXPECT_EQ(resumed->double_layer_evaluations(), straight->double_layer_evaluations());
+    // Fewer than half the platelet-steps evaluated the double layer.
+    EXPECT_LT(straight->double_layer_evaluations(), straight->step_count() * 120 / 2);
+    ASSERT_NO_FATAL_FAILURE(run_side_by_side(*straight, *resumed, 0));
+    EXPECT_EQ(straight->stress().yy, resumed->stress().yy);
+  }
+}
 
 // The double layer's candidate filter (World::build_adjacency) leaves out listed neighbours
 // that cannot act before the next list rebuild. Brute force: the same undamped assembly with
