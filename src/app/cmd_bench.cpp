@@ -76,7 +76,7 @@ void add_bench_command(CLI::App& app) {
   ddl->add_option("--quadrature", *rule, "the double layer's quadrature: panels or pieces")
       ->check(CLI::IsMember({"panels", "pieces"}))
       ->capture_default_str();
-  auto interval = std::make_shared<int>(32);  // as a case's numerics.double_layer_max_interval
+  auto interval = std::make_shared<int>(1);  // as a case's numerics.double_layer_max_interval
   ddl->add_option("--max-interval", *interval,
                   "multiple time steps: hold the double layer for up to this many steps "
                   "(within its stability limit; 1: every step)")

@@ -139,9 +139,9 @@ const std::vector<Key>& schema() {
        "Cundall local damping, viscous, or none"},
       {"numerics.damping_coefficient", Kind::number, "0.7", 0, 1e12, false, false, "",
        "local: alpha in [0, 1); viscous: 1/s"},
-      {"numerics.double_layer_max_interval", Kind::integer, "32", 1, 1000, false, false, "",
-       "multiple time steps: hold the double layer for up to this many steps, within its "
-       "stability limit (1: every step)"},
+      {"numerics.double_layer_max_interval", Kind::integer, "1", 1, 1000, false, false, "",
+       "multiple time steps: hold each platelet's double layer for up to this many steps, "
+       "within its stability limit (1: every step; see docs/numerics.md before raising it)"},
       {"numerics.inertial_number", Kind::number, "0.1", 0, 100, true, false, "",
        "loading rate: largest strain rate = I sqrt(sigma_v/rho_s) / mean L"},
       {"numerics.servo_band", Kind::number, "0.05", 0, 1, true, false, "",
@@ -607,7 +607,7 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
     r.fail_at("numerics.damping_coefficient", "local damping needs alpha in [0, 1)");
   }
   n.double_layer_max_interval =
-      static_cast<int>(r.number("numerics.double_layer_max_interval", 32));
+      static_cast<int>(r.number("numerics.double_layer_max_interval", 1));
   n.inertial_number = r.number("numerics.inertial_number", 0.1);
   n.servo_band = r.number("numerics.servo_band", 0.05);
   n.servo_tolerance = r.number("numerics.servo_tolerance", 0.01);

@@ -63,7 +63,7 @@ struct NumericsSpec {
   double mass_scale = 1.0;
   std::string damping = "local";  // local | viscous | none
   double damping_coefficient = 0.7;
-  int double_layer_max_interval = 32;  // multiple time steps: hold the double layer this long
+  int double_layer_max_interval = 1;  // multiple time steps: hold the double layer this long
   double inertial_number = 0.1;
   double servo_band = 0.05;
   double servo_tolerance = 0.01;

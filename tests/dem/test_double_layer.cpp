@@ -343,7 +343,8 @@ std::unique_ptr<World> random_ddl_world(unsigned seed, double clearance_fraction
                                         std::shared_ptr<const pb::PressureLaw> law,
                                         Damping damping = Damping::none,
                                         bool candidate_filter = true, double friction = 0.0,
-                                        int max_interval = 1, int threads = 1) {
+                                        int max_interval = 1, int threads = 1,
+                                        double skin_fraction = 0.3) {
   const int n = 120;
   LengthDistribution lengths;
   lengths.kind = LengthDistribution::Kind::uniform;
@@ -360,7 +361,7 @@ std::unique_ptr<World> random_ddl_world(unsigned seed, double clearance_fraction
   num.damping = damping;
   num.damping_coefficient = damping == Damping::none ? 0.0 : 0.7;
   num.candidate_filter = candidate_filter;
-  num.double_layer_skin_fraction = 0.3;  // the filters' tests want many list rebuilds
+  num.double_layer_skin_fraction = skin_fraction;  // 0.3: the filters' tests want rebuilds
   num.double_layer_max_interval = max_interval;
   num.threads = threads;
   auto w = std::make_unique<World>(p, cell, kT, kRho, contact, num);
@@ -567,6 +568,19 @@ TEST(DoubleLayerEnergy, CandidateFilterChangesNoBit) {
   EXPECT_GT(filtered->neighbors().builds, 20);  // the filter was redone many times
   // ... and it did leave most listed neighbours out.
   EXPECT_LT(filtered->double_layer_candidate_entries(), 0.6 * w->double_layer_candidate_entries());
+}
+
+// The Verlet skin only decides which pairs are listed, never what acts: the same undamped
+// assembly with the double layer's default skin (2 t) and with 0.3 t follows the same
+// trajectory bit for bit, though the lists are rebuilt at different steps.
+TEST(DoubleLayerEnergy, SkinChangesNoBit) {
+  auto thin = random_ddl_world(5, 1.5, nacl_table(1e-3));
+  auto wide =
+      random_ddl_world(5, 1.5, nacl_table(1e-3), Damping::none, true, 0.0, 1, 1, 2.0);
+  for (int k = 0; k < 20; ++k) {
+    ASSERT_NO_FATAL_FAILURE(run_side_by_side(*thin, *wide, 500));
+  }
+  EXPECT_GT(thin->neighbors().builds, 2 * wide->neighbors().builds);
 }
 
 // The pair loop's filter (World::build_candidates) leaves out listed pairs whose centres cannot
