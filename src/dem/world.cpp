@@ -480,6 +480,11 @@ void World::update_double_layer(bool all) {
 
 void World::refresh_double_layer() {
   if (!ddl_ || ddl_sources_.size() != p_.size() || ddl_force_.size() != p_.size()) return;
+  // Every source evaluated at this state already (always so without holds): nothing to do.
+  if (std::all_of(ddl_sources_.begin(), ddl_sources_.end(),
+                  [](const DoubleLayerSource& src) { return src.age == 0; })) {
+    return;
+  }
   const long count = static_cast<long>(p_.size());
   if (axes_.size() != p_.size()) {
     axes_.resize(p_.size());
