@@ -21,18 +21,19 @@ GapEnergy::GapEnergy(const pb::PressureLaw& law, double floor, double cutoff, in
   const double log_floor = std::log(floor);
   const double step = (std::log(cutoff) - log_floor) / (nodes - 1);
   h_.resize(nodes);
-  v_.assign(nodes, 0.0);
-  dv_.resize(nodes);
+  std::vector<double> v(nodes, 0.0), dv(nodes), d2v(nodes);
   for (int k = 0; k < nodes; ++k) {
     h_[k] = k == nodes - 1 ? cutoff : std::exp(log_floor + k * step);
-    dv_[k] = -2.0 * law.pressure_pa(h_[k]);
+    const pb::PressureSample ps = law.evaluate(h_[k]);
+    dv[k] = -2.0 * ps.pressure_pa;
+    d2v[k] = -2.0 * ps.dpressure_dh_pa_per_m;
   }
   // From the cutoff inward, 4-point Gauss-Legendre per interval (relative error ~1e-10 here).
   for (int k = nodes - 2; k >= 0; --k) {
     const double a = h_[k], b = h_[k + 1], half = 0.5 * (b - a), mid = 0.5 * (a + b);
     double sum = 0.0;
     for (int g = 0; g < 4; ++g) sum += kWeight[g] * law.pressure_pa(mid + half * kNode[g]);
-    v_[k] = v_[k + 1] + 2.0 * half * sum;
+    v[k] = v[k + 1] + 2.0 * half * sum;
   }
   // The interval search starts from a bucket of the bits of h: 2^kBucketBits buckets per
   // binade (0.8 % of h at most), narrower than a node step for the usual range (a 600-fold
@@ -46,12 +47,33 @@ GapEnergy::GapEnergy(const pb::PressureLaw& law, double floor, double cutoff, in
     while (k + 2 < h_.size() && h_[k + 1] <= lower) ++k;
     bucket_start_[key - first_bucket_] = static_cast<int>(k);
   }
-  // U at the nodes: the cubic Hermite interpolant of V integrated exactly over each interval.
-  u_.assign(nodes, 0.0);
+  // The quintic Hermite interpolant of V per interval (V, V' and V'' at both ends), and U at
+  // the nodes, its exact integral.
+  segments_.resize(nodes - 1);
+  std::vector<double> u(nodes, 0.0);
   for (int k = nodes - 2; k >= 0; --k) {
     const double dh = h_[k + 1] - h_[k];
-    u_[k] = u_[k + 1] + 0.5 * dh * (v_[k] + v_[k + 1]) + dh * dh * (dv_[k] - dv_[k + 1]) / 12.0;
+    Segment& g = segments_[k];
+    double* a = g.a;
+    a[0] = v[k];
+    a[1] = dh * dv[k];
+    a[2] = 0.5 * dh * dh * d2v[k];
+    const double d = v[k + 1] - (a[0] + a[1] + a[2]), e = dh * dv[k + 1] - (a[1] + 2.0 * a[2]),
+                 f = dh * dh * d2v[k + 1] - 2.0 * a[2];
+    a[3] = 10.0 * d - 4.0 * e + 0.5 * f;
+    a[4] = -15.0 * d + 7.0 * e - f;
+    a[5] = 6.0 * d - 3.0 * e + 0.5 * f;
+    double integral = 0.0;
+    for (int i = 0; i < 6; ++i) integral += a[i] / (i + 1);
+    u[k] = u[k + 1] + dh * integral;
+    g.h0 = h_[k];
+    g.inv_dh = 1.0 / dh;
+    g.dh = dh;
+    g.u0 = u[k];
   }
+  floor_v_ = v.front();
+  floor_dv_ = dv.front();
+  floor_u_ = u.front();
 }
 
 int GapEnergy::interval(double h) const {
@@ -66,35 +88,58 @@ GapEnergy::Point GapEnergy::at(double h) const {
   if (h >= cutoff_m_) return {};
   if (h <= floor_m_) {
     const double d = floor_m_ - h;
-    return {v_.front() - dv_.front() * d, u_.front() + v_.front() * d - 0.5 * dv_.front() * d * d,
-            -0.5 * dv_.front()};
+    return {floor_v_ - floor_dv_ * d, floor_u_ + floor_v_ * d - 0.5 * floor_dv_ * d * d,
+            -0.5 * floor_dv_, 0.0};
   }
-  const int k = interval(h);
-  const double dh = h_[k + 1] - h_[k], s = (h - h_[k]) / dh, s2 = s * s, s3 = s2 * s;
-  auto tail = [s](double a4, double a3, double a2, double a1) {
-    return (a4 + a3 + a2 + a1) - (((a4 * s + a3) * s + a2) * s + a1) * s;
-  };
+  const Segment& g = segments_[interval(h)];
+  const double* a = g.a;
+  const double t = (h - g.h0) * g.inv_dh;
   Point p;
-  p.v = (2 * s3 - 3 * s2 + 1) * v_[k] + (s3 - 2 * s2 + s) * dh * dv_[k] +
-        (-2 * s3 + 3 * s2) * v_[k + 1] + (s3 - s2) * dh * dv_[k + 1];
-  const double dv = ((6 * s2 - 6 * s) * v_[k] + (-6 * s2 + 6 * s) * v_[k + 1]) / dh +
-                    (3 * s2 - 4 * s + 1) * dv_[k] + (3 * s2 - 2 * s) * dv_[k + 1];
-  p.pressure_pa = -0.5 * dv;
-  p.u = u_[k + 1] +
-        dh * (tail(0.5, -1.0, 0.0, 1.0) * v_[k] + tail(0.25, -2.0 / 3.0, 0.5, 0.0) * dh * dv_[k] +
-              tail(-0.5, 1.0, 0.0, 0.0) * v_[k + 1] +
-              tail(0.25, -1.0 / 3.0, 0.0, 0.0) * dh * dv_[k + 1]);
+  p.v = a[0] + t * (a[1] + t * (a[2] + t * (a[3] + t * (a[4] + t * a[5]))));
+  constexpr double k2 = 1.0 / 2, k3 = 1.0 / 3, k4 = 1.0 / 4, k5 = 1.0 / 5, k6 = 1.0 / 6;
+  p.u = g.u0 -
+        g.dh * t *
+            (a[0] +
+             t * (k2 * a[1] + t * (k3 * a[2] + t * (k4 * a[3] + t * (k5 * a[4] + t * k6 * a[5])))));
+  p.pressure_pa =
+      -0.5 * g.inv_dh * (a[1] + t * (2 * a[2] + t * (3 * a[3] + t * (4 * a[4] + t * 5 * a[5]))));
+  p.dpressure_dh_pa_per_m =
+      -0.5 * g.inv_dh * g.inv_dh * (2 * a[2] + t * (6 * a[3] + t * (12 * a[4] + t * 20 * a[5])));
   return p;
 }
 
-double GapEnergy::operator()(double h) const {
-  if (h >= cutoff_m_) return 0.0;
-  if (h <= floor_m_) return v_.front() - dv_.front() * (floor_m_ - h);
+GapEnergy::Local GapEnergy::local(double h) const {
+  Local l;
+  l.h_m = h;
+  if (h >= cutoff_m_) {
+    l.lo_m = cutoff_m_;
+    l.hi_m = HUGE_VAL;
+    return l;
+  }
+  if (h <= floor_m_) {
+    l.lo_m = -HUGE_VAL;
+    l.hi_m = floor_m_;
+    l.c[0] = floor_v_ - floor_dv_ * (floor_m_ - h);
+    l.c[1] = floor_dv_;
+    return l;
+  }
   const int k = interval(h);
-  const double dh = h_[k + 1] - h_[k], s = (h - h_[k]) / dh;
-  const double s2 = s * s, s3 = s2 * s;
-  return (2 * s3 - 3 * s2 + 1) * v_[k] + (s3 - 2 * s2 + s) * dh * dv_[k] +
-         (-2 * s3 + 3 * s2) * v_[k + 1] + (s3 - s2) * dh * dv_[k + 1];
+  const Segment& g = segments_[k];
+  const double* a = g.a;
+  const double t = (h - g.h0) * g.inv_dh, r = g.inv_dh;
+  l.lo_m = h_[k];
+  l.hi_m = h_[k + 1];
+  l.c[0] = a[0] + t * (a[1] + t * (a[2] + t * (a[3] + t * (a[4] + t * a[5]))));
+  l.c[1] = r * (a[1] + t * (2 * a[2] + t * (3 * a[3] + t * (4 * a[4] + t * 5 * a[5]))));
+  l.c[2] = r * r * (a[2] + t * (3 * a[3] + t * (6 * a[4] + t * 10 * a[5])));
+  l.c[3] = r * r * r * (a[3] + t * (4 * a[4] + t * 10 * a[5]));
+  l.c[4] = r * r * r * r * (a[4] + t * 5 * a[5]);
+  l.c[5] = r * r * r * r * r * a[5];
+  return l;
+}
+
+double GapEnergy::operator()(double h) const {
+  return at(h).v;
 }
 
 }  // namespace claydem::dem

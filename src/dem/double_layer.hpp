@@ -19,27 +19,55 @@
 namespace claydem::dem {
 
 // V(h) = integral from h to the cutoff of 2 Pi(h') dh' (J/m^2), from a pressure law: Gauss
-// quadrature between log-spaced nodes, cubic Hermite (V' = -2 Pi) between them. Below the
-// floor Pi is held at Pi(floor), so V grows linearly; beyond the cutoff V = 0.
+// quadrature between log-spaced nodes, quintic Hermite between them (V' = -2 Pi and
+// V'' = -2 dPi/dh at the nodes, from the law). Below the floor Pi is held at Pi(floor), so V
+// grows linearly; beyond the cutoff V = 0.
 class GapEnergy {
  public:
   GapEnergy(const pb::PressureLaw& law, double floor_half_gap_m, double cutoff_half_gap_m,
             int nodes = 400);
   double operator()(double half_gap_m) const;
-  // V, U and Pi = -V'/2 of the interpolant at once (one table lookup). U(h) = integral from h
-  // to the cutoff of V (J/m): the exact integral of the interpolant (so dU/dh = -V to
-  // rounding), from the linear V below the floor, 0 beyond the cutoff.
+  // V, U, Pi = -V'/2 and dPi/dh = -V''/2 of the interpolant at once (one table lookup).
+  // U(h) = integral from h to the cutoff of V (J/m): the exact integral of the interpolant (so
+  // dU/dh = -V to rounding), from the linear V below the floor, 0 beyond the cutoff. Below the
+  // floor Pi is held (dPi/dh = 0). The double layer's forces take Pi from here, not from the
+  // law (except for a law that solves at every call), so they are the exact gradient of its
+  // energy; Pi is within 2e-8 of the law's (test TableMatchesTheLawAndItsIntegrals).
   struct Point {
-    double v = 0.0, u = 0.0, pressure_pa = 0.0;
+    double v = 0.0, u = 0.0, pressure_pa = 0.0, dpressure_dh_pa_per_m = 0.0;
   };
   Point at(double half_gap_m) const;
+  // The interpolant about h_m on the interval [lo_m, hi_m] that holds h_m, where it is one
+  // polynomial (the linear V below the floor, zero beyond the cutoff): its Taylor coefficients
+  // c_i = V^(i)(h_m) / i!, i = 0..5. So V, Pi and their integrals along a stretch of gaps
+  // inside the interval follow exactly from one lookup.
+  struct Local {
+    double lo_m = 0.0, hi_m = 0.0, h_m = 0.0;
+    double c[6] = {};
+    bool holds(double half_gap_m) const { return half_gap_m >= lo_m && half_gap_m <= hi_m; }
+    Point at(double half_gap_m) const {  // u is left 0
+      const double x = half_gap_m - h_m;
+      const double v = c[0] + x * (c[1] + x * (c[2] + x * (c[3] + x * (c[4] + x * c[5]))));
+      const double v1 = c[1] + x * (2 * c[2] + x * (3 * c[3] + x * (4 * c[4] + x * 5 * c[5])));
+      const double v2 = 2 * c[2] + x * (6 * c[3] + x * (12 * c[4] + x * 20 * c[5]));
+      return {v, 0.0, -0.5 * v1, -0.5 * v2};
+    }
+  };
+  Local local(double half_gap_m) const;
   double cutoff_half_gap_m() const { return cutoff_m_; }
 
  private:
   int interval(double h) const;
   static constexpr int kBucketBits = 7;
+  // Interval k, [h_k, h_k+1]: V = sum a_i t^i (i = 0..5) with t = (h - h_k) / dh, and
+  // U(h) = u0 - dh sum a_i t^(i+1) / (i+1).
+  struct Segment {
+    double h0, inv_dh, dh, u0, a[6];
+  };
   double floor_m_, cutoff_m_;
-  std::vector<double> h_, v_, dv_, u_;  // nodes, V, dV/dh, U
+  double floor_v_ = 0.0, floor_dv_ = 0.0, floor_u_ = 0.0;  // V, V' and U at the floor
+  std::vector<double> h_;                                  // the nodes
+  std::vector<Segment> segments_;
   std::uint64_t first_bucket_ = 0;
   std::vector<int> bucket_start_;  // the interval at the lower edge of each bucket
 };

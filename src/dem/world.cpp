@@ -548,6 +548,19 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
   const double la = p_.length_m[a], panel = la / panels;
   const double lambda_max = thickness_m_ + 2.0 * ddl.cutoff_half_gap_m;
   const double lambda_floor = thickness_m_ + 2.0 * ddl.floor_half_gap_m;
+  // V, Pi and dPi/dh at a gap: from the table, or, for a law that solves at every call
+  // (pb-direct), Pi and its slope from the law itself (V, for the windows' terms, still from
+  // the table).
+  const bool per_sample_law = ddl.law->solves_per_call();
+  auto pressure_at = [&](double h) {
+    GapEnergy::Point e = gap_energy.at(h);
+    if (per_sample_law && h < ddl.cutoff_half_gap_m) {
+      const pb::PressureSample ps = ddl.law->evaluate(std::max(h, ddl.floor_half_gap_m));
+      e.pressure_pa = ps.pressure_pa;
+      e.dpressure_dh_pa_per_m = h > ddl.floor_half_gap_m ? ps.dpressure_dh_pa_per_m : 0.0;
+    }
+    return e;
+  };
   // Candidates on each side of a, with the span of a's axis they cover and a lower bound on
   // their distance from a's line (at one of their ends), sorted by that bound: a ray stops
   // searching once the bound exceeds the nearest hit so far. The ray from c_a + s u_a along
@@ -628,29 +641,31 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
       }
       return hit;
     };
-    // The force, torques, virial and stiffness of one gap sample hit by the ray, with its
-    // contribution to the energy: de = cl dlambda + cw dW in terms of the sample's lambda, mu
-    // and det (closed-form gradients; docs/dem.md, "Double layer").
-    auto apply = [&](const RayHit& hk, double s_at, double mu_at, double cl, double cw, double cl_s,
-                     double cl_lambda, double cl_mu, double stiff) {
+    // What one gap sample (or a piece's integral) hit by the ray contributes, as coefficients
+    // of the gradients of its lambda, mu and det: de = cl dlambda + cm dmu + cd ddet, with
+    // cl_s, cl_lambda, cl_mu and cm_mu the same weighted by s, lambda and mu (along a piece
+    // these vary, the hit's geometry does not, so the samples of a piece add up).
+    struct Share {
+      double cl = 0, cl_s = 0, cl_lambda = 0, cl_mu = 0, cm = 0, cm_mu = 0, cd = 0, stiff = 0;
+      void add(const Share& o) {
+        cl += o.cl, cl_s += o.cl_s, cl_lambda += o.cl_lambda, cl_mu += o.cl_mu;
+        cm += o.cm, cm_mu += o.cm_mu, cd += o.cd, stiff += o.stiff;
+      }
+    };
+    // The force, torques, virial and stiffness of a share (closed-form gradients of lambda,
+    // mu and det; docs/dem.md, "Double layer").
+    auto apply = [&](const RayHit& hk, const Share& c) {
       const Vec2 nb(-hk.ub.y(), hk.ub.x());
-      const Vec2 x = ca + s_at * ua;
-      const Vec2 r = hk.cb - x;
       const double inv = 1.0 / hk.det;
       const double cab = cross(ua, hk.ub), cnb = cross(na, hk.ub), cmn = cross(m, nb);
-      // cl multiplies the gradients of lambda; where the sample is a piece, cl_s, cl_lambda
-      // and cl_mu carry the integrals of s, lambda(s) and mu(s) against the same weight.
       const Vec2 dl_cb = -inv * nb;
-      const double dl_ta = inv * (-cl_s * cnb + cl_lambda * sg * cab);
-      const double dl_tb = -inv * cl_mu;
-      const double cm = cw * hk.d_window_d_mu, cd = cw * hk.d_window_d_det;
+      const double dl_ta = inv * (-c.cl_s * cnb + c.cl_lambda * sg * cab);
+      const double dl_tb = -inv * c.cl_mu;
       const Vec2 dm_cb = inv * Vec2(m.y(), -m.x());
-      const double dm_ta = inv * sg * (-cross(r, ua) + mu_at * cab);
-      const double dm_tb = -inv * mu_at * cmn;
-      const double dd_ta = -sg * cab, dd_tb = cmn;
-      const Vec2 f = cl * dl_cb + cm * dm_cb;  // on a: -de/dc_a = +de/dc_b
-      const double de_dta = dl_ta + cm * dm_ta + cd * dd_ta;
-      const double de_dtb = dl_tb + cm * dm_tb + cd * dd_tb;
+      const double rxu = cross(hk.cb - ca, ua);    // (c_b - x) x u_a, the same for every s
+      const Vec2 f = c.cl * dl_cb + c.cm * dm_cb;  // on a: -de/dc_a = +de/dc_b
+      const double de_dta = dl_ta + inv * sg * (cab * c.cm_mu - rxu * c.cm) - c.cd * sg * cab;
+      const double de_dtb = dl_tb - inv * cmn * c.cm_mu + c.cd * cmn;
       force[a] += f;
       force[hk.b] -= f;
       torque[a] -= de_dta;
@@ -659,7 +674,7 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
       vxx -= f.x() * branch.x();
       vyy -= f.y() * branch.y();
       vxy -= 0.5 * (f.x() * branch.y() + f.y() * branch.x());
-      stiffness += 0.5 * stiff * inv * inv;
+      stiffness += 0.5 * c.stiff * inv * inv;
     };
     // The hits along a ray, nearest first, for as long as the ones in front let some through
     // (window < 1): e = sum_k P_k W_k V_k with P_k = prod_{j<k} (1 - W_j). So e is continuous
@@ -690,17 +705,20 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
         tail[k] = hits[k].window * value(k) + (1.0 - hits[k].window) * tail[k + 1];
     };
     // One sample of the integrand at s with weight w (per unit length of the face: half the
-    // rule's weight, for the neighbour samples the same gap from its side).
-    auto sample_hits = [&](const RayHit* hits, int n, double s, double w) {
+    // rule's weight, for the neighbour samples the same gap from its side). `local`, where
+    // given, holds each hit's interpolant about a nearby gap, used where it holds. With `sum`
+    // the shares are added there (per hit) rather than applied.
+    auto sample_hits = [&](const RayHit* hits, int n, double s, double w,
+                           const GapEnergy::Local* local, Share* sum) {
       double pressure[kMaxHits], v[kMaxHits], dpdh[kMaxHits], p_front[kMaxHits], tail[kMaxHits + 1];
       for (int k = 0; k < n; ++k) {
-        pressure[k] = v[k] = dpdh[k] = 0.0;
         const double h = 0.5 * (hits[k].lambda - thickness_m_);
-        if (h >= ddl.cutoff_half_gap_m) continue;
-        const pb::PressureSample ps = ddl.law->evaluate(std::max(h, ddl.floor_half_gap_m));
-        pressure[k] = ps.pressure_pa;
-        if (h > ddl.floor_half_gap_m) dpdh[k] = ps.dpressure_dh_pa_per_m;
-        if (n > 1 || hits[0].window < 1.0 || energy) v[k] = gap_energy(h);  // for the dW terms
+        const GapEnergy::Point e = per_sample_law               ? pressure_at(h)
+                                   : local && local[k].holds(h) ? local[k].at(h)
+                                                                : gap_energy.at(h);
+        pressure[k] = e.pressure_pa;
+        dpdh[k] = e.dpressure_dh_pa_per_m;
+        v[k] = e.v;
       }
       show_through(
           hits, n, [&](int k) { return v[k]; }, p_front, tail);  // dV/dlambda = -Pi
@@ -711,14 +729,21 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
         const double coef_w = w * p_front[k] * (v[k] - tail[k + 1]);
         const double coef_l = -w * wk * pressure[k];
         if (coef_w == 0.0 && coef_l == 0.0) continue;
-        apply(hk, s, hk.mu, coef_l, coef_w, coef_l * s, coef_l * hk.lambda, coef_l * hk.mu,
-              std::abs(dpdh[k]) * w * wk);
+        const double cm = coef_w * hk.d_window_d_mu;
+        const Share share{
+            coef_l, coef_l * s, coef_l * hk.lambda,         coef_l * hk.mu,
+            cm,     cm * hk.mu, coef_w * hk.d_window_d_det, std::abs(dpdh[k]) * w * wk};
+        if (sum) {
+          sum[k].add(share);
+        } else {
+          apply(hk, share);
+        }
       }
     };
     auto sample = [&](double s, double w) {
       RayHit hits[kMaxHits];
       const int n = chain(s, hits);
-      if (n > 0) sample_hits(hits, n, s, w);
+      if (n > 0) sample_hits(hits, n, s, w, nullptr, nullptr);
     };
     if (quadrature == DoubleLayer::Quadrature::panels) {
       for (int q = 0; q < panels; ++q) {
@@ -825,7 +850,8 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
         // smooth V. (4 points left the forces 5e-5 of the largest away from the energy's
         // gradient in the random-assembly test, from the pieces' moving ends; 6, 4e-8.) The
         // hits are the same along the piece, each with its lambda and mu linear in s: no
-        // search per sample.
+        // search per sample, and mostly no table lookup either (the gaps stay within the
+        // interpolant's interval at the middle).
         static constexpr double kNode6[6] = {-0.9324695142031521, -0.6612093864662645,
                                              -0.2386191860831969, 0.2386191860831969,
                                              0.6612093864662645,  0.9324695142031521};
@@ -833,6 +859,10 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
                                                0.4679139345726910, 0.4679139345726910,
                                                0.3607615730481386, 0.1713244923791704};
         RayHit at_s[kMaxHits];
+        GapEnergy::Local local[kMaxHits];
+        Share sum[kMaxHits];
+        for (int k = 0; k < n; ++k)
+          local[k] = gap_energy.local(0.5 * (hits[k].lambda - thickness_m_));
         for (int g = 0; g < 6; ++g) {
           const double sigma = 0.5 * len * kNode6[g];
           for (int k = 0; k < n; ++k) {
@@ -841,14 +871,21 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
             at_s[k].mu += hits[k].m1 * sigma;
             set_window(at_s[k]);
           }
-          sample_hits(at_s, n, sm + sigma, 0.5 * 0.5 * len * kWeight6[g]);
+          sample_hits(at_s, n, sm + sigma, 0.5 * 0.5 * len * kWeight6[g], local, sum);
         }
+        for (int k = 0; k < n; ++k) apply(hits[k], sum[k]);
         continue;
       }
-      // Every window is constant here, and each gap is linear in s: with U' = -V and
-      // V' = -2 Pi, the integrals of V, Pi and sigma Pi (sigma = s - sm) along the piece are
-      // (U0 - U1) / k, (V0 - V1) / (2 k) and (IV - len (V0 + V1) / 2) / (2 k), k = dh/ds.
-      // Where V hardly changes along the piece those differences lose digits: Gauss there.
+      // Every window is constant here, and each gap is linear in s, h = h_m + k sigma with
+      // sigma = s - sm and k = dh/ds. Where the gaps stay within one interval of the table, V
+      // is one quintic along the piece: with a = k len / 2 and c_i = V^(i)(h_m) / i!, the
+      // integrals of V, Pi and sigma Pi are len (c0 + c2 a^2/3 + c4 a^4/5),
+      // -len (c1 + c3 a^2 + c5 a^4) / 2 and -k len^3 (c2/12 + c4 a^2/10), exactly. Elsewhere, with
+      // U' = -V and V' = -2 Pi, they are (U0 - U1) / k, (V0 - V1) / (2 k) and (IV - len (V0 + V1) /
+      // 2) / (2 k); where V changes by a fraction tau along the piece these lose digits (the last
+      // keeps about tau^3 / 12 of them), and below tau = 5 % 4-point Gauss is used (exact to (Delta
+      // h / decay length)^8). A law that solves at every call (pb-direct) gives Pi at those Gauss
+      // points, here always taken instead of the local expansion.
       struct Integrals {
         double iv = 0.0, j0 = 0.0, j1 = 0.0, stiff = 0.0;
       } in[kMaxHits];
@@ -857,18 +894,28 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
         Integrals& q = in[k];
         const double hm = 0.5 * (hk.lambda - thickness_m_), kh = 0.5 * hk.l1;
         const double h0 = hm - 0.5 * len * kh, h1 = hm + 0.5 * len * kh;
+        if (!per_sample_law) {
+          const GapEnergy::Local l = gap_energy.local(hm);
+          if (l.holds(h0) && l.holds(h1)) {
+            const double* c = l.c;
+            const double a2 = 0.25 * len * len * kh * kh;
+            constexpr double k3 = 1.0 / 3, k5 = 1.0 / 5, k10 = 1.0 / 10, k12 = 1.0 / 12;
+            q.iv = len * (c[0] + a2 * (k3 * c[2] + a2 * k5 * c[4]));
+            q.j0 = -0.5 * len * (c[1] + a2 * (c[3] + a2 * c[5]));
+            q.j1 = -kh * len * len * len * (k12 * c[2] + a2 * k10 * c[4]);
+            q.stiff = len * std::abs(c[2]);
+            continue;
+          }
+        }
         const GapEnergy::Point e0 = gap_energy.at(h0), e1 = gap_energy.at(h1);
         if (!(std::abs(e0.v - e1.v) > 0.05 * std::max(std::abs(e0.v), std::abs(e1.v)))) {
           for (int g = 0; g < 4; ++g) {
             const double sigma = 0.5 * len * kNode[g], wg = 0.5 * len * kWeight[g];
-            const double h = hm + kh * sigma;
-            const pb::PressureSample ps = ddl.law->evaluate(std::max(h, ddl.floor_half_gap_m));
-            const double p = h < ddl.cutoff_half_gap_m ? ps.pressure_pa : 0.0;
-            q.iv += wg * gap_energy(h);
-            q.j0 += wg * p;
-            q.j1 += wg * sigma * p;
-            if (h > ddl.floor_half_gap_m && h < ddl.cutoff_half_gap_m)
-              q.stiff += wg * std::abs(ps.dpressure_dh_pa_per_m);
+            const GapEnergy::Point e = pressure_at(hm + kh * sigma);
+            q.iv += wg * e.v;
+            q.j0 += wg * e.pressure_pa;
+            q.j1 += wg * sigma * e.pressure_pa;
+            q.stiff += wg * std::abs(e.dpressure_dh_pa_per_m);
           }
         } else {
           q.iv = (e0.u - e1.u) / kh;
@@ -889,8 +936,9 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
         const double coef_w = 0.5 * p_front[k] * (q.iv - tail[k + 1]);
         const double cl0 = -0.5 * wk * q.j0, cl1 = -0.5 * wk * q.j1;
         if (cl0 == 0.0 && cl1 == 0.0 && coef_w == 0.0) continue;
-        apply(hk, sm, hk.mu, cl0, coef_w, cl0 * sm + cl1, cl0 * hk.lambda + cl1 * hk.l1,
-              cl0 * hk.mu + cl1 * hk.m1, 0.5 * wk * q.stiff);
+        const double cm = coef_w * hk.d_window_d_mu;
+        apply(hk, {cl0, cl0 * sm + cl1, cl0 * hk.lambda + cl1 * hk.l1, cl0 * hk.mu + cl1 * hk.m1,
+                   cm, cm * hk.mu, coef_w * hk.d_window_d_det, 0.5 * wk * q.stiff});
       }
     }
   }

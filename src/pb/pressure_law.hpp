@@ -26,6 +26,9 @@ class PressureLaw {
   virtual PressureSample evaluate(double half_gap_m) const = 0;
   double pressure_pa(double half_gap_m) const { return evaluate(half_gap_m).pressure_pa; }
   virtual std::string describe() const = 0;
+  // True where each call solves (pb-direct): the DEM then takes Pi from the law at every
+  // sample rather than from its gap-energy table.
+  virtual bool solves_per_call() const { return false; }
 };
 
 // A CVODE solve at every call. Slow; for reference runs and for building tables.
@@ -50,6 +53,7 @@ class DirectPressureLaw final : public PressureLaw {
   DirectPressureLaw(const Fluid& fluid, const Surface& surface, SolverOptions options = {});
   PressureSample evaluate(double half_gap_m) const override;
   std::string describe() const override;
+  bool solves_per_call() const override { return true; }
 
  private:
   Fluid fluid_;

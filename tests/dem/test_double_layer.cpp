@@ -733,3 +733,121 @@ TEST(DoubleLayerQuadrature, ConvergesToTheIntegralAndItsErrorEstimateIsTheTrueEr
       "with the pieces\n",
       true_error, estimate, last, pieces_error);
 }
+
+// The gap-energy table the double layer integrates (V, U, Pi, dPi/dh, and the local expansion
+// that the pieces use) against the pressure law it is built from, by adaptive Gauss-Kronrod
+// quadrature (GSL) of Pi and V, and the law's own slope. 1 mM NaCl, floor 0.05 nm, cutoff
+// 60 nm.
+TEST(DoubleLayerEnergy, TableMatchesTheLawAndItsIntegrals) {
+  pb::Fluid fluid;
+  fluid.ions = pb::parse_electrolyte("NaCl:1e-3", 0.0);
+  const auto law = pb::TabulatedPressureLaw::exact(fluid, pb::Surface::from_cec(1.0, 800.0));
+  const double floor = 0.05e-9, cutoff = 60e-9;
+  const GapEnergy table(law, floor, cutoff);
+  struct Integrand {
+    const pb::PressureLaw* law;
+    const GapEnergy* table;
+  } data{&law, &table};
+  gsl_integration_workspace* ws = gsl_integration_workspace_alloc(2000);
+  auto integrate = [&](double (*f)(double, void*), double a, double b) {
+    gsl_function fn{f, &data};
+    double result = 0.0, error = 0.0;
+    gsl_integration_qag(&fn, a, b, 0.0, 1e-12, 2000, GSL_INTEG_GAUSS41, ws, &result, &error);
+    return result;
+  };
+  auto two_pi = [](double h, void* d) {
+    return 2.0 * static_cast<Integrand*>(d)->law->pressure_pa(h);
+  };
+  auto table_v = [](double h, void* d) { return static_cast<Integrand*>(d)->table->at(h).v; };
+  double worst_v = 0, worst_u = 0, worst_p = 0, worst_slope = 0, worst_local = 0;
+  for (double h = 1.013 * floor; h < cutoff; h *= 1.37) {
+    const GapEnergy::Point e = table.at(h);
+    const pb::PressureSample ps = law.evaluate(h);
+    worst_v = std::max(worst_v, std::abs(e.v / integrate(two_pi, h, cutoff) - 1.0));
+    worst_u = std::max(worst_u, std::abs(e.u / integrate(table_v, h, cutoff) - 1.0));
+    worst_p = std::max(worst_p, std::abs(e.pressure_pa / ps.pressure_pa - 1.0));
+    worst_slope =
+        std::max(worst_slope, std::abs(e.dpressure_dh_pa_per_m / ps.dpressure_dh_pa_per_m - 1.0));
+    EXPECT_DOUBLE_EQ(table(h), e.v);
+    // The local expansion about h reproduces the table across its interval.
+    const GapEnergy::Local c = table.local(h);
+    ASSERT_TRUE(c.holds(h) && c.lo_m < c.hi_m && c.hi_m < 1.02 * c.lo_m) << h;
+    for (double x : {c.lo_m + 1e-3 * (c.hi_m - c.lo_m), 0.5 * (c.lo_m + h), c.hi_m}) {
+      const GapEnergy::Point q = c.at(x), r = table.at(x);
+      worst_local = std::max({worst_local, std::abs(q.v / r.v - 1.0),
+                              std::abs(q.pressure_pa / r.pressure_pa - 1.0),
+                              std::abs(q.dpressure_dh_pa_per_m / r.dpressure_dh_pa_per_m - 1.0)});
+    }
+  }
+  gsl_integration_workspace_free(ws);
+  std::printf("table against the law: V %.2g, U %.2g, Pi %.2g, dPi/dh %.2g; local expansion %.2g\n",
+              worst_v, worst_u, worst_p, worst_slope, worst_local);
+  EXPECT_LT(worst_v, 1e-8);
+  EXPECT_LT(worst_u, 1e-10);
+  EXPECT_LT(worst_p, 1e-7);
+  EXPECT_LT(worst_slope, 2e-5);
+  EXPECT_LT(worst_local, 1e-12);
+  // Below the floor Pi is held (V linear, U quadratic); beyond the cutoff nothing acts.
+  const GapEnergy::Point at_floor = table.at(floor), below = table.at(0.5 * floor);
+  EXPECT_NEAR(below.pressure_pa / law.pressure_pa(floor), 1.0, 1e-6);
+  EXPECT_EQ(below.dpressure_dh_pa_per_m, 0.0);
+  EXPECT_NEAR(below.v, at_floor.v + 2.0 * at_floor.pressure_pa * 0.5 * floor, 1e-9 * below.v);
+  const GapEnergy::Local under = table.local(0.5 * floor);
+  EXPECT_TRUE(under.holds(0.0) && !under.holds(1.01 * floor));
+  EXPECT_NEAR(under.at(0.25 * floor).v / table.at(0.25 * floor).v, 1.0, 1e-14);
+  const GapEnergy::Point beyond = table.at(1.5 * cutoff);
+  EXPECT_EQ(beyond.v, 0.0);
+  EXPECT_EQ(beyond.pressure_pa, 0.0);
+  EXPECT_EQ(table.local(1.5 * cutoff).at(2.0 * cutoff).v, 0.0);
+}
+
+namespace {
+// A law that counts its calls and says whether it solves at each one (as pb-direct does).
+class CountingLaw final : public pb::PressureLaw {
+ public:
+  CountingLaw(std::shared_ptr<const pb::PressureLaw> law, bool solves)
+      : law_(std::move(law)), solves_(solves) {}
+  pb::PressureSample evaluate(double h) const override {
+    ++calls;
+    return law_->evaluate(h);
+  }
+  std::string describe() const override { return "counting"; }
+  bool solves_per_call() const override { return solves_; }
+  mutable long calls = 0;
+
+ private:
+  std::shared_ptr<const pb::PressureLaw> law_;
+  bool solves_;
+};
+}  // namespace
+
+// pb-direct solves at every sample, a tabulated law only when the table is built; both give
+// the same forces to the table's accuracy (measured 3e-11 of the largest).
+TEST(DoubleLayerDirect, ADirectLawIsCalledAtEverySample) {
+  for (auto rule : {DoubleLayer::Quadrature::panels, DoubleLayer::Quadrature::pieces}) {
+    std::vector<double> fy[2];
+    for (bool solves : {false, true}) {
+      auto law = std::make_shared<CountingLaw>(nacl_table(1e-3), solves);
+      auto w = random_ddl_world(3, 3.0, law);
+      DoubleLayer ddl = *w->double_layer();
+      ddl.quadrature = rule;
+      w->set_double_layer(ddl);
+      const long built = law->calls;
+      w->refresh_forces();
+      if (solves) {
+        EXPECT_GT(law->calls - built, 120) << static_cast<int>(rule);
+      } else {
+        EXPECT_EQ(law->calls, built) << static_cast<int>(rule);
+      }
+      for (const Vec2& f : w->platelets().force_n_per_m) fy[solves].push_back(f.y());
+    }
+    double largest = 0.0, worst = 0.0;
+    for (size_t i = 0; i < fy[0].size(); ++i) {
+      largest = std::max(largest, std::abs(fy[0][i]));
+      worst = std::max(worst, std::abs(fy[1][i] - fy[0][i]));
+    }
+    EXPECT_GT(largest, 0.0);
+    std::printf("worst %.3g of the largest\n", worst / largest);
+    EXPECT_LT(worst, 1e-9 * largest) << static_cast<int>(rule);
+  }
+}
