@@ -84,51 +84,14 @@ int GapEnergy::interval(double h) const {
   return k;
 }
 
-GapEnergy::Point GapEnergy::at(double h) const {
-  if (h >= cutoff_m_) return {};
-  if (h <= floor_m_) {
-    const double d = floor_m_ - h;
-    return {floor_v_ - floor_dv_ * d, floor_u_ + floor_v_ * d - 0.5 * floor_dv_ * d * d,
-            -0.5 * floor_dv_, 0.0};
-  }
-  const Segment& g = segments_[interval(h)];
-  const double* a = g.a;
-  const double t = (h - g.h0) * g.inv_dh;
-  Point p;
-  p.v = a[0] + t * (a[1] + t * (a[2] + t * (a[3] + t * (a[4] + t * a[5]))));
-  constexpr double k2 = 1.0 / 2, k3 = 1.0 / 3, k4 = 1.0 / 4, k5 = 1.0 / 5, k6 = 1.0 / 6;
-  p.u = g.u0 -
-        g.dh * t *
-            (a[0] +
-             t * (k2 * a[1] + t * (k3 * a[2] + t * (k4 * a[3] + t * (k5 * a[4] + t * k6 * a[5])))));
-  p.pressure_pa =
-      -0.5 * g.inv_dh * (a[1] + t * (2 * a[2] + t * (3 * a[3] + t * (4 * a[4] + t * 5 * a[5]))));
-  p.dpressure_dh_pa_per_m =
-      -0.5 * g.inv_dh * g.inv_dh * (2 * a[2] + t * (6 * a[3] + t * (12 * a[4] + t * 20 * a[5])));
-  return p;
-}
-
-GapEnergy::Local GapEnergy::local(double h) const {
-  Local l;
-  l.h_m = h;
-  if (h >= cutoff_m_) {
-    l.lo_m = cutoff_m_;
-    l.hi_m = HUGE_VAL;
-    return l;
-  }
-  if (h <= floor_m_) {
-    l.lo_m = -HUGE_VAL;
-    l.hi_m = floor_m_;
-    l.c[0] = floor_v_ - floor_dv_ * (floor_m_ - h);
-    l.c[1] = floor_dv_;
-    return l;
-  }
-  const int k = interval(h);
+GapEnergy::Local GapEnergy::expand(int k, double h) const {
   const Segment& g = segments_[k];
   const double* a = g.a;
   const double t = (h - g.h0) * g.inv_dh, r = g.inv_dh;
+  Local l;
   l.lo_m = h_[k];
   l.hi_m = h_[k + 1];
+  l.h_m = h;
   l.c[0] = a[0] + t * (a[1] + t * (a[2] + t * (a[3] + t * (a[4] + t * a[5]))));
   l.c[1] = r * (a[1] + t * (2 * a[2] + t * (3 * a[3] + t * (4 * a[4] + t * 5 * a[5]))));
   l.c[2] = r * r * (a[2] + t * (3 * a[3] + t * (6 * a[4] + t * 10 * a[5])));
@@ -136,6 +99,46 @@ GapEnergy::Local GapEnergy::local(double h) const {
   l.c[4] = r * r * r * r * (a[4] + t * 5 * a[5]);
   l.c[5] = r * r * r * r * r * a[5];
   return l;
+}
+
+GapEnergy::Point GapEnergy::at(double h) const {
+  if (h >= cutoff_m_) return {};
+  if (h <= floor_m_) {
+    const double d = floor_m_ - h;
+    return {floor_v_ - floor_dv_ * d, floor_u_ + floor_v_ * d - 0.5 * floor_dv_ * d * d,
+            -0.5 * floor_dv_, 0.0};
+  }
+  const int k = interval(h);
+  const Local l = expand(k, h);
+  const Segment& g = segments_[k];
+  const double* a = g.a;
+  const double t = (h - g.h0) * g.inv_dh;
+  constexpr double k2 = 1.0 / 2, k3 = 1.0 / 3, k4 = 1.0 / 4, k5 = 1.0 / 5, k6 = 1.0 / 6;
+  const double u =
+      g.u0 - g.dh * t *
+                 (a[0] + t * (k2 * a[1] +
+                              t * (k3 * a[2] + t * (k4 * a[3] + t * (k5 * a[4] + t * k6 * a[5])))));
+  return {l.c[0], u, -0.5 * l.c[1], -l.c[2]};
+}
+
+GapEnergy::Local GapEnergy::local(double h) const {
+  if (h >= cutoff_m_) {
+    Local l;
+    l.lo_m = cutoff_m_;
+    l.hi_m = HUGE_VAL;
+    l.h_m = h;
+    return l;
+  }
+  if (h <= floor_m_) {
+    Local l;
+    l.lo_m = -HUGE_VAL;
+    l.hi_m = floor_m_;
+    l.h_m = h;
+    l.c[0] = floor_v_ - floor_dv_ * (floor_m_ - h);
+    l.c[1] = floor_dv_;
+    return l;
+  }
+  return expand(interval(h), h);
 }
 
 double GapEnergy::operator()(double h) const {

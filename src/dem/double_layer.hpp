@@ -58,6 +58,7 @@ class GapEnergy {
 
  private:
   int interval(double h) const;
+  Local expand(int k, double h) const;  // about h in interval k
   static constexpr int kBucketBits = 7;
   // Interval k, [h_k, h_k+1]: V = sum a_i t^i (i = 0..5) with t = (h - h_k) / dh, and
   // U(h) = u0 - dh sum a_i t^(i+1) / (i+1).

@@ -879,13 +879,15 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
       // Every window is constant here, and each gap is linear in s, h = h_m + k sigma with
       // sigma = s - sm and k = dh/ds. Where the gaps stay within one interval of the table, V
       // is one quintic along the piece: with a = k len / 2 and c_i = V^(i)(h_m) / i!, the
-      // integrals of V, Pi and sigma Pi are len (c0 + c2 a^2/3 + c4 a^4/5),
-      // -len (c1 + c3 a^2 + c5 a^4) / 2 and -k len^3 (c2/12 + c4 a^2/10), exactly. Elsewhere, with
-      // U' = -V and V' = -2 Pi, they are (U0 - U1) / k, (V0 - V1) / (2 k) and (IV - len (V0 + V1) /
-      // 2) / (2 k); where V changes by a fraction tau along the piece these lose digits (the last
-      // keeps about tau^3 / 12 of them), and below tau = 5 % 4-point Gauss is used (exact to (Delta
-      // h / decay length)^8). A law that solves at every call (pb-direct) gives Pi at those Gauss
-      // points, here always taken instead of the local expansion.
+      // integrals of V, Pi and sigma Pi are
+      //   len (c0 + c2 a^2/3 + c4 a^4/5),  -len (c1 + c3 a^2 + c5 a^4) / 2,
+      //   -k len^3 (c2/12 + c4 a^2/10),
+      // exactly. Elsewhere, with U' = -V and V' = -2 Pi, they are
+      //   (U0 - U1) / k,  (V0 - V1) / (2 k),  (IV - len (V0 + V1) / 2) / (2 k);
+      // where V changes by a fraction tau along the piece these lose digits (the last keeps
+      // about tau^3 / 12 of them), and below tau = 5 % 4-point Gauss is used instead (exact to
+      // (Delta h / decay length)^8). A law that solves at every call (pb-direct) gives Pi at
+      // those Gauss points, always taken then instead of the local expansion.
       struct Integrals {
         double iv = 0.0, j0 = 0.0, j1 = 0.0, stiff = 0.0;
       } in[kMaxHits];
