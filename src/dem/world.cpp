@@ -713,9 +713,7 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
       double pressure[kMaxHits], v[kMaxHits], dpdh[kMaxHits], p_front[kMaxHits], tail[kMaxHits + 1];
       for (int k = 0; k < n; ++k) {
         const double h = 0.5 * (hits[k].lambda - thickness_m_);
-        const GapEnergy::Point e = per_sample_law               ? pressure_at(h)
-                                   : local && local[k].holds(h) ? local[k].at(h)
-                                                                : gap_energy.at(h);
+        const GapEnergy::Point e = local && local[k].holds(h) ? local[k].at(h) : pressure_at(h);
         pressure[k] = e.pressure_pa;
         dpdh[k] = e.dpressure_dh_pa_per_m;
         v[k] = e.v;
@@ -861,7 +859,8 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
         RayHit at_s[kMaxHits];
         GapEnergy::Local local[kMaxHits];
         Share sum[kMaxHits];
-        for (int k = 0; k < n; ++k)
+        // (not for a law that solves at every call: it gives Pi at each point)
+        for (int k = 0; k < n && !per_sample_law; ++k)
           local[k] = gap_energy.local(0.5 * (hits[k].lambda - thickness_m_));
         for (int g = 0; g < 6; ++g) {
           const double sigma = 0.5 * len * kNode6[g];
@@ -871,7 +870,8 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
             at_s[k].mu += hits[k].m1 * sigma;
             set_window(at_s[k]);
           }
-          sample_hits(at_s, n, sm + sigma, 0.5 * 0.5 * len * kWeight6[g], local, sum);
+          sample_hits(at_s, n, sm + sigma, 0.5 * 0.5 * len * kWeight6[g],
+                      per_sample_law ? nullptr : local, sum);
         }
         for (int k = 0; k < n; ++k) apply(hits[k], sum[k]);
         continue;

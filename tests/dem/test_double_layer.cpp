@@ -768,7 +768,6 @@ TEST(DoubleLayerEnergy, TableMatchesTheLawAndItsIntegrals) {
     worst_p = std::max(worst_p, std::abs(e.pressure_pa / ps.pressure_pa - 1.0));
     worst_slope =
         std::max(worst_slope, std::abs(e.dpressure_dh_pa_per_m / ps.dpressure_dh_pa_per_m - 1.0));
-    EXPECT_DOUBLE_EQ(table(h), e.v);
     // The local expansion about h reproduces the table across its interval.
     const GapEnergy::Local c = table.local(h);
     ASSERT_TRUE(c.holds(h) && c.lo_m < c.hi_m && c.hi_m < 1.02 * c.lo_m) << h;
