@@ -4,7 +4,8 @@
 #   bash scripts/make_validation.sh --all      # also the trend cases, the whole path and the
 #                                              # 16-seed quasi-static ensemble (hours on 2 cores)
 #   bash scripts/make_validation.sh --no-run   # only redraw from existing results
-# Writes docs/img/validation_*.png and docs/validation-results.md.
+# Writes docs/img/validation_*.png and docs/validation-results.md; a case with no results in
+# this checkout keeps its figure and its section of validation-results.md as they were.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 exe=build/claydem

@@ -163,6 +163,39 @@ for case in ["valence", "dielectric", "concentration", "semi-empirical", "unload
             lines.append(f"| {k:g} | {max(dem) - min(dem):.3f} | {max(th) - min(th):.3f} |")
     lines.append("")
 
-with open(os.path.join(ROOT, "docs", "validation-results.md"), "w") as f:
-    f.write("\n".join(lines) + "\n")
-print("wrote docs/validation-results.md and docs/img/validation_*.png")
+
+
+def sections(text_lines):
+    """The "## " sections of a results page, in order: (heading, lines under it)."""
+    out = []
+    for line in text_lines:
+        if line.startswith("## "):
+            out.append((line, []))
+        elif out:
+            out[-1][1].append(line)
+    return out
+
+
+# A case with no results here (not run in this checkout) keeps its section, and its figure,
+# from the page as it was: redrawing one case does not drop the others. The page keeps its
+# order; a section new to it goes after the fresh one before it.
+page = os.path.join(ROOT, "docs", "validation-results.md")
+fresh = dict(sections(lines))
+old = []
+if os.path.exists(page):
+    with open(page) as f:
+        old = sections(f.read().splitlines())
+order = [h for h, _ in old]
+for k, h in enumerate(fresh):
+    if h not in order:
+        before = list(fresh)[:k]
+        order.insert(max([order.index(b) + 1 for b in before], default=0), h)
+body = dict(old) | fresh
+first = next((i for i, line in enumerate(lines) if line.startswith("## ")), len(lines))
+out = lines[:first]
+for h in order:
+    out += [h] + body[h]
+with open(page, "w") as f:
+    f.write("\n".join(out) + "\n")
+print(f"wrote {os.path.relpath(page, ROOT)} ({len(fresh)} sections from results, "
+      f"{len(order) - len(fresh)} kept as they were) and docs/img/validation_*.png")
