@@ -164,7 +164,6 @@ for case in ["valence", "dielectric", "concentration", "semi-empirical", "unload
     lines.append("")
 
 
-
 def sections(text_lines):
     """The "## " sections of a results page, in order: (heading, lines under it)."""
     out = []
