@@ -860,8 +860,11 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
         GapEnergy::Local local[kMaxHits];
         Share sum[kMaxHits];
         // (not for a law that solves at every call: it gives Pi at each point)
-        for (int k = 0; k < n && !per_sample_law; ++k)
-          local[k] = gap_energy.local(0.5 * (hits[k].lambda - thickness_m_));
+        const GapEnergy::Local* expansions = per_sample_law ? nullptr : local;
+        if (expansions != nullptr) {
+          for (int k = 0; k < n; ++k)
+            local[k] = gap_energy.local(0.5 * (hits[k].lambda - thickness_m_));
+        }
         for (int g = 0; g < 6; ++g) {
           const double sigma = 0.5 * len * kNode6[g];
           for (int k = 0; k < n; ++k) {
@@ -870,8 +873,7 @@ void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrat
             at_s[k].mu += hits[k].m1 * sigma;
             set_window(at_s[k]);
           }
-          sample_hits(at_s, n, sm + sigma, 0.5 * 0.5 * len * kWeight6[g],
-                      per_sample_law ? nullptr : local, sum);
+          sample_hits(at_s, n, sm + sigma, 0.5 * 0.5 * len * kWeight6[g], expansions, sum);
         }
         for (int k = 0; k < n; ++k) apply(hits[k], sum[k]);
         continue;
