@@ -4,6 +4,7 @@
 // (docs/dem.md, "Contact"). Law parameters live here; the per-contact history (the tangential
 // springs) lives in the neighbour list, because a checkpoint must save it.
 #include <array>
+#include <cstdint>
 
 #include "dem/geometry.hpp"
 
@@ -20,10 +21,14 @@ struct ContactLaw {
 };
 
 // History of one pair: up to two contact points, each with its tangential spring (m).
+// Checkpoints write it as raw bytes, so its padding is an explicit, zeroed member: bytes
+// the compiler leaves uninitialised would make two equal states write different files.
 struct ContactHistory {
   std::array<Vec2, 2> spring_m{Vec2::Zero(), Vec2::Zero()};
   std::array<bool, 2> active{false, false};
+  std::array<std::uint8_t, 14> unused{};
 };
+static_assert(sizeof(ContactHistory) == 2 * sizeof(Vec2) + 2 + 14, "ContactHistory has padding");
 
 // The kinematics of a pair, with b already moved to the periodic image nearest a.
 struct PairState {

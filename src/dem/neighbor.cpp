@@ -84,7 +84,7 @@ void NeighborList::build(const Platelets& p, const PeriodicCell& cell, double ra
       }
     }
     std::sort(found.begin(), found.end());
-    for (auto j : found) fresh.push_back({static_cast<std::uint32_t>(i), j, {}});
+    for (auto j : found) fresh.push_back({static_cast<std::uint32_t>(i), j, 0, {}});
   }
   // Carry histories over: both lists are sorted by (i, j).
   size_t k = 0;

@@ -12,10 +12,12 @@
 
 namespace claydem::dem {
 
-struct NeighborPair {
+struct NeighborPair {  // raw bytes in checkpoints: no padding (see ContactHistory)
   std::uint32_t i = 0, j = 0;
+  std::uint64_t unused = 0;
   ContactHistory history;
 };
+static_assert(sizeof(NeighborPair) == 16 + sizeof(ContactHistory), "NeighborPair has padding");
 
 class NeighborList {
  public:

@@ -7,7 +7,10 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "dem/generation.hpp"
@@ -284,6 +287,15 @@ TEST(World, RestartIsBitIdentical) {
     resumed.load_checkpoint(path.string());
     resumed.run(1500);
     std::filesystem::remove(path);
+    // Equal states write equal files: no uninitialised padding reaches a checkpoint.
+    auto bytes_of = [&](const World& w) {
+      w.save_checkpoint(path.string());
+      std::ifstream in(path, std::ios::binary);
+      std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      std::filesystem::remove(path);
+      return s;
+    };
+    EXPECT_TRUE(bytes_of(straight) == bytes_of(resumed));
     EXPECT_GT(straight.neighbors().builds, 2);
     EXPECT_EQ(resumed.step_count(), straight.step_count());
     const auto& a = straight.platelets();
