@@ -29,6 +29,9 @@ void add_case_commands(CLI::App& app) {
     run->add_flag("--restart", opt->restart, "continue an interrupted run from its checkpoint");
     run->add_flag("--fresh", opt->fresh, "discard an unfinished run's checkpoint and start over");
     run->add_flag("-q,--quiet", opt->quiet, "no progress on the terminal (run.log has it)");
+    run->add_option("--variant", opt->variants,
+                    "run only this variant of a sweep (its folder name, key=value; repeatable); "
+                    "the others' results are kept");
     run->callback([=] {
       if (opt->restart && opt->fresh) throw InputError("--restart and --fresh exclude each other");
       const auto variants = cases::load_case(*dir);

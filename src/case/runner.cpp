@@ -673,6 +673,12 @@ std::string variant_dir(const std::string& out, const CaseSpec& s) {
   return out + "/" + name;
 }
 
+// Whether dir holds a run (finished or not) of this variant of this very case.
+bool this_case(const CaseSpec& v, const std::string& dir) {
+  const std::string prog = dir + "/checkpoint/progress.bin";
+  return fs::exists(prog) && load_progress(prog).case_hash == case_hash(v);
+}
+
 }  // namespace
 
 int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
@@ -681,7 +687,29 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
   // Build every model before writing anything: a bad case leaves no folder behind.
   std::vector<Model> models;
   for (const auto& v : variants) models.push_back(build_model(v));
-  for (const auto& v : variants) {
+  // --variant: which of them run (a name is a variant folder's or a variant's label).
+  std::vector<char> selected(variants.size(), o.variants.empty());
+  for (const auto& name : o.variants) {
+    std::string names;
+    bool found = false;
+    for (size_t k = 0; k < variants.size(); ++k) {
+      const std::string folder = fs::path(variant_dir(out, variants[k])).filename().string();
+      if (!variants[k].variant.empty() && (name == folder || name == variants[k].variant)) {
+        selected[k] = found = true;
+      }
+      names += (k ? ", " : "") + folder;
+    }
+    if (!found) {
+      throw InputError(variants.size() > 1
+                           ? fmt::format("--variant {}: {} has no such variant; its variants are {}",
+                                         name, first.file, names)
+                           : fmt::format("--variant {}: {} is not a sweep (it has one variant)",
+                                         name, first.file));
+    }
+  }
+  for (size_t k = 0; k < variants.size(); ++k) {
+    if (!selected[k]) continue;
+    const CaseSpec& v = variants[k];
     const std::string dir = variant_dir(out, v);
     const std::string prog = dir + "/checkpoint/progress.bin";
     const bool has = fs::exists(prog);
@@ -702,7 +730,7 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
   g_stop = false;
   std::signal(SIGINT, on_interrupt);
   fs::create_directories(out);
-  if (!o.restart) {
+  if (!o.restart && o.variants.empty()) {
     // A new run replaces the variant folders of an earlier one (those holding a claydem
     // checkpoint), so no stale variant of another sweep is left beside the new ones.
     for (const auto& entry : fs::directory_iterator(out)) {
@@ -712,16 +740,22 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
     }
     fs::remove_all(out + "/checkpoint");
     fs::remove(out + "/run.log");
+  } else if (!o.restart) {  // only the chosen variants start over; the others are kept
+    for (size_t k = 0; k < variants.size(); ++k) {
+      if (selected[k]) fs::remove_all(variant_dir(out, variants[k]));
+    }
   }
   std::mutex print_mutex;
   std::vector<Outcome> outcomes(variants.size(), Outcome::done);
   std::vector<std::string> errors(variants.size());
   // Independent variants in parallel: as many at once as there are threads, each on its share.
-  const int workers = std::min<int>(threads, static_cast<int>(variants.size()));
+  const int chosen = static_cast<int>(std::count(selected.begin(), selected.end(), 1));
+  const int workers = std::min<int>(threads, chosen);
   const int each = std::max(1, threads / workers);
   std::atomic<size_t> next{0};
   auto work = [&] {
     for (size_t k; (k = next++) < variants.size();) {
+      if (!selected[k]) continue;
       if (g_stop) {
         outcomes[k] = Outcome::interrupted;
         continue;
@@ -757,7 +791,8 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
     if (oc == Outcome::interrupted) status = 130;
   }
   if (variants.size() > 1) {
-    // The sweep's combined table and plot.
+    // The sweep's combined table and plot, of every variant whose folder holds a run of this
+    // case (all of them, but for those that --variant left out and that never ran).
     std::string t = "variant";
     for (const auto& kv : first.swept) t += "," + kv.first;
     t += ",stage,sigma_v_kPa,void_ratio,converged,void_ratio_theory\n";
@@ -765,7 +800,7 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
       const CaseSpec& v = variants[k];
       const Model& m = models[k];
       const std::string dir = variant_dir(out, v);
-      if (!fs::exists(dir + "/checkpoint/progress.bin")) continue;
+      if (!this_case(v, dir)) continue;
       const Progress pr = load_progress(dir + "/checkpoint/progress.bin");
       for (const auto& s : pr.stages) {
         t += csv_field(fs::path(dir).filename().string());
@@ -792,7 +827,10 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
       const CaseSpec& v = variants[k];
       const Model& m = models[k];
       const std::string dir = variant_dir(out, v);
-      if (!fs::exists(dir + "/checkpoint/progress.bin")) continue;
+      if (!this_case(v, dir)) {
+        r += fmt::format("| {} | not run | | | |\n", v.variant);
+        continue;
+      }
       const Progress pr = load_progress(dir + "/checkpoint/progress.bin");
       std::vector<double> g, s, e, ts, te;
       int conv = 0;

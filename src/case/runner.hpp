@@ -14,6 +14,9 @@ struct RunOptions {
   bool restart = false;
   bool fresh = false;  // discard an unfinished run's checkpoint
   bool quiet = false;
+  // Run only these variants of a sweep (by folder name, as `key=value`, or by the variant's
+  // label); the others' result folders are kept. Empty: every variant.
+  std::vector<std::string> variants;
 };
 
 // Returns the exit status: 0 done, 130 interrupted (checkpoint written), 3 diverged.

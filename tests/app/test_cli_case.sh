@@ -128,6 +128,31 @@ out=$("$exe" validate "$tmp/sweep")
 check "sweep has two variants" contains "$out" "valid (2 variants)"
 out=$("$exe" theory "$tmp/sweep")
 check "sweep theory has a variant column" contains "$out" "concentration_mol_per_l=0.01,4,10000"
+# --variant runs one variant of a sweep (by folder name or label) and keeps the others' results.
+"$exe" run "$tmp/sweep" --out "$tmp/sweep/part" --variant concentration_mol_per_l=0.01 -q
+check "--variant run exits 0" test $? -eq 0
+check "--variant runs the chosen one" test -s "$tmp/sweep/part/concentration_mol_per_l=0.01/e_logp.csv"
+check "--variant runs no other" test ! -e "$tmp/sweep/part/concentration_mol_per_l=0.001"
+check "--variant sweep table lists the one run" test "$(grep -c ',0.01,' "$tmp/sweep/part/sweep.csv")" -eq 4
+check "--variant report names the one not run" contains "$(cat "$tmp/sweep/part/report.md")" "| concentration_mol_per_l=0.001 | not run |"
+kept=$(md5sum <"$tmp/sweep/part/concentration_mol_per_l=0.01/stages.csv")
+"$exe" run "$tmp/sweep" --out "$tmp/sweep/part" --variant concentration_mol_per_l=0.001 -q
+check "second --variant run exits 0" test $? -eq 0
+check "the first variant's results are kept" test "$(md5sum <"$tmp/sweep/part/concentration_mol_per_l=0.01/stages.csv")" = "$kept"
+check "the sweep table has both" test "$(tail -n +2 "$tmp/sweep/part/sweep.csv" | wc -l)" -eq 8
+check "each variant's stack on its own theory" python3 - "$tmp/sweep/part/sweep.csv" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+ok = len(rows) == 8 and all(r["converged"] == "true" and abs(float(r["void_ratio"]) / float(r["void_ratio_theory"]) - 1) < 0.005 for r in rows)
+sys.exit(0 if ok else 1)
+PY
+"$exe" run "$tmp/sweep" --out "$tmp/sweep/bad" --variant concentration_mol_per_l=0.1 -q 2>"$tmp/err"
+check "unknown --variant exits 2" test $? -eq 2
+check "unknown --variant lists the variants" contains "$(cat "$tmp/err")" "its variants are concentration_mol_per_l=0.001, concentration_mol_per_l=0.01"
+check "unknown --variant writes nothing" test ! -e "$tmp/sweep/bad"
+"$exe" run "$tmp/ok" --out "$tmp/ok/bad" --variant concentration_mol_per_l=0.01 -q 2>"$tmp/err"
+check "--variant on a case without a sweep exits 2" test $? -eq 2
+check "--variant on a case without a sweep says so" contains "$(cat "$tmp/err")" "is not a sweep"
 
 # A run: the files, their columns, and the stack on the theory within 0.5 %, loading and
 # unloading (a frictionless stack is reversible).
