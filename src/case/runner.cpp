@@ -15,6 +15,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "case/model.hpp"
@@ -673,10 +674,14 @@ std::string variant_dir(const std::string& out, const CaseSpec& s) {
   return out + "/" + name;
 }
 
-// Whether dir holds a run (finished or not) of this variant of this very case.
-bool this_case(const CaseSpec& v, const std::string& dir) {
+// The progress of the run (finished or not) in dir, if it is one of this variant of this very
+// case.
+std::optional<Progress> run_of_this_case(const CaseSpec& v, const std::string& dir) {
   const std::string prog = dir + "/checkpoint/progress.bin";
-  return fs::exists(prog) && load_progress(prog).case_hash == case_hash(v);
+  if (!fs::exists(prog)) return std::nullopt;
+  Progress pr = load_progress(prog);
+  if (pr.case_hash != case_hash(v)) return std::nullopt;
+  return pr;
 }
 
 }  // namespace
@@ -793,6 +798,8 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
   if (variants.size() > 1) {
     // The sweep's combined table and plot, of every variant whose folder holds a run of this
     // case (all of them, but for those that --variant left out and that never ran).
+    std::vector<std::optional<Progress>> runs;
+    for (const auto& v : variants) runs.push_back(run_of_this_case(v, variant_dir(out, v)));
     std::string t = "variant";
     for (const auto& kv : first.swept) t += "," + kv.first;
     t += ",stage,sigma_v_kPa,void_ratio,converged,void_ratio_theory\n";
@@ -800,9 +807,8 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
       const CaseSpec& v = variants[k];
       const Model& m = models[k];
       const std::string dir = variant_dir(out, v);
-      if (!this_case(v, dir)) continue;
-      const Progress pr = load_progress(dir + "/checkpoint/progress.bin");
-      for (const auto& s : pr.stages) {
+      if (!runs[k]) continue;
+      for (const auto& s : runs[k]->stages) {
         t += csv_field(fs::path(dir).filename().string());
         for (const auto& kv : v.swept) {
           t += ',';
@@ -827,14 +833,13 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
       const CaseSpec& v = variants[k];
       const Model& m = models[k];
       const std::string dir = variant_dir(out, v);
-      if (!this_case(v, dir)) {
+      if (!runs[k]) {
         r += fmt::format("| {} | not run | | | |\n", v.variant);
         continue;
       }
-      const Progress pr = load_progress(dir + "/checkpoint/progress.bin");
       std::vector<double> g, s, e, ts, te;
       int conv = 0;
-      for (const auto& q : pr.stages) {
+      for (const auto& q : runs[k]->stages) {
         g.push_back(q.record.target_pa);
         s.push_back(q.record.sigma_v_pa);
         e.push_back(q.record.void_ratio);
