@@ -5,7 +5,8 @@
 #                                              # 16-seed quasi-static ensemble (hours on 2 cores)
 #   bash scripts/make_validation.sh --no-run   # only redraw from existing results
 # Writes docs/img/validation_*.png and docs/validation-results.md; a case with no results in
-# this checkout keeps its figure and its section of validation-results.md as they were.
+# this checkout keeps its figure and its section of validation-results.md as they were. Ends
+# with scripts/check_trends.py where the trend cases have results, and returns its status.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 exe=build/claydem
@@ -26,3 +27,11 @@ if [ -f cases/quasi-static-ensemble/results/sweep.csv ]; then
   "$py" scripts/quasi_static_ensemble.py cases/quasi-static-ensemble >/dev/null
 fi
 "$py" scripts/validation_figures.py
+# The trends of the random assemblies (docs/validation.md), where their cases have results:
+# the script's status is check_trends.py's (1 if a trend fails, 2 if a run is unfinished).
+if [ -d cases/concentration/results ] || [ -d cases/valence/results ] || [ -d cases/dielectric/results ]; then
+  status=0
+  "$py" scripts/check_trends.py || status=$?
+  exit "$status"
+fi
+echo "make_validation: no results of the trend cases here, so no trend check (--all runs them)"

@@ -28,6 +28,8 @@ add_test(NAME cli_case COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_cas
 set_tests_properties(cli_case PROPERTIES LABELS app)
 add_test(NAME script_quasi_static_ensemble COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_script_ensemble.sh ${PROJECT_SOURCE_DIR}/scripts/quasi_static_ensemble.py)
 set_tests_properties(script_quasi_static_ensemble PROPERTIES LABELS app)
+add_test(NAME script_check_trends COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_script_trends.sh ${PROJECT_SOURCE_DIR}/scripts/check_trends.py)
+set_tests_properties(script_check_trends PROPERTIES LABELS app)
 
 # The case library's arithmetic (file handling is covered by cli_case).
 add_executable(test_case case/test_case.cpp)
