@@ -99,6 +99,8 @@ def check_case(case, variants, report):
         normality = {round(v[0][1], 12) for v in variants}
         if len(normality) != 1:
             raise Unusable(f"valence: the variants are not at one normality ({sorted(normality)} eq/L)")
+        if len({v[0][0] for v in variants}) != len(variants):
+            raise Unusable("valence: two variants have cations of the same valence")
         order = "e falls with the cation's valence at every stage"
     elif case == "concentration":
         order = "e falls as the concentration rises, at every stage"

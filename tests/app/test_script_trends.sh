@@ -4,7 +4,7 @@
 # 100-1000 kPa is the slope exactly, and where the lines start 4 apart and end 1.59 apart the
 # curves converge (1.59 <= 4 / 2). Then one case at a time is broken: two curves that cross at
 # the last stage, curves that do not converge, low-stress Cc in the wrong order, an unfinished
-# run, and a valence pair at unequal normality.
+# run, a valence pair at unequal normality, and two cations of the same valence.
 # Usage: test_script_trends.sh SCRIPT
 set -u
 script=$1
@@ -88,6 +88,12 @@ write "$dir/norm" valence electrolyte=CaCl2_1e-3 6 2
 run "$dir/norm"
 check "unequal normality: exit 2" test $rc -eq 2
 check "says why" has "valence: the variants are not at one normality"
+
+good "$dir/same"
+write "$dir/same" valence electrolyte=KCl_1e-3 9 3.5
+run "$dir/same"
+check "two cations of one valence: exit 2" test $rc -eq 2
+check "says so" has "valence: two variants have cations of the same valence"
 
 run "$dir/none"
 check "no results: exit 2" test $rc -eq 2
