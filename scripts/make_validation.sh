@@ -28,7 +28,7 @@ if [ -f cases/quasi-static-ensemble/results/sweep.csv ]; then
 fi
 "$py" scripts/validation_figures.py
 # The trends of the random assemblies (docs/validation.md), where their cases have results:
-# the script's status is check_trends.py's (1 if a trend fails, 2 if a run is unfinished).
+# the script's status is check_trends.py's (1 if a trend fails, 2 if a case cannot be checked).
 if [ -d cases/concentration/results ] || [ -d cases/valence/results ] || [ -d cases/dielectric/results ]; then
   status=0
   "$py" scripts/check_trends.py || status=$?

@@ -798,18 +798,22 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
   if (variants.size() > 1) {
     // The sweep's combined table and plot, of every variant whose folder holds a run of this
     // case (all of them, but for those that --variant left out and that never ran).
+    std::vector<std::string> names;  // each variant's folder name
     std::vector<std::optional<Progress>> runs;
-    for (const auto& v : variants) runs.push_back(run_of_this_case(v, variant_dir(out, v)));
+    for (const auto& v : variants) {
+      const std::string dir = variant_dir(out, v);
+      names.push_back(fs::path(dir).filename().string());
+      runs.push_back(run_of_this_case(v, dir));
+    }
     std::string t = "variant";
     for (const auto& kv : first.swept) t += "," + kv.first;
     t += ",stage,sigma_v_kPa,void_ratio,converged,void_ratio_theory\n";
     for (size_t k = 0; k < variants.size(); ++k) {
       const CaseSpec& v = variants[k];
       const Model& m = models[k];
-      const std::string dir = variant_dir(out, v);
       if (!runs[k]) continue;
       for (const auto& s : runs[k]->stages) {
-        t += csv_field(fs::path(dir).filename().string());
+        t += csv_field(names[k]);
         for (const auto& kv : v.swept) {
           t += ',';
           t += csv_field(kv.second);
@@ -832,7 +836,6 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
     for (size_t k = 0; k < variants.size(); ++k) {
       const CaseSpec& v = variants[k];
       const Model& m = models[k];
-      const std::string dir = variant_dir(out, v);
       if (!runs[k]) {
         r += fmt::format("| {} | not run | | | |\n", v.variant);
         continue;
@@ -849,10 +852,9 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
         ts.push_back(p.sigma_v_pa);
         te.push_back(p.void_ratio);
       }
-      const std::string name = fs::path(dir).filename().string();
       r += fmt::format("| {} | {} of {} | {} | {} | [report]({}/report.md) |\n", v.variant, conv,
                        v.stages_pa.size(), num(compression_index(g, s, e)),
-                       num(compression_index(ts, ts, te)), name);
+                       num(compression_index(ts, ts, te)), names[k]);
     }
     write_text(out + "/report.md", r);
   }

@@ -2,8 +2,8 @@
 # scripts/check_trends.py against hand-made results. Each variant's e is a straight line in
 # log10(sigma_v) over 100-1600 kPa, e = e100 - Cc log10(sigma_v / 100 kPa), so its Cc over
 # 100-1000 kPa is the slope exactly, and where the lines start 4 apart and end 1.59 apart the
-# curves converge (1.59 <= 4 / 2). Then one case at a time is broken: two curves that cross at
-# the last stage, curves that do not converge, low-stress Cc in the wrong order, an unfinished
+# curves converge (1.59 <= 4 / 2). Then one case at a time is broken: two curves that cross
+# (from 800 kPa on), curves that do not converge, low-stress Cc in the wrong order, an unfinished
 # run, a valence pair at unequal normality, and two cations of the same valence.
 # Usage: test_script_trends.sh SCRIPT
 set -u
