@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 #include "pb/error.hpp"
 
@@ -95,14 +97,7 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c,
   r.coordination = w.coordination();
   orientation_fabric(w.platelets(), r.order_parameter, r.principal_angle_rad);
   r.contact_share = w.stress().yy != 0.0 ? w.contact_sigma_yy_pa() / w.stress().yy : 0.0;
-  const auto& p = w.platelets();
-  for (const auto& pr : w.neighbors().pairs) {
-    Segment a = p.segment(pr.i), b = p.segment(pr.j);
-    b.center = a.center + minimum_image(b.center - a.center, w.cell().width_m, w.cell().height_m);
-    if (std::abs(cross(a.axis, b.axis)) > 0.1 || facing_region(a, b).empty()) continue;
-    const Vec2 nb(-b.axis.y(), b.axis.x());
-    r.face_gaps_m.push_back(std::abs((a.center - b.center).dot(nb)) - w.thickness_m());
-  }
+  r.face_gaps_m = face_gaps_m(w.platelets(), w.cell(), w.thickness_m(), w.neighbors().pairs);
   if (const DoubleLayer* ddl = w.double_layer()) {
     // Once per stage: the same forces with many more panels (changes nothing in the world).
     r.quadrature_reference_panels = quadrature_reference_panels(*ddl);
@@ -112,6 +107,61 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c,
     r.quadrature_torque_error = q.torque;
   }
   return r;
+}
+
+std::vector<double> face_gaps_m(const Platelets& p, const PeriodicCell& cell, double thickness_m,
+                                const std::vector<NeighborPair>& pairs, double max_sin, int rays) {
+  // Each platelet's listed neighbours (compressed rows), to find what lies between a pair.
+  const size_t n = p.size();
+  std::vector<std::uint32_t> offset(n + 1, 0), adjacent(2 * pairs.size());
+  for (const auto& pr : pairs) {
+    ++offset[pr.i + 1];
+    ++offset[pr.j + 1];
+  }
+  for (size_t i = 0; i < n; ++i) offset[i + 1] += offset[i];
+  std::vector<std::uint32_t> fill(offset.begin(), offset.end() - 1);
+  for (const auto& pr : pairs) {
+    adjacent[fill[pr.i]++] = pr.j;
+    adjacent[fill[pr.j]++] = pr.i;
+  }
+  std::vector<double> gaps;
+  for (const auto& pr : pairs) {
+    const Segment a = p.segment(pr.i);
+    Segment b = p.segment(pr.j);
+    b.center = a.center + minimum_image(b.center - a.center, cell.width_m, cell.height_m);
+    if (std::abs(cross(a.axis, b.axis)) > max_sin) continue;
+    const FacingRegion facing = facing_region(a, b);
+    if (facing.empty()) continue;
+    const Vec2 na(-a.axis.y(), a.axis.x()), nb(-b.axis.y(), b.axis.x());
+    const Vec2 m = (b.center - a.center).dot(na) >= 0.0 ? na : Vec2(-na);  // toward b
+    // Where the ray from x along m meets segment s's axis: lambda, or infinity if it misses.
+    auto hit = [&](const Vec2& x, const Segment& s) {
+      const double det = cross(m, s.axis);
+      if (std::abs(det) < 1e-12) return std::numeric_limits<double>::infinity();
+      const Vec2 r = s.center - x;
+      const double lambda = cross(r, s.axis) / det, mu = cross(r, m) / det;
+      return lambda > 0.0 && std::abs(mu) <= s.half_length_m
+                 ? lambda
+                 : std::numeric_limits<double>::infinity();
+    };
+    int seen = 0;
+    for (int k = 0; k < rays; ++k) {
+      const Vec2 x = a.point(facing.s_min + (k + 0.5) / rays * facing.length_m());
+      const double to_b = hit(x, b);
+      bool first = std::isfinite(to_b);
+      for (std::uint32_t e = offset[pr.i]; first && e < offset[pr.i + 1]; ++e) {
+        if (adjacent[e] == pr.j) continue;
+        Segment c = p.segment(adjacent[e]);
+        c.center = a.center + minimum_image(c.center - a.center, cell.width_m, cell.height_m);
+        first = !(hit(x, c) < to_b);
+      }
+      seen += first ? 1 : 0;
+    }
+    if (2 * seen < rays) continue;  // mostly behind other platelets: not a face neighbour
+    const Vec2 middle = a.point(0.5 * (facing.s_min + facing.s_max));
+    gaps.push_back(std::abs((middle - b.center).dot(nb)) - thickness_m);
+  }
+  return gaps;
 }
 
 ScaledQuadratureError scaled_quadrature_error(const World& w, int reference_panels,

@@ -75,6 +75,17 @@ using StageMonitor = std::function<bool(const World&, const StageRecord&)>;
 StageRecord run_stage(World& world, int index, double target_pa, const StageControl& control,
                       const StageMonitor& monitor = {});
 
+// The surface gaps of face-to-face neighbours: the pairs of the list that are near-parallel
+// (|sin| of their angle at most max_sin), face each other (their facing region is not empty)
+// and see each other: along the facing region, at the middles of `rays` equal parts of it, a
+// ray from a's axis along its normal toward b meets b's axis before that of any other listed
+// neighbour of a, at half of the points or more. One gap per such pair: the distance of the
+// facing region's middle on a's axis from b's line, less the thickness. Pairs beyond the
+// list's reach (the largest pair-law range plus the skin) are not seen.
+std::vector<double> face_gaps_m(const Platelets& p, const PeriodicCell& cell, double thickness_m,
+                                const std::vector<NeighborPair>& pairs, double max_sin = 0.1,
+                                int rays = 8);
+
 // Fabric: S = |<exp(2 i theta)>| and the principal direction (1/2) arg <exp(2 i theta)>.
 void orientation_fabric(const Platelets& p, double& order, double& angle_rad);
 

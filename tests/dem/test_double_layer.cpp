@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "dem/generation.hpp"
+#include "dem/neighbor.hpp"
 #include "dem/oedometer.hpp"
 #include "pb/pressure_law.hpp"
 
@@ -92,7 +94,8 @@ TEST_P(ParallelStack, ReproducesGouyChapmanVoidRatio) {
   };
   std::vector<double> stages;
   for (double sigma = 1e4; sigma < 1.1e7; sigma *= 2) stages.push_back(sigma);
-  World w = parallel_stack(stack_rows(stages, theory_d), theory_d(stages.front()), table);
+  const int rows = stack_rows(stages, theory_d);
+  World w = parallel_stack(rows, theory_d(stages.front()), table);
   const StageControl control = stack_control();
   double worst = 0.0;
   for (size_t k = 0; k < stages.size(); ++k) {
@@ -106,6 +109,12 @@ TEST_P(ParallelStack, ReproducesGouyChapmanVoidRatio) {
         << GetParam().electrolyte << " eps " << GetParam().eps_r << " at " << sigma << " Pa";
     EXPECT_LT(r.contact_share, 1e-9);              // the double layer carries the load
     EXPECT_NEAR(r.sigma_h_pa, 0.0, 1e-6 * sigma);  // no lateral stress in a flat stack
+    // Face gaps: each platelet faces two in the row above (rows offset by L/2), across the
+    // row spacing less t; the rows beyond are shielded by the one between. With an odd number
+    // of rows the last and the first (across the period) are not offset: three pairs there.
+    const double gap_m = w.cell().height_m / rows - kT;
+    EXPECT_EQ(r.face_gaps_m.size(), 6u * rows - (rows % 2 ? 3u : 0u)) << "at " << sigma << " Pa";
+    for (double g : r.face_gaps_m) ASSERT_NEAR(g / gap_m, 1.0, 1e-3) << "at " << sigma << " Pa";
   }
   RecordProperty("worst_relative_void_ratio_error", std::to_string(worst));
 }
@@ -116,6 +125,58 @@ INSTANTIATE_TEST_SUITE_P(Fluids, ParallelStack,
                                            StackCase{"NaCl:1e-2", 78.54},
                                            StackCase{"CaCl2:1e-3", 78.54},
                                            StackCase{"NaCl:1e-3", 40.0}));
+
+namespace {
+// Platelets of thickness 1 nm given as (x, y, angle, length) in nm, in a 1 um cell, with
+// every pair listed.
+std::vector<double> gaps_nm(const std::vector<std::array<double, 4>>& spec) {
+  Platelets p;
+  p.resize(spec.size());
+  for (size_t i = 0; i < spec.size(); ++i) {
+    p.position_m[i] = Vec2(spec[i][0], spec[i][1]) * 1e-9;
+    p.angle_rad[i] = spec[i][2];
+    p.length_m[i] = spec[i][3] * 1e-9;
+  }
+  PeriodicCell cell;
+  cell.width_m = cell.height_m = 1e-6;
+  std::vector<NeighborPair> pairs;
+  for (auto [i, j] : brute_force_pairs(p, cell, 1e-7)) {
+    NeighborPair pair;
+    pair.i = i;
+    pair.j = j;
+    pairs.push_back(pair);
+  }
+  std::vector<double> gaps = face_gaps_m(p, cell, 1e-9, pairs);
+  for (double& g : gaps) g *= 1e9;
+  std::sort(gaps.begin(), gaps.end());
+  return gaps;
+}
+}  // namespace
+
+TEST(FaceGaps, OnlyNeighboursThatSeeEachOtherCount) {
+  using G = std::vector<double>;
+  const auto near = [](const G& got, const G& want) {
+    if (got.size() != want.size()) return false;
+    for (size_t k = 0; k < got.size(); ++k)
+      if (std::abs(got[k] - want[k]) > 1e-9) return false;
+    return true;
+  };
+  // Three parallel platelets 3 nm apart: a-c and c-b, not a-b behind c.
+  const G stack = gaps_nm({{{0, 0, 0, 20}, {0, 3, 0, 20}, {0, 6, 0, 20}}});
+  EXPECT_TRUE(near(stack, {2, 2})) << ::testing::PrintToString(stack);
+  // Without the middle one, a-b across 6 nm.
+  EXPECT_TRUE(near(gaps_nm({{{0, 0, 0, 20}, {0, 6, 0, 20}}}), G{5}));
+  // A steep platelet (not a face neighbour itself) across the whole facing region shields.
+  EXPECT_TRUE(gaps_nm({{{0, 0, 0, 20}, {0, 6, 0, 20}, {0, 3, 0.2, 24}}}).empty());
+  // A short one over a quarter of it does not: a-b, a-c, c-b.
+  const G partial = gaps_nm({{{0, 0, 0, 20}, {0, 6, 0, 20}, {7.5, 3, 0, 5}}});
+  EXPECT_TRUE(near(partial, {2, 2, 5})) << ::testing::PrintToString(partial);
+  // Offset halves: the facing region is the overlap, and its middle sets the gap.
+  EXPECT_TRUE(near(gaps_nm({{{0, 0, 0, 20}, {10, 4, 0, 20}}}), G{3}));
+  // Too inclined to count (sin 0.2), or not facing at all (end to end).
+  EXPECT_TRUE(gaps_nm({{{0, 0, 0, 20}, {0, 4, 0.2014, 20}}}).empty());
+  EXPECT_TRUE(gaps_nm({{{0, 0, 0, 20}, {21, 0, 0, 20}}}).empty());
+}
 
 namespace {
 // Two parallel platelets of length L, the lower one 1e12 times heavier, in a cell big enough
@@ -310,7 +371,8 @@ TEST(DoubleLayerDirect, TabulatedLawMatchesDirectSolvesInTheStack) {
                                      table->max_half_gap_m());
   };
   const std::vector<double> stages = {1e4, 1e5, 1e6, 1e7};
-  World w = parallel_stack(stack_rows(stages, theory_d), theory_d(stages.front()), table);
+  const int rows = stack_rows(stages, theory_d);
+  World w = parallel_stack(rows, theory_d(stages.front()), table);
   const StageControl control = stack_control();
   double worst = 0.0;
   for (size_t k = 0; k < stages.size(); ++k) {
