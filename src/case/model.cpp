@@ -118,6 +118,7 @@ dem::StageControl stage_control(const CaseSpec& s) {
   c.servo_band = n.servo_band;
   c.solid_density_kg_per_m3 = s.clay.solid_density_kg_per_m3;
   c.contact_stiffness_to_stress = s.contact.stiffness_to_stress;
+  c.contact_tangential_to_normal = s.contact.tangential_to_normal;
   c.cutoff_pressure_fraction = s.double_layer.cutoff_pressure_fraction;
   return c;
 }

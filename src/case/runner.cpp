@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -86,20 +87,32 @@ struct Progress {
   std::uint64_t case_hash = 0;
   int next_stage = 0;
   double wall_s = 0.0;
+  // Where next_stage stands when the checkpoint was taken inside it (0 steps: not begun), so
+  // that a restart goes on with the same steps (version 3; before, it started the stage over).
+  dem::StageResume resume;
+  double stage_wall_s = 0.0;
   std::vector<StageResult> stages;
   std::vector<Snapshot> snapshots;
 };
 
-constexpr char kProgressMagic[16] = "claydem-prog-v2";
-// Version 1 (before the quadrature-error estimate) is still read: its stages have none.
+constexpr char kProgressMagic[16] = "claydem-prog-v3";
+// Versions 1 (before the quadrature-error estimate) and 2 (before the cutoff's cost and the
+// mid-stage resume) are still read: their stages have none (the cutoff's cost is NaN: not
+// measured), and an interrupted stage starts over.
 constexpr char kProgressMagicV1[16] = "claydem-prog-v1";
+constexpr char kProgressMagicV2[16] = "claydem-prog-v2";
 
 // The one list of what the progress file holds, for writing and reading alike.
 template <class Archive>
-void serialize(Archive& ar, Progress& pr, int version = 2) {
+void serialize(Archive& ar, Progress& pr, int version = 3) {
   ar.value(pr.case_hash);
   ar.value(pr.next_stage);
   ar.value(pr.wall_s);
+  if (version >= 3) {
+    ar.value(pr.resume.steps);
+    ar.value(pr.resume.double_layer_evaluations);
+    ar.value(pr.stage_wall_s);
+  }
   ar.sequence(pr.stages, [&](StageResult& s) {
     auto& r = s.record;
     ar.value(r.stage);
@@ -113,6 +126,13 @@ void serialize(Archive& ar, Progress& pr, int version = 2) {
            {&r.quadrature_stress_error, &r.quadrature_force_error, &r.quadrature_torque_error})
         ar.value(*v);
       ar.value(r.quadrature_reference_panels);
+    }
+    if (version >= 3) {
+      ar.value(r.cutoff_stress_error);
+      ar.value(r.cutoff_reference_pressure_pa);
+    } else {
+      r.cutoff_stress_error = r.cutoff_reference_pressure_pa =
+          std::numeric_limits<double>::quiet_NaN();
     }
     int converged = r.converged;  // stored as an int
     ar.value(converged);
@@ -147,13 +167,15 @@ Progress load_progress(const std::string& path) {
   if (!in) throw InputError(fmt::format("{}: cannot open the progress file", path));
   char magic[16] = {};
   in.read(magic, sizeof magic);
-  const bool v1 = std::string(magic, 15) == std::string(kProgressMagicV1, 15);
-  if (!v1 && std::string(magic, 15) != std::string(kProgressMagic, 15)) {
-    throw InputError(fmt::format("{}: not a claydem progress file", path));
-  }
+  const std::string m(magic, 15);
+  const int version = m == std::string(kProgressMagic, 15)     ? 3
+                      : m == std::string(kProgressMagicV2, 15) ? 2
+                      : m == std::string(kProgressMagicV1, 15) ? 1
+                                                               : 0;
+  if (version == 0) throw InputError(fmt::format("{}: not a claydem progress file", path));
   Progress pr;
   io::BinaryReader reader{in};
-  serialize(reader, pr, v1 ? 1 : 2);
+  serialize(reader, pr, version);
   if (!in) throw InputError(fmt::format("{}: truncated progress file", path));
   return pr;
 }
@@ -207,11 +229,11 @@ std::string stages_text(const Progress& pr, const Model& m) {
       "face_gap_p10_nm,face_gap_median_nm,face_gap_p90_nm,cutoff_half_gap_nm,cutoff_pressure_kPa,"
       "steps,converged,unbalanced_force_ratio,kinetic_energy_ratio,wall_s,"
       "quadrature_reference_panels,quadrature_stress_error,quadrature_force_error,"
-      "quadrature_torque_error\n";
+      "quadrature_torque_error,cutoff_stress_error,cutoff_reference_pressure_kPa\n";
   for (const auto& s : pr.stages) {
     const auto& r = s.record;
     t += fmt::format(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
         r.stage + 1, num(r.target_pa / 1e3), num(r.sigma_v_pa / 1e3), num(r.sigma_h_pa / 1e3),
         num(r.sigma_h_pa / r.sigma_v_pa), num(r.void_ratio), num(m.theory[r.stage].void_ratio),
         num(r.coordination), num(r.order_parameter), num(r.principal_angle_rad * 180 / M_PI),
@@ -221,7 +243,8 @@ std::string stages_text(const Progress& pr, const Model& m) {
         num(r.cutoff_pressure_pa / 1e3), r.steps, r.converged ? "true" : "false",
         num(r.unbalanced_force_ratio), num(r.kinetic_energy_ratio), num(s.wall_s),
         r.quadrature_reference_panels, num(r.quadrature_stress_error),
-        num(r.quadrature_force_error), num(r.quadrature_torque_error));
+        num(r.quadrature_force_error), num(r.quadrature_torque_error),
+        num(r.cutoff_stress_error), num(r.cutoff_reference_pressure_pa / 1e3));
   }
   return t;
 }
@@ -253,7 +276,7 @@ void write_results_h5(const std::string& dir, const CaseSpec& spec, const Model&
     h5::attribute(cfg, "debye_length_m", m.fluid.debye_length_m());
     h5::close_group(cfg);
     const h5::Id st = h5::create_group(f, "stages");
-    constexpr int kColumns = 12;
+    constexpr int kColumns = 14;
     std::vector<double> cols[kColumns];
     for (const auto& s : pr.stages) {
       const auto& r = s.record;
@@ -269,7 +292,9 @@ void write_results_h5(const std::string& dir, const CaseSpec& spec, const Model&
                                                          {8, static_cast<double>(r.steps)},
                                                          {9, r.quadrature_stress_error},
                                                          {10, r.quadrature_force_error},
-                                                         {11, r.quadrature_torque_error}})
+                                                         {11, r.quadrature_torque_error},
+                                                         {12, r.cutoff_stress_error},
+                                                         {13, r.cutoff_reference_pressure_pa}})
         cols[k].push_back(v);
     }
     const char* names[kColumns] = {"target_pa",
@@ -283,7 +308,9 @@ void write_results_h5(const std::string& dir, const CaseSpec& spec, const Model&
                                    "steps",
                                    "quadrature_stress_error",
                                    "quadrature_force_error",
-                                   "quadrature_torque_error"};
+                                   "quadrature_torque_error",
+                                   "cutoff_stress_error",
+                                   "cutoff_reference_pressure_pa"};
     for (int k = 0; k < kColumns; ++k) h5::write(st, names[k], cols[k]);
     const h5::Id gaps = h5::create_group(st, "face_gaps_m");
     for (const auto& s : pr.stages) {
@@ -422,16 +449,34 @@ std::string report_text(const CaseSpec& spec, const Model& m, const Progress& pr
       "\nCompression index Cc over 100-1000 kPa: DEM {}, parallel-plate theory {}.\n\n",
       std::isfinite(cc) ? fmt::format("{:.3f}", cc) : "n/a (fewer than two stages there)",
       std::isfinite(cct) ? fmt::format("{:.3f}", cct) : "n/a");
-  if (!pr.stages.empty()) {
-    double worst = 0.0;
+  if (!pr.stages.empty() && spec.double_layer.law != "none") {
+    double worst = 0.0, cost = 0.0, reference = 0.0;
+    int measured = 0;
     for (const auto& s : pr.stages) {
       worst = std::max(worst, s.record.cutoff_pressure_pa / s.record.target_pa);
+      if (std::isfinite(s.record.cutoff_stress_error)) {
+        cost = std::max(cost, std::abs(s.record.cutoff_stress_error));
+        reference = std::max(reference, s.record.cutoff_reference_pressure_pa / s.record.target_pa);
+        ++measured;
+      }
     }
+    const int count = static_cast<int>(pr.stages.size());
     r += fmt::format(
         "Double-layer cutoff: gaps whose pressure is below {:g} of the stage stress are "
         "dropped (at most {:.3g} of sigma_v per dropped gap; the half-gap where it cuts is in "
-        "stages.csv).\n\n",
+        "stages.csv). ",
         spec.double_layer.cutoff_pressure_fraction, worst);
+    if (measured == 0) {
+      r += "What it cost was not measured (the periodic cell allows no wider cutoff, or the run "
+           "predates the measurement).\n\n";
+    } else {
+      r += fmt::format(
+          "What it cost, at the end of {} of {} stages: cutting instead where Pi falls to at "
+          "most {:.3g} of sigma_v (a tenth of the cutoff's pressure, or as far as the periodic "
+          "cell allows) changes the double layer's sigma_yy by at most {:.2g} of sigma_v "
+          "(`cutoff_stress_error` and `cutoff_reference_pressure_kPa` in stages.csv).\n\n",
+          measured, count, reference, cost);
+    }
   }
   if (!pr.stages.empty() && pr.stages.front().record.quadrature_reference_panels > 0) {
     double stress = 0.0, force = 0.0;
@@ -513,7 +558,11 @@ Outcome run_variant(const VariantRun& v) {
                       spec.file, v.dir));
     }
     w->load_checkpoint(ckpt);
-    log.line(fmt::format("restarting at stage {} of {}", pr.next_stage + 1, spec.stages_pa.size()));
+    log.line(pr.resume.steps > 0
+                 ? fmt::format("restarting in stage {} of {}, at step {}", pr.next_stage + 1,
+                               spec.stages_pa.size(), pr.resume.steps)
+                 : fmt::format("restarting at stage {} of {}", pr.next_stage + 1,
+                               spec.stages_pa.size()));
   } else {
     log.line(fmt::format("{}: {} platelets, {} stages, {} thread(s); law: {}", spec.title,
                          w->platelets().size(), spec.stages_pa.size(), v.threads,
@@ -545,8 +594,11 @@ Outcome run_variant(const VariantRun& v) {
     for (int k = pr.next_stage; k < n_stages; ++k) {
       const double target = spec.stages_pa[k];
       const auto t_stage = Clock::now();
+      // Resumed inside this stage (a restart), or from its start.
+      const dem::StageResume resume = pr.next_stage == k ? pr.resume : dem::StageResume{};
+      const double stage_wall_before = pr.next_stage == k ? pr.stage_wall_s : 0.0;
       auto t_print = Clock::now(), t_ckpt = Clock::now();
-      long last_steps = 0;
+      long last_steps = resume.steps;
       auto t_rate = Clock::now();
       double rate = 0.0;
       auto monitor = [&](const dem::World& world, const dem::StageRecord& r) {
@@ -565,15 +617,19 @@ Outcome run_variant(const VariantRun& v) {
           t_print = Clock::now();
         }
         if (seconds_since(t_ckpt) > spec.numerics.checkpoint_every_s) {
-          pr.next_stage = k;  // a restart repeats this stage from the saved state
+          pr.next_stage = k;  // a restart goes on in this stage from the saved state
+          pr.resume = {r.steps, r.double_layer_evaluations};
+          pr.stage_wall_s = stage_wall_before + seconds_since(t_stage);
           checkpoint();
           t_ckpt = Clock::now();
         }
         return false;
       };
-      dem::StageRecord r = dem::run_stage(*w, k, target, control, monitor);
+      dem::StageRecord r = dem::run_stage(*w, k, target, control, monitor, resume);
       if (r.interrupted) {
         pr.next_stage = k;
+        pr.resume = {r.steps, r.double_layer_evaluations};
+        pr.stage_wall_s = stage_wall_before + seconds_since(t_stage);
         checkpoint();
         write_tables();
         log.line(
@@ -582,8 +638,10 @@ Outcome run_variant(const VariantRun& v) {
                         k + 1, v.dir + "/checkpoint", spec.directory));
         return Outcome::interrupted;
       }
-      StageResult sr{r, seconds_since(t_stage)};
+      StageResult sr{r, stage_wall_before + seconds_since(t_stage)};
       pr.stages.push_back(sr);
+      pr.resume = {};
+      pr.stage_wall_s = 0.0;
       if (spec.output.snapshots == "all" || spec.output.pictures != "none" ||
           !spec.output.picture_stages.empty()) {
         pr.snapshots.push_back(take_snapshot(*w, k));
@@ -620,7 +678,7 @@ Outcome run_variant(const VariantRun& v) {
     const bool overlap = e.cause == dem::DivergenceError::Cause::runaway_overlap;
     log.line(
         fmt::format("the run diverged and was stopped: {} ({}); the last good checkpoint "
-                    "(step {}, from which --restart runs stage {}) is in {}",
+                    "(step {}, from which --restart goes on in stage {}) is in {}",
                     e.what(),
                     overlap ? "in the case file: raise contact.stiffness_to_stress (or "
                               "contact.normal_stiffness_pa), or lower "
@@ -712,21 +770,27 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
                                          name, first.file));
     }
   }
+  // With --restart, the variants of an interrupted sweep that had not begun (no checkpoint)
+  // start now; there must be a checkpoint to restart from in at least one of them.
+  std::vector<char> begun(variants.size(), 0);
+  std::string first_missing;
   for (size_t k = 0; k < variants.size(); ++k) {
     if (!selected[k]) continue;
     const CaseSpec& v = variants[k];
     const std::string dir = variant_dir(out, v);
     const std::string prog = dir + "/checkpoint/progress.bin";
     const bool has = fs::exists(prog);
-    if (o.restart && !has) {
-      throw InputError(fmt::format("--restart: no checkpoint in {}", dir + "/checkpoint"));
-    }
+    begun[k] = has;
+    if (!has && first_missing.empty()) first_missing = dir + "/checkpoint";
     if (!o.restart && !o.fresh && has &&
         load_progress(prog).next_stage < static_cast<int>(v.stages_pa.size())) {
       throw InputError(fmt::format(
           "{} holds an unfinished run; continue it with --restart, or start over with --fresh",
           dir));
     }
+  }
+  if (o.restart && std::none_of(begun.begin(), begun.end(), [](char b) { return b != 0; })) {
+    throw InputError(fmt::format("--restart: no checkpoint in {}", first_missing));
   }
   const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   const int threads = o.threads > 0                ? o.threads
@@ -766,9 +830,10 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
         continue;
       }
       const std::string dir = variant_dir(out, variants[k]);
-      const bool resume = o.restart && load_progress(dir + "/checkpoint/progress.bin").next_stage <
-                                           static_cast<int>(variants[k].stages_pa.size());
-      if (o.restart && !resume) continue;  // finished before
+      const bool resume = o.restart && begun[k] &&
+                          load_progress(dir + "/checkpoint/progress.bin").next_stage <
+                              static_cast<int>(variants[k].stages_pa.size());
+      if (o.restart && begun[k] && !resume) continue;  // finished before
       try {
         outcomes[k] =
             run_variant({variants[k], models[k], dir, each, resume, o.quiet, print_mutex});

@@ -29,41 +29,54 @@ double mean_length(const Platelets& p) {
 }
 }  // namespace
 
+namespace {
+// Where the double layer's law falls to pressure_pa (at most 10 um).
+double cut_half_gap_m(const DoubleLayer& ddl, double pressure_pa) {
+  const auto& law = *ddl.law;
+  const double lo = ddl.floor_half_gap_m, hi = 1e-5;
+  return law.pressure_pa(hi) >= pressure_pa
+             ? hi
+             : pb::half_gap_for_pressure(law, pressure_pa, lo, hi, 1e-6);
+}
+}  // namespace
+
 StageRecord run_stage(World& w, int index, double target, const StageControl& c,
-                      const StageMonitor& monitor) {
+                      const StageMonitor& monitor, const StageResume& resume) {
   if (!(target > 0.0)) throw InputError("stage stress must be positive");
   StageRecord r;
   r.stage = index;
   r.target_pa = target;
+  // A stage resumed mid-way: the state is a checkpoint's, taken with this stage's settings, so
+  // they are set again without touching its forces, and the servo keeps its integral.
+  const bool fresh = resume.steps == 0;
   if (const DoubleLayer* ddl = w.double_layer()) {
     // Cut the double layer where it no longer matters at this stage's stress.
     DoubleLayer cut = *ddl;
-    const double p_cut = c.cutoff_pressure_fraction * target;
     const auto& law = *cut.law;
-    const double lo = cut.floor_half_gap_m, hi = 1e-5;
-    cut.cutoff_half_gap_m =
-        law.pressure_pa(hi) >= p_cut ? hi : pb::half_gap_for_pressure(law, p_cut, lo, hi, 1e-6);
+    cut.cutoff_half_gap_m = cut_half_gap_m(cut, c.cutoff_pressure_fraction * target);
     r.cutoff_half_gap_m = cut.cutoff_half_gap_m;
     r.cutoff_pressure_pa = law.pressure_pa(cut.cutoff_half_gap_m);
-    w.set_double_layer(cut);
+    w.set_double_layer(cut, fresh);
   }
   if (c.contact_stiffness_to_stress > 0.0) {
     ContactLaw law = w.contact_law();
-    const double ratio = law.tangential_stiffness_pa / law.normal_stiffness_pa;
+    const double ratio = c.contact_tangential_to_normal > 0.0
+                             ? c.contact_tangential_to_normal
+                             : law.tangential_stiffness_pa / law.normal_stiffness_pa;
     law.normal_stiffness_pa = c.contact_stiffness_to_stress * target;
     law.tangential_stiffness_pa = ratio * law.normal_stiffness_pa;
-    w.set_contact_law(law);
+    w.set_contact_law(law, fresh);
   }
   w.set_height_control(HeightControl::stress_servo);
   auto& servo = w.servo();
   servo.target_sigma_yy_pa = target;
-  servo.integral_error_s = 0.0;
+  if (fresh) servo.integral_error_s = 0.0;
   const double l_mean = mean_length(w.platelets());
   servo.max_strain_rate_per_s =
       c.inertial_number * std::sqrt(target / c.solid_density_kg_per_m3) / l_mean;
   servo.proportional_per_s = servo.max_strain_rate_per_s / c.servo_band;
-  long steps = 0;
-  const long evaluations0 = w.double_layer_evaluations();
+  long steps = resume.steps;
+  const long evaluations0 = w.double_layer_evaluations() - resume.double_layer_evaluations;
   while (steps < c.max_steps) {
     w.run(c.check_every);
     steps += c.check_every;
@@ -81,6 +94,7 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c,
     }
     if (monitor) {
       r.steps = steps;  // with the ratios above: the stage so far
+      r.double_layer_evaluations = w.double_layer_evaluations() - evaluations0;
       r.sigma_v_pa = w.stress().yy;
       r.void_ratio = w.void_ratio();
       if (monitor(w, r)) {
@@ -105,8 +119,45 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c,
     r.quadrature_stress_error = q.stress;
     r.quadrature_force_error = q.force;
     r.quadrature_torque_error = q.torque;
+    // And what the cutoff dropped: the same state cut where Pi is ten times smaller.
+    const CutoffCost cost =
+        cutoff_stress_error(w, 0.1 * c.cutoff_pressure_fraction * target, target);
+    r.cutoff_stress_error = cost.stress_error;
+    r.cutoff_reference_pressure_pa = cost.reference_pressure_pa;
   }
   return r;
+}
+
+CutoffCost cutoff_stress_error(const World& w, double wider_pressure_pa, double sigma_pa) {
+  const DoubleLayer* ddl = w.double_layer();
+  if (!ddl) return {};
+  // The widest cutoff the cell allows: the list's reach (projected length, t + 2 h and the
+  // skin; NeighborList::build) below half the cell in each direction, with a margin.
+  const auto& p = w.platelets();
+  double extent_x = 0.0, extent_y = 0.0;
+  for (size_t i = 0; i < p.size(); ++i) {
+    extent_x = std::max(extent_x, p.length_m[i] * std::abs(std::cos(p.angle_rad[i])));
+    extent_y = std::max(extent_y, p.length_m[i] * std::abs(std::sin(p.angle_rad[i])));
+  }
+  const double skin = w.numerics().double_layer_skin_fraction * w.thickness_m();
+  const double range_max =
+      0.999 * std::min(0.5 * w.cell().width_m - extent_x, 0.5 * w.cell().height_m - extent_y) -
+      skin;
+  DoubleLayer wider = *ddl;
+  wider.cutoff_half_gap_m = std::min(cut_half_gap_m(wider, wider_pressure_pa),
+                                     0.5 * (range_max - w.thickness_m()));
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  if (!(wider.cutoff_half_gap_m > ddl->cutoff_half_gap_m)) return {kNaN, kNaN};
+  World copy = w;
+  copy.refresh_forces();  // every source afresh (w's may be held)
+  const double base_pa = copy.double_layer_sigma_yy_pa();
+  try {
+    copy.set_double_layer(wider);  // rebuilds the neighbour list for the wider reach
+  } catch (const InputError&) {
+    return {kNaN, kNaN};  // (the margin above should leave no such case)
+  }
+  return {(copy.double_layer_sigma_yy_pa() - base_pa) / sigma_pa,
+          wider.law->pressure_pa(wider.cutoff_half_gap_m)};
 }
 
 std::vector<double> face_gaps_m(const Platelets& p, const PeriodicCell& cell, double thickness_m,

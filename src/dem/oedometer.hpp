@@ -26,6 +26,9 @@ struct StageControl {
   // Contact stiffness kn = this x sigma_v per stage (kt keeps its ratio to kn); 0 keeps the law.
   // Overlaps stay near (L / t) / ratio of the thickness at every stage.
   double contact_stiffness_to_stress = 0.0;
+  // kt / kn with it (0: the law's own ratio; given, a restarted run need not recover it from
+  // the previous stage's law to the last bit).
+  double contact_tangential_to_normal = 0.0;
   // Double layer: drop pairs whose pressure is below this fraction of the stage's target.
   double cutoff_pressure_fraction = 1e-3;
 };
@@ -51,6 +54,12 @@ struct StageRecord {
   int quadrature_reference_panels = 0;  // 0: no double layer
   double quadrature_stress_error = 0.0;
   double quadrature_force_error = 0.0, quadrature_torque_error = 0.0;
+  // What the cutoff cost at the stage's end: the change of the double layer's sigma_yy, over
+  // the target, when it is cut where Pi falls to cutoff_reference_pressure_pa instead: a tenth
+  // of the stage's cutoff pressure, or as far as the periodic cell allows (see
+  // cutoff_stress_error). NaN where the cell allows no wider cutoff; 0 without a double layer.
+  double cutoff_stress_error = 0.0;
+  double cutoff_reference_pressure_pa = 0.0;
 };
 
 // The reference of a stage's quadrature-error estimate: for panels, 16 times as many and at
@@ -67,13 +76,33 @@ struct ScaledQuadratureError {
 ScaledQuadratureError scaled_quadrature_error(const World& w, int reference_panels,
                                               double sigma_pa);
 
+// The double layer's sigma_yy at w's state when cut where Pi falls to wider_pressure_pa, or at
+// the widest half-gap the periodic cell allows (its list's reach below half the cell) if that
+// is nearer, less its sigma_yy at w's own cutoff, over sigma_pa: what dropping the gaps between
+// the two cost. Evaluated on a copy of w (w is unchanged). With the pressure at the wider
+// cutoff; both NaN when the cell allows no wider cutoff (or wider_pressure_pa asks for none);
+// 0 without a double layer.
+struct CutoffCost {
+  double stress_error = 0.0, reference_pressure_pa = 0.0;
+};
+CutoffCost cutoff_stress_error(const World& w, double wider_pressure_pa, double sigma_pa);
+
 // Called every check_every steps with the stage so far; returning true stops the stage
 // (recorded as interrupted, not converged).
 using StageMonitor = std::function<bool(const World&, const StageRecord&)>;
 
-// Runs one stage; with a double layer, re-cuts it for this stage's target.
+// Where a stage interrupted mid-way stands (from the record the monitor last saw): its steps so
+// far and the double-layer evaluations they made. Zero: the stage starts.
+struct StageResume {
+  long steps = 0;
+  long double_layer_evaluations = 0;
+};
+
+// Runs one stage; with a double layer, re-cuts it for this stage's target. With `resume` the
+// world must be the checkpoint taken where the monitor saw that record: the stage then goes on
+// exactly as it would have without the interruption (same steps, same bits).
 StageRecord run_stage(World& world, int index, double target_pa, const StageControl& control,
-                      const StageMonitor& monitor = {});
+                      const StageMonitor& monitor = {}, const StageResume& resume = {});
 
 // The surface gaps of face-to-face neighbours: the pairs of the list that are near-parallel
 // (|sin| of their angle at most max_sin), face each other (their facing region is not empty)

@@ -50,17 +50,18 @@ void World::add_law(std::shared_ptr<const PairLaw> law) {
   refresh_forces();
 }
 
-void World::set_contact_law(const ContactLaw& contact) {
+void World::set_contact_law(const ContactLaw& contact, bool refresh) {
   contact_ = contact;
   laws_.front() = std::make_shared<ContactPairLaw>(contact_, thickness_m_);
   candidates_build_ = -1;  // its range may have changed
   dt_contact_ = contact_time_step_s(contact_, min_mass_, min_inertia_, max_length_,
                                     numerics_.time_step_factor);
+  if (!refresh) return;
   refresh_forces();
   update_time_step();
 }
 
-void World::set_double_layer(DoubleLayer ddl) {
+void World::set_double_layer(DoubleLayer ddl, bool refresh) {
   if (!ddl.law) throw InputError("double layer: no pressure law");
   if (!(ddl.cutoff_half_gap_m > 0.0) || ddl.panels < 1) {
     throw InputError("double layer: the cutoff half-gap must be positive and panels >= 1");
@@ -68,6 +69,8 @@ void World::set_double_layer(DoubleLayer ddl) {
   ddl_ = std::move(ddl);
   ddl_->energy =
       std::make_shared<GapEnergy>(*ddl_->law, ddl_->floor_half_gap_m, ddl_->cutoff_half_gap_m);
+  candidates_build_ = -1;  // the candidates depend on the cutoff
+  if (!refresh) return;
   neighbors_.reference_position_m.clear();  // the range has grown
   refresh_forces();
   update_time_step();

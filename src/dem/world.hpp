@@ -96,11 +96,14 @@ class World {
         ContactLaw contact, Numerics numerics);
   void add_law(std::shared_ptr<const PairLaw> law);
   // Replaces the contact law (stiffness scaled to a stage's stress, say); the contact time step
-  // follows it.
-  void set_contact_law(const ContactLaw& contact);
+  // follows it. With refresh = false the forces, the time step and the neighbour list of the
+  // current state are kept: for a state restored from a checkpoint taken with this very law
+  // (a stage resumed mid-way), which then continues bit for bit.
+  void set_contact_law(const ContactLaw& contact, bool refresh = true);
   const ContactLaw& contact_law() const { return contact_; }
   // Switches on the double layer; the time step then adapts to its stiffness every step.
-  void set_double_layer(DoubleLayer ddl);
+  // refresh = false: as for set_contact_law.
+  void set_double_layer(DoubleLayer ddl, bool refresh = true);
   // Evaluates the double layer now at the current positions, replacing the held one, with no
   // other side effect (a stage check then reads fresh forces and stress).
   void refresh_double_layer();

@@ -179,6 +179,16 @@ ok = len(rows) == 6 and all(r["quadrature_reference_panels"] == "4096" and
                                              "quadrature_torque_error")) for r in rows)
 sys.exit(0 if ok else 1)
 PY
+# Each stage's cutoff cost: a stack shields the rows behind the adjacent one, so widening the
+# cutoff (to a tenth of its pressure, or as far as the cell allows) changes next to nothing.
+check "stages.csv has the cutoff's cost" python3 - "$tmp/ok/out" <<'PY'
+import csv, math, sys
+rows = list(csv.DictReader(open(sys.argv[1] + "/stages.csv")))
+ok = len(rows) == 6 and all(abs(float(r["cutoff_stress_error"])) < 1e-6 and
+    0 < float(r["cutoff_reference_pressure_kPa"]) < float(r["cutoff_pressure_kPa"]) for r in rows)
+sys.exit(0 if ok else 1)
+PY
+check "report gives the cutoff's cost" grep -q "What it cost, at the end of 6 of 6 stages" "$tmp/ok/out/report.md"
 # The same stack with the fixed panels: on the theory too, checked against 256 panels.
 cp -r "$tmp/ok" "$tmp/panels" && rm -rf "$tmp/panels/out"
 sed -i 's/^\[contact\]/[double_layer]\nquadrature = "panels"\n[contact]/' "$tmp/panels/case.toml"
@@ -238,6 +248,31 @@ check "says how" contains "$(cat "$tmp/err")" "--restart"
 check "restart exits 0" test $? -eq 0
 check "restart completes all stages" test "$(tail -n +2 "$tmp/long/results/e_logp.csv" | wc -l)" -eq 4
 check "budget-limited stages are not converged" contains "$(cat "$tmp/long/results/e_logp.csv")" ",false,"
+check "restart goes on inside the stage" grep -q "restarting in stage 1 of 4, at step" "$tmp/long/results/run.log"
+# ... and gives the bits of a run never interrupted: the same final state, and the same stage
+# table but for the wall times.
+"$exe" run "$tmp/long" --out "$tmp/long_ref" -q
+check "uninterrupted run exits 0" test $? -eq 0
+check "restarted run ends in the same state" cmp -s "$tmp/long/results/checkpoint/world.ckpt" "$tmp/long_ref/checkpoint/world.ckpt"
+check "restarted run has the same stages" python3 - "$tmp/long/results" "$tmp/long_ref" <<'PY'
+import csv, sys
+a, b = ([{k: v for k, v in r.items() if k != "wall_s"} for r in csv.DictReader(open(d + "/stages.csv"))] for d in sys.argv[1:])
+sys.exit(0 if a == b and len(a) == 4 and all(r["steps"] == "6000" for r in a) else 1)
+PY
+# A sweep interrupted before its second variant began (one thread: one variant at a time):
+# --restart goes on with the first and runs the second.
+base "$tmp/sweep_stop"
+sed -i 's/concentration_mol_per_l = 1e-3/concentration_mol_per_l = [1e-3, 1e-2]/; s/servo_tolerance = 0.002/servo_tolerance = 1e-9/; s/max_steps_per_stage = 40000/max_steps_per_stage = 1500/' "$tmp/sweep_stop/case.toml"
+"$exe" run "$tmp/sweep_stop" --threads 1 -q &
+pid=$!
+for _ in $(seq 600); do [ -e "$tmp/sweep_stop/results/concentration_mol_per_l=0.001/checkpoint/progress.bin" ] && break; sleep 0.1; done
+kill -INT "$pid"
+wait "$pid"
+check "interrupted sweep exits 130" test $? -eq 130
+check "its second variant had not begun" test ! -e "$tmp/sweep_stop/results/concentration_mol_per_l=0.01/checkpoint/progress.bin"
+"$exe" run "$tmp/sweep_stop" --threads 1 -q --restart
+check "sweep restart exits 0" test $? -eq 0
+check "sweep restart completes both variants" test "$(tail -n +2 "$tmp/sweep_stop/results/sweep.csv" | wc -l)" -eq 8
 "$exe" run "$tmp/ok" --out "$tmp/none" --restart >/dev/null 2>&1
 check "restart without checkpoint exits 2" test $? -eq 2
 

@@ -98,6 +98,7 @@ TEST_P(ParallelStack, ReproducesGouyChapmanVoidRatio) {
   World w = parallel_stack(rows, theory_d(stages.front()), table);
   const StageControl control = stack_control();
   double worst = 0.0;
+  int cutoff_measured = 0;
   for (size_t k = 0; k < stages.size(); ++k) {
     const double sigma = stages[k];
     const StageRecord r = run_stage(w, static_cast<int>(k), sigma, control);
@@ -115,7 +116,14 @@ TEST_P(ParallelStack, ReproducesGouyChapmanVoidRatio) {
     const double gap_m = w.cell().height_m / rows - kT;
     EXPECT_EQ(r.face_gaps_m.size(), 6u * rows - (rows % 2 ? 3u : 0u)) << "at " << sigma << " Pa";
     for (double g : r.face_gaps_m) ASSERT_NEAR(g / gap_m, 1.0, 1e-3) << "at " << sigma << " Pa";
+    // Widening the cutoff adds nothing but the show-through at the rows' end gaps: the rows
+    // behind the adjacent one are shielded (unshielded, they would add up to 1e-3 sigma).
+    if (std::isfinite(r.cutoff_stress_error)) {
+      EXPECT_LT(std::abs(r.cutoff_stress_error), 1e-8) << "at " << sigma << " Pa";
+      ++cutoff_measured;
+    }
   }
+  EXPECT_EQ(cutoff_measured, static_cast<int>(stages.size()));
   RecordProperty("worst_relative_void_ratio_error", std::to_string(worst));
 }
 
@@ -443,6 +451,40 @@ std::shared_ptr<pb::TabulatedPressureLaw> nacl_table(double conc) {
       pb::TabulatedPressureLaw::exact(fluid, pb::Surface::from_cec(1.0, 800.0)));
 }
 }  // namespace
+
+// The cutoff's cost (StageRecord::cutoff_stress_error) against its closed form: two aligned
+// platelets L = 200 nm long at a half-gap h beyond the cutoff, so at the stage's cutoff the
+// double layer carries nothing, and a wider cutoff adds Pi(h) over the facing length (L less
+// the end tapers' t/2, which the pieces integrate exactly) times the branch 2h + t, over the
+// cell's area.
+TEST(DoubleLayerCutoff, ItsCostIsTheStressOfTheDroppedGaps) {
+  auto law = nacl_table(1e-3);
+  const double h = pb::half_gap_for_pressure(*law, 300.0, 1e-10, 1e-6);
+  const double h_cut = pb::half_gap_for_pressure(*law, 1e3, 1e-10, 1e-6);
+  Pair pair = two_platelets(h, 0.0);
+  World& w = *pair.world;
+  DoubleLayer ddl = *w.double_layer();
+  ddl.law = law;
+  ddl.quadrature = DoubleLayer::Quadrature::pieces;
+  ddl.cutoff_half_gap_m = h_cut;
+  w.set_double_layer(ddl);
+  ASSERT_EQ(w.double_layer_sigma_yy_pa(), 0.0);
+  const double sigma = 1e6;
+  const double expected =
+      law->pressure_pa(h) * (200e-9 - 0.5 * kT) * (2 * h + kT) / w.cell().area_m2() / sigma;
+  const CutoffCost cost = cutoff_stress_error(w, 100.0, sigma);
+  EXPECT_NEAR(cost.stress_error / expected, 1.0, 1e-6);
+  EXPECT_NEAR(cost.reference_pressure_pa / 100.0, 1.0, 1e-5);
+  EXPECT_EQ(w.double_layer_sigma_yy_pa(), 0.0);  // w itself unchanged
+  // Asked for a cutoff beyond what the 800 nm cell allows (the list's reach, L + t + 2 h +
+  // skin, below 400 nm): as far as it allows, which here adds the same gap.
+  const CutoffCost widest = cutoff_stress_error(w, 1e-9, sigma);
+  EXPECT_NEAR(widest.stress_error / expected, 1.0, 1e-6);
+  const double h_max = 0.5 * (0.999 * (400e-9 - 200e-9) - 2 * kT - kT);
+  EXPECT_NEAR(widest.reference_pressure_pa / law->pressure_pa(h_max), 1.0, 1e-5);
+  // No wider cutoff than w's own: not measured.
+  EXPECT_TRUE(std::isnan(cutoff_stress_error(w, 2e3, sigma).stress_error));
+}
 
 // Forces and torques are the exact gradient of the double-layer energy: central differences of
 // the energy in every coordinate of every platelet, in a random assembly where samples sit on
