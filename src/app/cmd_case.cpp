@@ -59,7 +59,8 @@ void add_case_commands(CLI::App& app) {
   }
   {
     auto* quad = app.add_subcommand(
-        "quadrature", "The double layer's quadrature error at a case's last checkpoint");
+        "quadrature",
+        "The double layer's quadrature error, and its cutoff's cost, at a case's last checkpoint");
     auto dir = std::make_shared<std::string>();
     auto out = std::make_shared<std::string>();
     auto panels = std::make_shared<std::vector<int>>(std::vector<int>{0, 1, 2, 4, 8, 16, 32, 64});

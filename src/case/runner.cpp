@@ -997,6 +997,7 @@ std::string quadrature_report(const std::vector<CaseSpec>& variants, const std::
     dem::DoubleLayer d = *ddl;
     d.cutoff_half_gap_m = cutoff_half_gap_m(v, m, v.stages_pa[stage]);
     const int ddl_panels = ddl->panels;
+    const auto ddl_quadrature = ddl->quadrature;
     const double sigma = w->stress().yy;
     r += fmt::format(
         "## {}{}\n\nAt the last checkpoint (stage {}, {} platelets, sigma_yy {:.4g} kPa, cutoff "
@@ -1014,6 +1015,21 @@ std::string quadrature_report(const std::vector<CaseSpec>& variants, const std::
       r += fmt::format("| {} | {:.2e} | {:.2e} | {:.2e} |\n", p > 0 ? std::to_string(p) : "pieces",
                        q.stress, q.force, q.torque);
     }
+    // And what the stage's cutoff cost there, with the case's own quadrature (as each stage
+    // records it).
+    d.panels = ddl_panels;
+    d.quadrature = ddl_quadrature;
+    w->set_double_layer(d);
+    const double p_cut = v.double_layer.cutoff_pressure_fraction * v.stages_pa[stage];
+    const dem::CutoffCost cost = dem::cutoff_stress_error(*w, 0.1 * p_cut, sigma);
+    r += std::isfinite(cost.stress_error)
+             ? fmt::format("\nCutoff (where Pi falls to {:.3g} kPa): cutting instead where it "
+                           "falls to {:.3g} kPa changes the double layer's sigma_yy by {:.2e} of "
+                           "sigma_yy.\n",
+                           p_cut / 1e3, cost.reference_pressure_pa / 1e3, cost.stress_error)
+             : fmt::format("\nCutoff (where Pi falls to {:.3g} kPa): the periodic cell allows no "
+                           "wider one, so its cost is not measured.\n",
+                           p_cut / 1e3);
     r += "\n";
   }
   return r;

@@ -206,6 +206,7 @@ PY
 out=$("$exe" quadrature "$tmp/ok" --out "$tmp/ok/out" --panels 0,4,64 --reference 256)
 check "quadrature exits 0" test $? -eq 0
 check "quadrature tables the panels" contains "$out" "| 64 | "
+check "quadrature gives the cutoff's cost" contains "$out" "Cutoff (where Pi falls to"
 check "quadrature tables the pieces" contains "$out" "| pieces | "
 "$exe" quadrature "$tmp/sweep" >"$tmp/out" 2>"$tmp/err"
 check "quadrature without a run exits 2" test $? -eq 2
