@@ -981,31 +981,41 @@ std::string quadrature_report(const std::vector<CaseSpec>& variants, const std::
                               const std::vector<int>& panels, int reference_panels, int threads) {
   const std::string out = out_dir.empty() ? variants.front().directory + "/results" : out_dir;
   std::string r;
+  // Every variant that has a checkpoint (of a sweep, those that ran); none at all is an error.
+  std::string missing;
   for (const auto& v : variants) {
     const std::string ckpt = variant_dir(out, v) + "/checkpoint/world.ckpt";
     if (!fs::exists(ckpt)) {
-      throw InputError(fmt::format("{}: no checkpoint ({}); run the case first", v.file, ckpt));
+      if (missing.empty()) missing = ckpt;
+      continue;
     }
     const Model m = build_model(v);
     auto w = build_world(v, m, threads);
     w->load_checkpoint(ckpt);
     const dem::DoubleLayer* ddl = w->double_layer();
     if (!ddl) throw InputError(fmt::format("{}: the case has no double layer", v.file));
-    // The world holds the first stage's cutoff; the last completed stage had its own.
+    // The world holds the first stage's cutoff; the checkpoint's stage had its own: the last
+    // completed one, or the one it was taken in (an interrupted run).
     const Progress pr = load_progress(variant_dir(out, v) + "/checkpoint/progress.bin");
-    const int stage = std::clamp(pr.next_stage - 1, 0, static_cast<int>(v.stages_pa.size()) - 1);
+    const bool inside = pr.resume.steps > 0;
+    const int stage = std::clamp(inside ? pr.next_stage : pr.next_stage - 1, 0,
+                                 static_cast<int>(v.stages_pa.size()) - 1);
     dem::DoubleLayer d = *ddl;
     d.cutoff_half_gap_m = cutoff_half_gap_m(v, m, v.stages_pa[stage]);
     const int ddl_panels = ddl->panels;
     const auto ddl_quadrature = ddl->quadrature;
     const double sigma = w->stress().yy;
     r += fmt::format(
-        "## {}{}\n\nAt the last checkpoint (stage {}, {} platelets, sigma_yy {:.4g} kPa, cutoff "
+        "## {}{}\n\nAt the last checkpoint ({}, {} platelets, sigma_yy {:.4g} kPa, cutoff "
         "half-gap {:.4g} nm), against {} panels per face:\n\n| panels | double-layer sigma_yy "
         "error / sigma_yy | force error, rms / (sigma_yy L) | torque error, rms / (sigma_yy L^2) "
         "|\n|---|---|---|---|\n",
-        v.title, v.variant.empty() ? "" : " (" + v.variant + ")", stage + 1, w->platelets().size(),
-        sigma / 1e3, d.cutoff_half_gap_m * 1e9, reference_panels);
+        v.title, v.variant.empty() ? "" : " (" + v.variant + ")",
+        inside                ? fmt::format("stage {}, unfinished, at step {}", stage + 1,
+                                            pr.resume.steps)
+        : pr.next_stage == 0 ? std::string("the generated sample, before stage 1")
+                             : fmt::format("end of stage {}", stage + 1),
+        w->platelets().size(), sigma / 1e3, d.cutoff_half_gap_m * 1e9, reference_panels);
     for (int p : panels) {
       d.panels = p > 0 ? p : ddl_panels;  // 0: the pieces
       d.quadrature =
@@ -1031,6 +1041,13 @@ std::string quadrature_report(const std::vector<CaseSpec>& variants, const std::
                            "wider one, so its cost is not measured.\n",
                            p_cut / 1e3);
     r += "\n";
+  }
+  if (r.empty()) {
+    throw InputError(fmt::format("{}: no checkpoint ({}); run the case first",
+                                 variants.front().file, missing));
+  }
+  if (!missing.empty()) {
+    r += fmt::format("(Variants without a checkpoint, such as {}, are left out.)\n", missing);
   }
   return r;
 }

@@ -133,6 +133,10 @@ check "sweep theory has a variant column" contains "$out" "concentration_mol_per
 check "--variant run exits 0" test $? -eq 0
 check "--variant runs the chosen one" test -s "$tmp/sweep/part/concentration_mol_per_l=0.01/e_logp.csv"
 check "--variant runs no other" test ! -e "$tmp/sweep/part/concentration_mol_per_l=0.001"
+out=$("$exe" quadrature "$tmp/sweep" --out "$tmp/sweep/part" --panels 0 --reference 16)
+check "quadrature of a part-run sweep exits 0" test $? -eq 0
+check "quadrature covers the variant run" contains "$out" "(concentration_mol_per_l=0.01)"
+check "quadrature names the one left out" contains "$out" "concentration_mol_per_l=0.001/checkpoint/world.ckpt, are left out"
 check "--variant sweep table lists the one run" test "$(grep -c ',0.01,' "$tmp/sweep/part/sweep.csv")" -eq 4
 check "--variant report names the one not run" contains "$(cat "$tmp/sweep/part/report.md")" "| concentration_mol_per_l=0.001 | not run |"
 kept=$(md5sum <"$tmp/sweep/part/concentration_mol_per_l=0.01/stages.csv")
