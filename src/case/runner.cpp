@@ -243,8 +243,8 @@ std::string stages_text(const Progress& pr, const Model& m) {
         num(r.cutoff_pressure_pa / 1e3), r.steps, r.converged ? "true" : "false",
         num(r.unbalanced_force_ratio), num(r.kinetic_energy_ratio), num(s.wall_s),
         r.quadrature_reference_panels, num(r.quadrature_stress_error),
-        num(r.quadrature_force_error), num(r.quadrature_torque_error),
-        num(r.cutoff_stress_error), num(r.cutoff_reference_pressure_pa / 1e3));
+        num(r.quadrature_force_error), num(r.quadrature_torque_error), num(r.cutoff_stress_error),
+        num(r.cutoff_reference_pressure_pa / 1e3));
   }
   return t;
 }
@@ -1011,8 +1011,7 @@ std::string quadrature_report(const std::vector<CaseSpec>& variants, const std::
         "error / sigma_yy | force error, rms / (sigma_yy L) | torque error, rms / (sigma_yy L^2) "
         "|\n|---|---|---|---|\n",
         v.title, v.variant.empty() ? "" : " (" + v.variant + ")",
-        inside                ? fmt::format("stage {}, unfinished, at step {}", stage + 1,
-                                            pr.resume.steps)
+        inside ? fmt::format("stage {}, unfinished, at step {}", stage + 1, pr.resume.steps)
         : pr.next_stage == 0 ? std::string("the generated sample, before stage 1")
                              : fmt::format("end of stage {}", stage + 1),
         w->platelets().size(), sigma / 1e3, d.cutoff_half_gap_m * 1e9, reference_panels);
@@ -1033,18 +1032,20 @@ std::string quadrature_report(const std::vector<CaseSpec>& variants, const std::
     const double p_cut = v.double_layer.cutoff_pressure_fraction * v.stages_pa[stage];
     const dem::CutoffCost cost = dem::cutoff_stress_error(*w, 0.1 * p_cut, sigma);
     r += std::isfinite(cost.stress_error)
-             ? fmt::format("\nCutoff (where Pi falls to {:.3g} kPa): cutting instead where it "
-                           "falls to {:.3g} kPa changes the double layer's sigma_yy by {:.2e} of "
-                           "sigma_yy.\n",
-                           p_cut / 1e3, cost.reference_pressure_pa / 1e3, cost.stress_error)
-             : fmt::format("\nCutoff (where Pi falls to {:.3g} kPa): the periodic cell allows no "
-                           "wider one, so its cost is not measured.\n",
-                           p_cut / 1e3);
+             ? fmt::format(
+                   "\nCutoff (where Pi falls to {:.3g} kPa): cutting instead where it "
+                   "falls to {:.3g} kPa changes the double layer's sigma_yy by {:.2e} of "
+                   "sigma_yy.\n",
+                   p_cut / 1e3, cost.reference_pressure_pa / 1e3, cost.stress_error)
+             : fmt::format(
+                   "\nCutoff (where Pi falls to {:.3g} kPa): the periodic cell allows no "
+                   "wider one, so its cost is not measured.\n",
+                   p_cut / 1e3);
     r += "\n";
   }
   if (r.empty()) {
-    throw InputError(fmt::format("{}: no checkpoint ({}); run the case first",
-                                 variants.front().file, missing));
+    throw InputError(
+        fmt::format("{}: no checkpoint ({}); run the case first", variants.front().file, missing));
   }
   if (!missing.empty()) {
     r += fmt::format("(Variants without a checkpoint, such as {}, are left out.)\n", missing);
