@@ -677,8 +677,9 @@ Outcome run_variant(const VariantRun& v) {
     // The case keys that act on it: contact stiffness (overlap) or the time step (non-finite).
     const bool overlap = e.cause == dem::DivergenceError::Cause::runaway_overlap;
     log.line(
-        fmt::format("the run diverged and was stopped: {} ({}); the last good checkpoint "
-                    "(step {}, from which --restart goes on in stage {}) is in {}",
+        fmt::format("the run diverged and was stopped: {} ({}), then run it again with "
+                    "--fresh; the last good checkpoint (step {}, stage {}) is kept in {} "
+                    "(--restart goes on only with the case unchanged, and would diverge again)",
                     e.what(),
                     overlap ? "in the case file: raise contact.stiffness_to_stress (or "
                               "contact.normal_stiffness_pa), or lower "

@@ -102,6 +102,7 @@ sed -i 's/^\[fluid\]/[double_layer]\nlaw = "none"\n[fluid]/; s/normal_stiffness_
 check "diverged run exits 3" test $? -eq 3
 check "diverged run says why" grep -q "runaway overlap" "$d/results/run.log"
 check "diverged run names the key" grep -q "raise contact.stiffness_to_stress" "$d/results/run.log"
+check "diverged run says to start over" grep -q "then run it again with --fresh" "$d/results/run.log"
 check "diverged run keeps its checkpoint" test -f "$d/results/checkpoint/world.ckpt"
 check "diverged run keeps its tables" test -f "$d/results/stages.csv"
 
