@@ -25,13 +25,9 @@ void NeighborList::build(const Platelets& p, const PeriodicCell& cell, double ra
   const size_t n = p.size();
   // Two segments closer than D have centres within (Lx_i + Lx_j)/2 + D in x (Lx = L |cos|),
   // likewise in y: the reach of the list in each direction.
-  double extent_x = 0.0, extent_y = 0.0;
-  for (size_t i = 0; i < n; ++i) {
-    extent_x = std::max(extent_x, p.length_m[i] * std::abs(std::cos(p.angle_rad[i])));
-    extent_y = std::max(extent_y, p.length_m[i] * std::abs(std::sin(p.angle_rad[i])));
-  }
-  reach_x_m = extent_x + range + skin;
-  reach_y_m = extent_y + range + skin;
+  const Vec2 extent_m = p.max_projected_length_m();
+  reach_x_m = extent_m.x() + range + skin;
+  reach_y_m = extent_m.y() + range + skin;
   // The minimum image is the only image within reach only if the cell is twice the reach.
   if (cell.width_m <= 2.0 * reach_x_m || cell.height_m <= 2.0 * reach_y_m) {
     throw InputError(

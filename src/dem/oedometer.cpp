@@ -133,16 +133,11 @@ CutoffCost cutoff_stress_error(const World& w, double wider_pressure_pa, double 
   if (!ddl) return {};
   // The widest cutoff the cell allows: the list's reach (projected length, t + 2 h and the
   // skin; NeighborList::build) below half the cell in each direction, with a margin.
-  const auto& p = w.platelets();
-  double extent_x_m = 0.0, extent_y_m = 0.0;
-  for (size_t i = 0; i < p.size(); ++i) {
-    extent_x_m = std::max(extent_x_m, p.length_m[i] * std::abs(std::cos(p.angle_rad[i])));
-    extent_y_m = std::max(extent_y_m, p.length_m[i] * std::abs(std::sin(p.angle_rad[i])));
-  }
+  const Vec2 extent_m = w.platelets().max_projected_length_m();
   const double skin_m = w.numerics().double_layer_skin_fraction * w.thickness_m();
-  const double range_max_m =
-      0.999 * std::min(0.5 * w.cell().width_m - extent_x_m, 0.5 * w.cell().height_m - extent_y_m) -
-      skin_m;
+  const double range_max_m = 0.999 * std::min(0.5 * w.cell().width_m - extent_m.x(),
+                                              0.5 * w.cell().height_m - extent_m.y()) -
+                             skin_m;
   DoubleLayer wider = *ddl;
   wider.cutoff_half_gap_m =
       std::min(cut_half_gap_m(wider, wider_pressure_pa), 0.5 * (range_max_m - w.thickness_m()));

@@ -1,5 +1,8 @@
 #include "dem/platelets.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace claydem::dem {
 
 void Platelets::resize(size_t n) {
@@ -29,6 +32,15 @@ double Platelets::kinetic_energy_j_per_m() const {
          0.5 * inertia_kg_m[i] * angular_velocity_rad_per_s[i] * angular_velocity_rad_per_s[i];
   }
   return e;
+}
+
+Vec2 Platelets::max_projected_length_m() const {
+  Vec2 extent = Vec2::Zero();
+  for (size_t i = 0; i < size(); ++i) {
+    extent.x() = std::max(extent.x(), length_m[i] * std::abs(std::cos(angle_rad[i])));
+    extent.y() = std::max(extent.y(), length_m[i] * std::abs(std::sin(angle_rad[i])));
+  }
+  return extent;
 }
 
 }  // namespace claydem::dem

@@ -28,6 +28,8 @@ struct Platelets {
     return {position_m[i], axis_of(angle_rad[i]), 0.5 * length_m[i]};
   }
   double kinetic_energy_j_per_m() const;
+  // The largest length projected on x (L |cos|) and on y (L |sin|), each over all platelets.
+  Vec2 max_projected_length_m() const;
 };
 
 }  // namespace claydem::dem
