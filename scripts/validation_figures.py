@@ -54,22 +54,41 @@ if stack:
     plt.close(fig)
     lines.append("")
 
-# Quasi-static: every variant against the reference (inertial number 0.1, mass scale 1).
-qs = variants("quasi-static")
-if qs:
-    ref = None
-    for name, d in qs:
-        if "inertial_number=0.1" in name and "mass_scale=1" in name:
-            ref = read(os.path.join(d, "e_logp.csv"))
-    lines += ["## Quasi-static loading", "",
-              "| variant | stages converged | worst abs(e/e_ref - 1) |", "|---|---|---|"]
-    for name, d in qs:
-        e = read(os.path.join(d, "e_logp.csv"))
-        conv = sum(a["converged"] == "true" for a in e)
-        worst = max(abs(float(a["void_ratio"]) / float(b["void_ratio"]) - 1)
-                    for a, b in zip(e, ref)) if ref else float("nan")
-        lines.append(f"| {name} | {conv} of {len(e)} | {worst:.2%} |")
-    lines.append("")
+RATE_KEYS = ("inertial_number", "mass_scale")
+
+
+def rate_check(case, title):
+    """The quasi-static check of a case that sweeps the loading rate and the mass scale: each
+    variant against the one with the same other keys at the largest of both (the case's own
+    rate and mass), stage by stage."""
+    vs = variants(case)
+    if not vs:
+        return
+    groups = {}  # the variant's other keys -> [(rate parts, name, stages)]
+    for name, d in vs:
+        parts = dict(p.split("=", 1) for p in name.split("__"))
+        rate = tuple(float(parts.pop(k, "0")) for k in RATE_KEYS)  # 0: not swept
+        groups.setdefault(tuple(sorted(parts.items())), []).append(
+            (rate, name, read(os.path.join(d, "e_logp.csv"))))
+    lines.extend([f"## {title}", "",
+                  "| variant | stages converged | worst abs(e/e_ref - 1) |", "|---|---|---|"])
+    overall = 0.0
+    for members in groups.values():
+        ref = max(members, key=lambda m: m[0])[2]
+        for _, name, e in members:
+            conv = sum(a["converged"] == "true" for a in e)
+            worst = max(abs(float(a["void_ratio"]) / float(b["void_ratio"]) - 1)
+                        for a, b in zip(e, ref))
+            overall = max(overall, worst)
+            lines.append(f"| {name} | {conv} of {len(e)} | {worst:.2%} |")
+    verdict = "within" if overall < 0.01 else "NOT within"
+    lines.extend(["", f"Largest: {overall:.2%} ({verdict} the 1 % of the quasi-static check).",
+                  ""])
+
+
+# Quasi-static: every variant against the reference (the case's rate and mass scale).
+rate_check("quasi-static", "Quasi-static loading")
+rate_check("quasi-static-stack", "Quasi-static loading, the parallel stack")
 
 # Quasi-static on an ensemble of seeds: the table scripts/quasi_static_ensemble.py wrote.
 ensemble = os.path.join(ROOT, "cases", "quasi-static-ensemble", "results", "ensemble.md")
