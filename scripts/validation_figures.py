@@ -60,7 +60,7 @@ RATE_KEYS = ("inertial_number", "mass_scale")
 def rate_check(case, title):
     """The quasi-static check of a case that sweeps the loading rate and the mass scale: each
     variant against the one with the same other keys at the largest of both (the case's own
-    rate and mass), stage by stage."""
+    rate and mass), stage by stage. A row per set of other keys, a column per rate and mass."""
     vs = variants(case)
     if not vs:
         return
@@ -70,17 +70,31 @@ def rate_check(case, title):
         rate = tuple(float(parts.pop(k, "0")) for k in RATE_KEYS)  # 0: not swept
         groups.setdefault(tuple(sorted(parts.items())), []).append(
             (rate, name, read(os.path.join(d, "e_logp.csv"))))
+    combos = sorted({m[0] for ms in groups.values() for m in ms}, reverse=True)[1:]
+    heads = [" ".join(f"{k}={v:g}" for k, v in zip(RATE_KEYS, c)) for c in combos]
     lines.extend([f"## {title}", "",
-                  "| variant | stages converged | worst abs(e/e_ref - 1) |", "|---|---|---|"])
+                  "Worst abs(e/e_ref - 1) over the stages, against the same other keys at the "
+                  "case's own rate and mass scale.", "",
+                  "| variants | stages converged | " + " | ".join(heads) + " |",
+                  "|---" * (2 + len(heads)) + "|"])
     overall = 0.0
-    for members in groups.values():
-        ref = max(members, key=lambda m: m[0])[2]
-        for _, name, e in members:
-            conv = sum(a["converged"] == "true" for a in e)
+    for key, members in groups.items():
+        ref_rate, _, ref = max(members, key=lambda m: m[0])
+        by_rate = {m[0]: m[2] for m in members}
+        conv = sum(a["converged"] == "true" for m in members for a in m[2])
+        total = sum(len(m[2]) for m in members)
+        cells = []
+        for c in combos:
+            e = by_rate.get(c)
+            if e is None or c == ref_rate:
+                cells.append("-")
+                continue
             worst = max(abs(float(a["void_ratio"]) / float(b["void_ratio"]) - 1)
                         for a, b in zip(e, ref))
             overall = max(overall, worst)
-            lines.append(f"| {name} | {conv} of {len(e)} | {worst:.2%} |")
+            cells.append(f"{worst:.2%}")
+        name = ", ".join(f"{k}={v}" for k, v in key) or case
+        lines.append(f"| {name} | {conv} of {total} | " + " | ".join(cells) + " |")
     verdict = "within" if overall < 0.01 else "NOT within"
     lines.extend(["", f"Largest: {overall:.2%} ({verdict} the 1 % of the quasi-static check).",
                   ""])
