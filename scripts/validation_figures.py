@@ -64,12 +64,12 @@ def rate_check(case, title):
     vs = variants(case)
     if not vs:
         return
-    groups = {}  # the variant's other keys -> [(rate parts, name, stages)]
+    groups = {}  # the variant's other keys -> [(rate parts, stages)]
     for name, d in vs:
         parts = dict(p.split("=", 1) for p in name.split("__"))
         rate = tuple(float(parts.pop(k, "0")) for k in RATE_KEYS)  # 0: not swept
         groups.setdefault(tuple(sorted(parts.items())), []).append(
-            (rate, name, read(os.path.join(d, "e_logp.csv"))))
+            (rate, read(os.path.join(d, "e_logp.csv"))))
     combos = sorted({m[0] for ms in groups.values() for m in ms}, reverse=True)[1:]
     heads = [" ".join(f"{k}={v:g}" for k, v in zip(RATE_KEYS, c)) for c in combos]
     lines.extend([f"## {title}", "",
@@ -79,10 +79,10 @@ def rate_check(case, title):
                   "|---" * (2 + len(heads)) + "|"])
     overall = 0.0
     for key, members in groups.items():
-        ref_rate, _, ref = max(members, key=lambda m: m[0])
-        by_rate = {m[0]: m[2] for m in members}
-        conv = sum(a["converged"] == "true" for m in members for a in m[2])
-        total = sum(len(m[2]) for m in members)
+        ref_rate, ref = max(members, key=lambda m: m[0])
+        by_rate = dict(members)
+        conv = sum(a["converged"] == "true" for _, e in members for a in e)
+        total = sum(len(e) for _, e in members)
         cells = []
         for c in combos:
             e = by_rate.get(c)
