@@ -196,22 +196,55 @@ size_t edit_distance(std::string_view a, std::string_view b) {
   return row[b.size()];
 }
 
-std::string closest_key(std::string_view path) {
+// The schema's name closest to `path` (of a section, or of a key), when it is close enough
+// to be the one meant (at most a third of the name's letters differ, and at least 2); else
+// nothing.
+std::optional<std::string> closest_name(std::string_view path, bool section) {
+  std::vector<std::string> names;
+  for (const auto& k : schema()) {
+    const std::string_view kp = k.path;
+    if (!section) names.emplace_back(kp);
+    for (auto d = kp.find('.'); section && d != std::string_view::npos; d = kp.find('.', d + 1))
+      names.emplace_back(kp.substr(0, d));
+  }
   std::string best;
   size_t best_d = SIZE_MAX;
   const auto dot = path.rfind('.');
   const std::string_view leaf = dot == std::string_view::npos ? path : path.substr(dot + 1);
-  for (const auto& k : schema()) {
-    std::string_view kp = k.path;
+  for (const std::string_view kp : names) {
     const auto kd = kp.rfind('.');
     const std::string_view kleaf = kd == std::string_view::npos ? kp : kp.substr(kd + 1);
     const size_t d = std::min(edit_distance(path, kp), edit_distance(leaf, kleaf) + 1);
     if (d < best_d) {
       best_d = d;
-      best = k.path;
+      best = kp;
     }
   }
+  if (best_d > std::max<size_t>(2, leaf.size() / 3)) return std::nullopt;
   return best;
+}
+
+// What a misspelt name could have been: the closest one, or else every name allowed in its
+// place (the sections at the top level, the keys of the section it sits in).
+std::string unknown_name_hint(std::string_view path, bool section) {
+  if (auto best = closest_name(path, section)) return fmt::format("did you mean '{}'?", *best);
+  const auto dot = path.rfind('.');
+  const std::string parent = dot == std::string_view::npos ? "" : std::string(path.substr(0, dot));
+  std::vector<std::string> names;
+  for (const auto& k : schema()) {
+    const std::string_view kp = k.path;
+    std::string_view rest = kp;
+    if (!parent.empty()) {
+      if (!kp.starts_with(parent + ".")) continue;
+      rest = kp.substr(parent.size() + 1);
+    }
+    const std::string name(rest.substr(0, rest.find('.')));
+    if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+  }
+  if (parent.empty()) {
+    return fmt::format("allowed at the top level: {}; see docs/cases.md", fmt::join(names, ", "));
+  }
+  return fmt::format("[{}] takes {}; see docs/cases.md", parent, fmt::join(names, ", "));
 }
 
 std::string range_text(const Key& k) {
@@ -382,13 +415,13 @@ void check_known_keys(const toml::table& t, const std::string& prefix, const std
       for (const auto& key : schema())
         section = section || std::string_view(key.path).starts_with(path + ".");
       if (!section) {
-        throw InputError(fmt::format("{}: unknown section [{}] (did you mean '{}'?)",
-                                     where(file, node.source()), path, closest_key(path)));
+        throw InputError(fmt::format("{}: unknown section [{}] ({})", where(file, node.source()),
+                                     path, unknown_name_hint(path, true)));
       }
       check_known_keys(*sub, path, file);
     } else if (!find_key(path)) {
-      throw InputError(fmt::format("{}: unknown key '{}' (did you mean '{}'?)",
-                                   where(file, k.source()), path, closest_key(path)));
+      throw InputError(fmt::format("{}: unknown key '{}' ({})", where(file, k.source()), path,
+                                   unknown_name_hint(path, false)));
     }
   }
 }

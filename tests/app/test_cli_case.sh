@@ -75,6 +75,9 @@ bad choice 's/generation = "stack"/generation = "heap"/' "'heap' is not allowed:
 bad thickness 's/^\[clay\]/[clay]\nthickness_nm = 2/' "disagrees with 2 / (rho_s S) = 0.9091 nm"
 bad charge 's/^\[clay\]/[clay]\nsurface_charge_c_per_m2 = -0.1\ncec_meq_per_g = 1/' "not both"
 bad section 's/^\[loading\]/[loadin]/' "unknown section [loadin] (did you mean"
+bad far_key 's/^\[loading\]/[loading]\nfoo = 1/' \
+  "unknown key 'loading.foo' ([loading] takes stages_kpa, first_kpa, last_kpa, factor, unload_kpa; see docs/cases.md)"
+bad far_section 's/^\[loading\]/[xyzzy]/' "unknown section [xyzzy] (allowed at the top level: title, clay,"
 bad syntax 's/^\[loading\]/[loading/' "case.toml:12:"
 bad salt 's/electrolyte = "NaCl"/electrolyte = "NaBr"/' "fluid.electrolyte"
 bad unused 's/^\[sample\]/[sample]\nclearance_nm = 3/' "sample.clearance_nm: not used with generation = 'stack'"
