@@ -74,7 +74,7 @@ bad type 's/generation = "stack"/generation = 3/' "sample.generation: expected a
 bad choice 's/generation = "stack"/generation = "heap"/' "'heap' is not allowed: one of random, stack, csv"
 bad thickness 's/^\[clay\]/[clay]\nthickness_nm = 2/' "disagrees with 2 / (rho_s S) = 0.9091 nm"
 bad charge 's/^\[clay\]/[clay]\nsurface_charge_c_per_m2 = -0.1\ncec_meq_per_g = 1/' "not both"
-bad section 's/^\[loading\]/[loadin]/' "unknown section [loadin] (did you mean"
+bad section 's/^\[loading\]/[loadin]/' "unknown section [loadin] (did you mean 'loading'?)"
 bad far_key 's/^\[loading\]/[loading]\nfoo = 1/' \
   "unknown key 'loading.foo' ([loading] takes stages_kpa, first_kpa, last_kpa, factor, unload_kpa; see docs/cases.md)"
 bad far_section 's/^\[loading\]/[xyzzy]/' "unknown section [xyzzy] (allowed at the top level: title, clay,"
