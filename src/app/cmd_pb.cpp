@@ -75,6 +75,10 @@ struct FluidArgs {
           "--conc applies to a single named salt; the electrolyte already gives "
           "concentrations");
     }
+    if (single_salt && !(conc_mol_per_l > 0.0 && std::isfinite(conc_mol_per_l))) {
+      throw InputError(
+          fmt::format("--conc: {} is not a positive concentration (mol/L)", conc_mol_per_l));
+    }
     f.ions = pb::parse_electrolyte(electrolyte, conc_mol_per_l);
     pb::validate(f);
     return f;
@@ -165,6 +169,9 @@ void run_batch(const std::string& input, const std::string& output) {
       if (conc_text.empty())
         table.fail(row, c_conc, fmt::format("salt '{}' needs a concentration (mol/L)", el));
       conc = table.number(row, c_conc);
+      if (!(conc > 0.0))
+        table.fail(row, c_conc,
+                   fmt::format("'{}' is not a positive concentration (mol/L)", conc_text));
     } else if (!conc_text.empty()) {
       table.fail(row, c_conc, "must be empty when 'electrolyte' gives concentrations");
     }

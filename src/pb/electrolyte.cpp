@@ -247,11 +247,17 @@ std::vector<Ion> parse_electrolyte(std::string_view spec_raw, double conc_for_si
   const bool has_colon = spec.find(':') != std::string::npos;
   const bool is_ion_list = has_colon && spec.find_first_of(",") != std::string::npos;
   if (!has_colon) {
-    if (!(conc_for_single_salt > 0.0)) {
+    if (conc_for_single_salt == 0.0) {
       throw InputError(
           fmt::format("electrolyte '{}' names a salt without a concentration; give "
                       "one (mol/L) or write '{}:<conc>'",
                       spec, spec));
+    }
+    if (!(conc_for_single_salt > 0.0) || !std::isfinite(conc_for_single_salt)) {
+      throw InputError(
+          fmt::format("electrolyte '{}': concentration {} mol/L is not a positive "
+                      "number",
+                      spec, conc_for_single_salt));
     }
     for (auto& ion : salt_ions(spec, conc_for_single_salt)) add_ion(ions, std::move(ion));
     return ions;

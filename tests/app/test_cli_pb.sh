@@ -67,6 +67,12 @@ printf 'electrolyte,conc_molL,epsr,T_K,bc,bc_value,half_spacing_nm\nNaCl,1e-3,78
 check "bad bc" expect_rc 2 "$exe" pb --input bad2.csv --output bad_out.csv
 check "bad bc message" grep -q "bad2.csv:2: column 'bc': 'pressure' is not allowed; use 'charge'" err.txt
 check "no output after bad bc" test ! -e bad_out.csv
+printf 'electrolyte,conc_molL,epsr,T_K,bc,bc_value,half_spacing_nm\nNaCl,-1e-3,78.54,298.15,charge,-0.1206,5\n' > bad3.csv
+check "negative conc" expect_rc 2 "$exe" pb --input bad3.csv --output bad_out.csv
+check "negative conc message" grep -q "bad3.csv:2: column 'conc_molL': '-1e-3' is not a positive concentration" err.txt
+check "no output after negative conc" test ! -e bad_out.csv
+check "negative --conc" expect_rc 2 "$exe" pb --salt NaCl --conc=-1e-3 --half-spacing-nm 5
+check "negative --conc names the flag" grep -q -- "--conc: -0.001 is not a positive concentration" err.txt
 
 # Dimensionless grids, solved by CVODE and by the elliptic oracle: they must agree.
 printf 'z,kd\n2,1.177704853084\n4,0.883777081331\n' > zgrid.csv

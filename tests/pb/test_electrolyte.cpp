@@ -65,6 +65,20 @@ TEST(Electrolyte, BadSpecificationsAreRejected) {
   EXPECT_THROW(parse_electrolyte("SO42-:1e-3,Na+:2e-3", 0.0), InputError);  // valence 42
 }
 
+// A negative concentration is not reported as a missing one.
+TEST(Electrolyte, NegativeConcentrationOfASaltIsNamed) {
+  for (double conc : {-1e-3, std::nan("")}) {
+    try {
+      parse_electrolyte("NaCl", conc);
+      ADD_FAILURE() << "accepted " << conc;
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("is not a positive number"), std::string::npos) << what;
+      EXPECT_EQ(what.find("without a concentration"), std::string::npos) << what;
+    }
+  }
+}
+
 TEST(Electrolyte, DomainLimitsAreEnforced) {
   auto f = water(parse_electrolyte("NaCl", 1e-3));
   f.eps_r = 1.5;
