@@ -17,6 +17,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <system_error>
 #include <thread>
 
 #include "case/model.hpp"
@@ -799,7 +800,11 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
                                                    : cores;
   g_stop = false;
   std::signal(SIGINT, on_interrupt);
-  fs::create_directories(out);
+  if (std::error_code ec; !fs::create_directories(out, ec) && ec) {
+    throw InputError(fmt::format("{}: cannot create the result folder ({}); {}", out, ec.message(),
+                                 o.out_dir.empty() ? "give a writable one with --out"
+                                                   : "--out must name a writable folder"));
+  }
   if (!o.restart && o.variants.empty()) {
     // A new run replaces the variant folders of an earlier one (those holding a claydem
     // checkpoint), so no stale variant of another sweep is left beside the new ones.

@@ -95,6 +95,12 @@ check "bad experimental row exits 2" test $? -eq 2
 check "bad experimental row names line and column" contains "$err" "exp.csv:3: column 'void_ratio'"
 "$exe" run "$tmp/nonexistent" >/dev/null 2>&1
 check "missing folder exits 2" test $? -eq 2
+base "$tmp/unwritable"
+touch "$tmp/a_file"
+err=$("$exe" run "$tmp/unwritable" --out "$tmp/a_file/results" -q 2>&1)
+check "unwritable --out exits 2" test $? -eq 2
+check "unwritable --out says why" contains "$err" "a_file/results: cannot create the result folder"
+check "unwritable --out writes nothing" test ! -e "$tmp/unwritable/results"
 
 # A run that diverges (contact only, contacts far too soft for 10 MPa) stops with exit 3, names
 # the case keys that act on it, and keeps the tables and the last good checkpoint.
