@@ -196,17 +196,31 @@ size_t edit_distance(std::string_view a, std::string_view b) {
   return row[b.size()];
 }
 
+// Every section of the schema (each prefix of a key's path before a dot), once each.
+const std::vector<std::string>& schema_sections() {
+  static const std::vector<std::string> sections = [] {
+    std::vector<std::string> v;
+    for (const auto& k : schema()) {
+      const std::string_view kp = k.path;
+      for (auto d = kp.find('.'); d != std::string_view::npos; d = kp.find('.', d + 1)) {
+        const std::string name(kp.substr(0, d));
+        if (std::find(v.begin(), v.end(), name) == v.end()) v.push_back(name);
+      }
+    }
+    return v;
+  }();
+  return sections;
+}
+
 // The schema's name closest to `path` (of a section, or of a key), when it is close enough
 // to be the one meant (at most a third of the name's letters differ, and at least 2); else
 // nothing.
 std::optional<std::string> closest_name(std::string_view path, bool section) {
-  std::vector<std::string> names;
-  for (const auto& k : schema()) {
-    const std::string_view kp = k.path;
-    if (!section) names.emplace_back(kp);
-    for (auto d = kp.find('.'); section && d != std::string_view::npos; d = kp.find('.', d + 1))
-      names.emplace_back(kp.substr(0, d));
+  std::vector<std::string> keys;
+  if (!section) {
+    for (const auto& k : schema()) keys.emplace_back(k.path);
   }
+  const std::vector<std::string>& names = section ? schema_sections() : keys;
   std::string best;
   size_t best_d = SIZE_MAX;
   const auto dot = path.rfind('.');
@@ -411,10 +425,8 @@ void check_known_keys(const toml::table& t, const std::string& prefix, const std
     const std::string path =
         prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
     if (const toml::table* sub = node.as_table()) {
-      bool section = false;
-      for (const auto& key : schema())
-        section = section || std::string_view(key.path).starts_with(path + ".");
-      if (!section) {
+      const auto& sections = schema_sections();
+      if (std::find(sections.begin(), sections.end(), path) == sections.end()) {
         throw InputError(fmt::format("{}: unknown section [{}] ({})", where(file, node.source()),
                                      path, unknown_name_hint(path, true)));
       }
