@@ -526,7 +526,7 @@ class Log {
   std::mutex& mutex_;
 };
 
-enum class Outcome { done, interrupted, diverged };
+enum class Outcome { done, interrupted, diverged, bad_input };
 
 struct VariantRun {
   const CaseSpec& spec;
@@ -772,6 +772,12 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
                                          name, first.file));
     }
   }
+  // Make every chosen variant's sample too, before writing anything: a case whose cell or
+  // placement cannot be made (too few platelets for the double layer's reach, say) is bad
+  // input, found by `validate` and here alike.
+  for (size_t k = 0; k < variants.size(); ++k) {
+    if (selected[k]) build_world(variants[k], models[k], 1);
+  }
   // With --restart, the variants of an interrupted sweep that had not begun (no checkpoint)
   // start now; there must be a checkpoint to restart from in at least one of them.
   std::vector<char> begun(variants.size(), 0);
@@ -843,6 +849,9 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
       try {
         outcomes[k] =
             run_variant({variants[k], models[k], dir, each, resume, o.quiet, print_mutex});
+      } catch (const InputError& e) {
+        errors[k] = e.what();
+        outcomes[k] = Outcome::bad_input;
       } catch (const std::exception& e) {
         errors[k] = e.what();
         outcomes[k] = Outcome::diverged;
@@ -857,7 +866,7 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
   int status = 0;
   for (size_t k = 0; k < variants.size(); ++k) {
     if (!errors[k].empty()) {
-      fmt::print(stderr, "claydem: {}{}\n",
+      fmt::print(stderr, "claydem: {}{}{}\n", outcomes[k] == Outcome::bad_input ? "error: " : "",
                  variants[k].variant.empty() ? "" : "[" + variants[k].variant + "] ", errors[k]);
       status = std::max(status, 2);
     }

@@ -101,6 +101,16 @@ err=$("$exe" run "$tmp/unwritable" --out "$tmp/a_file/results" -q 2>&1)
 check "unwritable --out exits 2" test $? -eq 2
 check "unwritable --out says why" contains "$err" "a_file/results: cannot create the result folder"
 check "unwritable --out writes nothing" test ! -e "$tmp/unwritable/results"
+# A sample that cannot be made for its loading (a random one with too few platelets for the
+# double layer's reach): bad input for run as for validate, found before anything is written.
+base "$tmp/few"
+sed -i 's/^length_distribution = "fixed"/length_distribution = "uniform"\nlength_min_nm = 10\nlength_max_nm = 20/; /^length_nm/d; s/^generation = "stack"/generation = "random"\nplatelets = 60/; s/^stages_kpa = .*/stages_kpa = [20, 40]/' "$tmp/few/case.toml"
+err=$("$exe" run "$tmp/few" -q 2>&1)
+check "too few platelets: run exits 2" test $? -eq 2
+check "too few platelets: run says why" contains "$err" "error: $tmp/few/case.toml: sample.platelets: 60 platelets are too few"
+check "too few platelets: run writes nothing" test ! -e "$tmp/few/results"
+"$exe" validate "$tmp/few" >/dev/null 2>&1
+check "too few platelets: validate exits 2" test $? -eq 2
 
 # A run that diverges (contact only, contacts far too soft for 10 MPa) stops with exit 3, names
 # the case keys that act on it, and keeps the tables and the last good checkpoint.
