@@ -551,13 +551,7 @@ Outcome run_variant(const VariantRun& v) {
   Progress pr;
   pr.case_hash = case_hash(spec);
   if (v.restart) {
-    pr = load_progress(prog);
-    if (pr.case_hash != case_hash(spec)) {
-      throw InputError(
-          fmt::format("{}: the case changed since the checkpoint in {}; run "
-                      "without --restart (and with --fresh) to start over",
-                      spec.file, v.dir));
-    }
+    pr = load_progress(prog);  // of this very case (run_case checked)
     w->load_checkpoint(ckpt);
     log.line(pr.resume.steps > 0
                  ? fmt::format("restarting in stage {} of {}, at step {}", pr.next_stage + 1,
@@ -790,6 +784,13 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
     const bool has = fs::exists(prog);
     begun[k] = has;
     if (!has && first_missing.empty()) first_missing = dir + "/checkpoint";
+    // A restart goes on with the case the checkpoint was written for, finished or not.
+    if (o.restart && has && load_progress(prog).case_hash != case_hash(v)) {
+      throw InputError(
+          fmt::format("{}: the case changed since the checkpoint in {}; run "
+                      "without --restart (and with --fresh) to start over",
+                      v.file, dir));
+    }
     if (!o.restart && !o.fresh && has &&
         load_progress(prog).next_stage < static_cast<int>(v.stages_pa.size())) {
       throw InputError(fmt::format(

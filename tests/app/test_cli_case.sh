@@ -284,6 +284,13 @@ import csv, sys
 a, b = ([{k: v for k, v in r.items() if k != "wall_s"} for r in csv.DictReader(open(d + "/stages.csv"))] for d in sys.argv[1:])
 sys.exit(0 if a == b and len(a) == 4 and all(r["steps"] == "6000" for r in a) else 1)
 PY
+# A restart of a case edited since its checkpoint is refused, and the results are left as
+# they were.
+sed -i 's/^concentration_mol_per_l = 1e-3/concentration_mol_per_l = 2e-3/' "$tmp/long/case.toml"
+"$exe" run "$tmp/long" -q --restart >/dev/null 2>"$tmp/err"
+check "restart of an edited case exits 2" test $? -eq 2
+check "restart of an edited case says why" contains "$(cat "$tmp/err")" "the case changed since the checkpoint"
+check "restart of an edited case leaves the results" cmp -s "$tmp/long/results/checkpoint/world.ckpt" "$tmp/long_ref/checkpoint/world.ckpt"
 # A sweep interrupted before its second variant began (one thread: one variant at a time):
 # --restart goes on with the first and runs the second.
 base "$tmp/sweep_stop"
