@@ -25,7 +25,10 @@ set_tests_properties(cli_pb PROPERTIES LABELS app)
 add_test(NAME cli_bench COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_bench.sh $<TARGET_FILE:claydem>)
 set_tests_properties(cli_bench PROPERTIES LABELS app)
 add_test(NAME cli_case COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_case.sh $<TARGET_FILE:claydem> ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli_case PROPERTIES LABELS app)
+# The longest single test (about 80 s in Release, 480 s under the sanitizers): its COST makes
+# ctest -j start it first, so the others fill the other core around it instead of leaving it
+# to run alone at the end (ctest has no timings of its own in a fresh build).
+set_tests_properties(cli_case PROPERTIES LABELS app COST 1000)
 add_test(NAME script_quasi_static_ensemble COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_script_ensemble.sh ${PROJECT_SOURCE_DIR}/scripts/quasi_static_ensemble.py)
 set_tests_properties(script_quasi_static_ensemble PROPERTIES LABELS app)
 add_test(NAME script_check_trends COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_script_trends.sh ${PROJECT_SOURCE_DIR}/scripts/check_trends.py)

@@ -257,7 +257,7 @@ fi
 
 # Ctrl-C: a checkpoint and exit 130; --restart finishes the run; a plain rerun is refused.
 base "$tmp/long"
-sed -i 's/servo_tolerance = 0.002/servo_tolerance = 1e-9/; s/max_kinetic_energy_ratio = 1e-9/max_kinetic_energy_ratio = 1e-300/; s/max_steps_per_stage = 40000/max_steps_per_stage = 6000/' "$tmp/long/case.toml"
+sed -i 's/servo_tolerance = 0.002/servo_tolerance = 1e-9/; s/max_kinetic_energy_ratio = 1e-9/max_kinetic_energy_ratio = 1e-300/; s/max_steps_per_stage = 40000/max_steps_per_stage = 2000/' "$tmp/long/case.toml"
 "$exe" run "$tmp/long" -q &
 pid=$!
 for _ in $(seq 600); do [ -e "$tmp/long/results/checkpoint/progress.bin" ] && break; sleep 0.1; done
@@ -282,7 +282,7 @@ check "restarted run ends in the same state" cmp -s "$tmp/long/results/checkpoin
 check "restarted run has the same stages" python3 - "$tmp/long/results" "$tmp/long_ref" <<'PY'
 import csv, sys
 a, b = ([{k: v for k, v in r.items() if k != "wall_s"} for r in csv.DictReader(open(d + "/stages.csv"))] for d in sys.argv[1:])
-sys.exit(0 if a == b and len(a) == 4 and all(r["steps"] == "6000" for r in a) else 1)
+sys.exit(0 if a == b and len(a) == 4 and all(r["steps"] == "2000" for r in a) else 1)
 PY
 # A restart of a case edited since its checkpoint is refused, and the results are left as
 # they were.
