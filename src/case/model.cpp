@@ -178,8 +178,8 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
           s.file, columns, cell.width_m * 1e9, reach_max * 1e9));
     }
   } else if (gen == "csv") {
-    p = read_configuration_csv(s.sample.file);
     cell = {s.sample.width_m, s.sample.height_m};
+    p = read_configuration_csv(s.sample.file, cell, t);
   } else {
     const int n = s.sample.platelets;
     std::vector<double> drawn(n);

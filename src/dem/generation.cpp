@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "dem/geometry.hpp"
+#include "dem/neighbor.hpp"
 #include "io/csv.hpp"
 #include "pb/error.hpp"
 
@@ -134,7 +136,8 @@ Platelets parallel_stack(int rows, int columns, double length, double t, double 
   return p;
 }
 
-Platelets read_configuration_csv(const std::string& path) {
+Platelets read_configuration_csv(const std::string& path, const PeriodicCell& cell,
+                                 double thickness_m) {
   const auto t = io::read_csv(path);
   const int cx = t.column("x_m"), cy = t.column("y_m"), ca = t.column("angle_rad"),
             cl = t.column("length_m");
@@ -146,8 +149,37 @@ Platelets read_configuration_csv(const std::string& path) {
     p.angle_rad[k] = t.number(row, ca);
     p.length_m[k] = t.number(row, cl);
     if (!(p.length_m[k] > 0.0)) t.fail(row, cl, "must be positive (m)");
+    // Inside the cell, in metres: a file written in nm puts its centres far outside.
+    const double x = p.position_m[k].x(), y = p.position_m[k].y();
+    if (x < 0.0 || x > cell.width_m) {
+      t.fail(row, cx,
+             fmt::format("{:g} m is outside the cell, [0, {:g}] m (positions in metres)", x,
+                         cell.width_m));
+    }
+    if (y < 0.0 || y > cell.height_m) {
+      t.fail(row, cy,
+             fmt::format("{:g} m is outside the cell, [0, {:g}] m (positions in metres)", y,
+                         cell.height_m));
+    }
   }
   if (p.size() == 0) throw InputError(fmt::format("{}: no platelets", path));
+  // No two may overlap by more than half the thickness: a run stops there (runaway overlap).
+  NeighborList list;
+  list.build(p, cell, 0.5 * thickness_m, 0.0);
+  for (const auto& pair : list.pairs) {
+    const Vec2 ci = p.position_m[pair.i];
+    const Segment a{ci, axis_of(p.angle_rad[pair.i]), 0.5 * p.length_m[pair.i]};
+    const Segment b{ci + minimum_image(p.position_m[pair.j] - ci, cell.width_m, cell.height_m),
+                    axis_of(p.angle_rad[pair.j]), 0.5 * p.length_m[pair.j]};
+    const double d = closest_points(a, b).distance_m;
+    if (d < 0.5 * thickness_m) {
+      throw InputError(fmt::format(
+          "{}: the platelets of lines {} and {} overlap by {:.3g} of the thickness ({:.4g} nm); "
+          "at most 0.5 is allowed",
+          path, t.rows[pair.i].line, t.rows[pair.j].line, 1.0 - d / thickness_m,
+          thickness_m * 1e9));
+    }
+  }
   return p;
 }
 

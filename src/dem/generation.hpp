@@ -52,7 +52,9 @@ Platelets aligned_lattice(int columns, int rows, double length_m, double dx_m, d
 Platelets parallel_stack(int rows, int columns, double length_m, double thickness_m,
                          double half_gap_m, double end_gap_m, PeriodicCell& cell);
 
-// Columns x_m, y_m, angle_rad, length_m; errors name the file, line and column.
-Platelets read_configuration_csv(const std::string& path);
+// Columns x_m, y_m, angle_rad, length_m; errors name the file, line and column. Centres must
+// lie in the cell, and no two platelets may overlap by more than half the thickness.
+Platelets read_configuration_csv(const std::string& path, const PeriodicCell& cell,
+                                 double thickness_m);
 
 }  // namespace claydem::dem

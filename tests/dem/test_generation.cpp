@@ -81,16 +81,38 @@ TEST(Generation, ConfigurationFromCsv) {
   const auto good = dir / "claydem_config_good.csv", bad = dir / "claydem_config_bad.csv";
   std::ofstream(good) << "x_m,y_m,angle_rad,length_m\n1e-8,2e-8,0.5,3e-8\n4e-8,5e-8,-0.1,2e-8\n";
   std::ofstream(bad) << "x_m,y_m,angle_rad,length_m\n1e-8,2e-8,0.5,3e-8\n4e-8,5e-8,-0.1,-2e-8\n";
-  const auto p = read_configuration_csv(good.string());
+  const PeriodicCell cell{2e-7, 2e-7};
+  const double t = 1e-9;
+  const auto p = read_configuration_csv(good.string(), cell, t);
   ASSERT_EQ(p.size(), 2u);
   EXPECT_EQ(p.position_m[1], Vec2(4e-8, 5e-8));
   EXPECT_EQ(p.angle_rad[0], 0.5);
-  try {
-    read_configuration_csv(bad.string());
-    FAIL() << "a negative length must be rejected";
-  } catch (const claydem::InputError& e) {
-    EXPECT_NE(std::string(e.what()).find(":3: column 'length_m'"), std::string::npos) << e.what();
-  }
+  auto error_of = [&](const std::string& rows) {
+    std::ofstream(bad) << "x_m,y_m,angle_rad,length_m\n" << rows;
+    try {
+      read_configuration_csv(bad.string(), cell, t);
+    } catch (const claydem::InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(error_of("1e-8,2e-8,0.5,3e-8\n4e-8,5e-8,-0.1,-2e-8\n").find(":3: column 'length_m'"),
+            std::string::npos);
+  // A centre outside the cell (a file in nm, say) names its line and column.
+  const std::string outside = error_of("1e-8,2e-8,0.5,3e-8\n40,5e-8,-0.1,2e-8\n");
+  EXPECT_NE(outside.find(":3: column 'x_m': 40 m is outside the cell"), std::string::npos)
+      << outside;
+  EXPECT_NE(error_of("1e-8,-2e-8,0.5,3e-8\n").find(":2: column 'y_m'"), std::string::npos);
+  // Overlaps: two parallel platelets with their axes 0.6 t apart (overlap 0.4 t) are allowed,
+  // 0.4 t apart (0.6 t) are not; so are two crossing ones, across the periodic boundary too.
+  EXPECT_EQ(error_of("5e-8,1e-7,0,3e-8\n6e-8,1.006e-7,0,3e-8\n"), "accepted");
+  const std::string deep = error_of("5e-8,1e-7,0,3e-8\n6e-8,1.004e-7,0,3e-8\n");
+  EXPECT_NE(deep.find("the platelets of lines 2 and 3 overlap by 0.6 of the thickness"),
+            std::string::npos)
+      << deep;
+  const std::string crossing =
+      error_of("1e-8,1e-7,0,3e-8\n1.5e-7,1e-7,0,3e-8\n1.99e-7,1e-7,1.5,3e-8\n");
+  EXPECT_NE(crossing.find("lines 2 and 4 overlap by 1 of"), std::string::npos) << crossing;
   std::filesystem::remove(good);
   std::filesystem::remove(bad);
 }
