@@ -80,9 +80,14 @@ const std::vector<Key>& schema() {
       {"double_layer.fit", Kind::text, "-", 0, 0, false, false, "",
        "law = fit: 'u = EXPR' or 'log10u = EXPR' pieces, 'for kd in [a, b]' (docs/pb.md)"},
       {"double_layer.panels", Kind::integer, "4", 1, 64, false, false, "",
-       "panels per face, 4 Gauss points each"},
+       "with `quadrature = \"panels\"`: panels per face, 4 Gauss points each; every stage "
+       "reports the error this leaves (docs/numerics.md, \"Quadrature error\")"},
       {"double_layer.quadrature", Kind::text, "pieces", 0, 0, false, false, "pieces|panels",
-       "pieces: exact integral per smooth piece of the facing region; panels: fixed Gauss panels"},
+       "pieces: the facing region cut where the integrand is not smooth and each smooth piece "
+       "integrated exactly from V and its antiderivative (errors below 6e-8 of the stress); "
+       "panels: `panels` fixed Gauss panels per face, about 3.5x faster at 2 panels but with "
+       "errors of 1 % to a third of the stress in random assemblies at 4 panels "
+       "(docs/numerics.md, \"Quadrature error\")"},
       {"double_layer.cutoff_pressure_fraction", Kind::number, "1e-3", 0, 0.1, true, false, "",
        "drop gaps whose pressure is below this fraction of the stage stress"},
       {"double_layer.floor_half_gap_nm", Kind::number, "0.05", 0.01, 1, false, false, "",
@@ -114,7 +119,8 @@ const std::vector<Key>& schema() {
       {"sample.spread_deg", Kind::number, "0", 0, 90, false, false, "",
        "aligned: standard deviation of the angle"},
       {"sample.file", Kind::text, "-", 0, 0, false, false, "",
-       "csv: x_m, y_m, angle_rad, length_m, relative to the case folder"},
+       "csv: x_m, y_m, angle_rad, length_m, relative to the case folder (metres; every centre "
+       "inside the cell, no two platelets overlapping by more than half the thickness)"},
       {"sample.width_nm", Kind::number, "-", 1, 1e7, false, false, "", "csv: cell width"},
       {"sample.height_nm", Kind::number, "-", 1, 1e7, false, false, "", "csv: cell height"},
       {"sample.stack_columns", Kind::integer, "3", 1, 1000, false, false, "",

@@ -23,6 +23,12 @@ check "keys listed" test "$(printf '%s\n' "$keys" | wc -l)" -gt 50
 missing=0
 for k in $keys; do grep -q "\`$k\`" "$src/docs/cases.md" || { echo "undocumented key: $k"; missing=1; }; done
 check "docs/cases.md lists every key" test "$missing" -eq 0
+# ... with the row that `validate --keys` prints (default, range and text), so the two agree.
+stale=0
+while IFS= read -r row; do
+  grep -qxF -- "$row" "$src/docs/cases.md" || { echo "docs/cases.md differs from validate --keys: $row"; stale=1; }
+done < <("$exe" validate --keys | grep '^| `')
+check "docs/cases.md rows are those of validate --keys" test "$stale" -eq 0
 
 # A base case and its broken variants.
 base() {
