@@ -982,13 +982,13 @@ std::string describe_case(const std::vector<CaseSpec>& variants) {
     const Model m = build_model(v);
     auto w = build_world(v, m, 1);
     out += fmt::format(
-        "{}{}: {} platelets ({}), t = {:.4g} nm, cell {:.4g} x {:.4g} nm, {} stages "
+        "{}{}: {} platelets ({}), t = {:.4g} nm, cell {:.4g} x {:.4g} nm, {} stage{} "
         "from {:g} kPa (peak {:g}, last {:g}), law {}, Debye length {:.4g} nm\n",
         v.title, v.variant.empty() ? "" : " [" + v.variant + "]", w->platelets().size(),
         v.sample.generation, v.clay.thickness_m * 1e9, w->cell().width_m * 1e9,
-        w->cell().height_m * 1e9, v.stages_pa.size(), v.stages_pa.front() / 1e3,
-        *std::max_element(v.stages_pa.begin(), v.stages_pa.end()) / 1e3, v.stages_pa.back() / 1e3,
-        m.law_description, m.fluid.debye_length_m() * 1e9);
+        w->cell().height_m * 1e9, v.stages_pa.size(), v.stages_pa.size() == 1 ? "" : "s",
+        v.stages_pa.front() / 1e3, *std::max_element(v.stages_pa.begin(), v.stages_pa.end()) / 1e3,
+        v.stages_pa.back() / 1e3, m.law_description, m.fluid.debye_length_m() * 1e9);
   }
   return out;
 }
