@@ -741,6 +741,17 @@ std::vector<CaseSpec> load_case(const std::string& directory) {
           "claydem run --threads",
           where(file, array->source())));
     }
+    // Each value once: two variants of the same value would be one run done twice, into one
+    // result folder.
+    std::vector<std::string> seen;
+    for (const auto& e : *array) {
+      const std::string value = value_text(e);
+      if (std::find(seen.begin(), seen.end(), value) != seen.end()) {
+        throw InputError(fmt::format("{}: {}: the sweep lists {} twice; give each value once",
+                                     where(file, e.source()), path, value));
+      }
+      seen.push_back(value);
+    }
   }
   size_t total = 1;
   for (const auto& s : sweeps) total *= s.second->size();

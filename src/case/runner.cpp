@@ -738,6 +738,22 @@ std::optional<Progress> run_of_this_case(const CaseSpec& v, const std::string& d
   return pr;
 }
 
+// Every variant its own result folder: values that differ only in characters a folder name
+// does not keep would otherwise share one.
+void check_distinct_folders(const std::vector<CaseSpec>& variants) {
+  for (size_t k = 0; k < variants.size(); ++k) {
+    for (size_t j = 0; j < k; ++j) {
+      if (variant_dir("", variants[j]) == variant_dir("", variants[k])) {
+        throw InputError(fmt::format(
+            "{}: the variants {} and {} would share the result folder {}; make their values "
+            "differ in more than the characters / : + , ' \" and space",
+            variants[k].file, variants[j].variant, variants[k].variant,
+            fs::path(variant_dir("", variants[k])).filename().string()));
+      }
+    }
+  }
+}
+
 }  // namespace
 
 int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
@@ -766,6 +782,7 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
                                          name, first.file));
     }
   }
+  check_distinct_folders(variants);
   // Make every chosen variant's sample too, before writing anything: a case whose cell or
   // placement cannot be made (too few platelets for the double layer's reach, say) is bad
   // input, found by `validate` and here alike.
@@ -977,6 +994,7 @@ std::string theory_csv(const std::vector<CaseSpec>& variants) {
 }
 
 std::string describe_case(const std::vector<CaseSpec>& variants) {
+  check_distinct_folders(variants);
   std::string out;
   for (const auto& v : variants) {
     const Model m = build_model(v);

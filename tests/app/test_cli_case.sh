@@ -154,6 +154,22 @@ out=$("$exe" validate "$tmp/sweep")
 check "sweep has two variants" contains "$out" "valid (2 variants)"
 out=$("$exe" theory "$tmp/sweep")
 check "sweep theory has a variant column" contains "$out" "concentration_mol_per_l=0.01,4,10000"
+# A value swept twice (1e-3 and 0.001 are one value), or values that differ only in
+# characters a folder name does not keep, would run into one folder: refused, nothing written.
+base "$tmp/twice"
+sed -i 's/concentration_mol_per_l = 1e-3/concentration_mol_per_l = [1e-3, 1e-2, 0.001]/' "$tmp/twice/case.toml"
+err=$("$exe" run "$tmp/twice" -q 2>&1)
+check "a value swept twice exits 2" test $? -eq 2
+check "a value swept twice is named" contains "$err" "case.toml:6:40: fluid.concentration_mol_per_l: the sweep lists 0.001 twice"
+check "a value swept twice writes nothing" test ! -e "$tmp/twice/results"
+base "$tmp/folders"
+printf 'title = ["a b", "a_b"]\n%s\n' "$(cat "$tmp/folders/case.toml")" > "$tmp/folders/case.toml"
+err=$("$exe" validate "$tmp/folders" 2>&1)
+check "variants sharing a folder: validate exits 2" test $? -eq 2
+check "variants sharing a folder: named" contains "$err" "the variants title=a b and title=a_b would share the result folder title=a_b"
+"$exe" run "$tmp/folders" -q 2>/dev/null
+check "variants sharing a folder: run exits 2" test $? -eq 2
+check "variants sharing a folder: run writes nothing" test ! -e "$tmp/folders/results"
 # --variant runs one variant of a sweep (by folder name or label) and keeps the others' results.
 "$exe" run "$tmp/sweep" --out "$tmp/sweep/part" --variant concentration_mol_per_l=0.01 -q
 check "--variant run exits 0" test $? -eq 0
