@@ -72,6 +72,16 @@ bad() {  # name, sed expression, expected text
   check "$1 message" contains "$err" "$3"
   check "$1 writes nothing" test ! -e "$d/out"
 }
+# refused NAME DIR TEXT [ARGS...]: `claydem run DIR ARGS` exits 2, says TEXT, and writes no
+# DIR/results.
+refused() {
+  local name=$1 dir=$2 text=$3; shift 3
+  local err
+  err=$("$exe" run "$dir" -q "$@" 2>&1)
+  check "$name: run exits 2" test $? -eq 2
+  check "$name: run says why" contains "$err" "$text"
+  check "$name: run writes nothing" test ! -e "$dir/results"
+}
 bad typo 's/concentration_mol_per_l/concentraton_mol_per_l/' \
   "case.toml:6:1: unknown key 'fluid.concentraton_mol_per_l' (did you mean 'fluid.concentration_mol_per_l'?)"
 bad range 's/concentration_mol_per_l = 1e-3/concentration_mol_per_l = -1/' \
@@ -103,18 +113,13 @@ check "bad experimental row names line and column" contains "$err" "exp.csv:3: c
 check "missing folder exits 2" test $? -eq 2
 base "$tmp/unwritable"
 touch "$tmp/a_file"
-err=$("$exe" run "$tmp/unwritable" --out "$tmp/a_file/results" -q 2>&1)
-check "unwritable --out exits 2" test $? -eq 2
-check "unwritable --out says why" contains "$err" "a_file/results: cannot create the result folder"
-check "unwritable --out writes nothing" test ! -e "$tmp/unwritable/results"
+refused "unwritable --out" "$tmp/unwritable" "a_file/results: cannot create the result folder" \
+  --out "$tmp/a_file/results"
 # A sample that cannot be made for its loading (a random one with too few platelets for the
 # double layer's reach): bad input for run as for validate, found before anything is written.
 base "$tmp/few"
 sed -i 's/^length_distribution = "fixed"/length_distribution = "uniform"\nlength_min_nm = 10\nlength_max_nm = 20/; /^length_nm/d; s/^generation = "stack"/generation = "random"\nplatelets = 60/; s/^stages_kpa = .*/stages_kpa = [20, 40]/' "$tmp/few/case.toml"
-err=$("$exe" run "$tmp/few" -q 2>&1)
-check "too few platelets: run exits 2" test $? -eq 2
-check "too few platelets: run says why" contains "$err" "error: $tmp/few/case.toml: sample.platelets: 60 platelets are too few"
-check "too few platelets: run writes nothing" test ! -e "$tmp/few/results"
+refused "too few platelets" "$tmp/few" "error: $tmp/few/case.toml: sample.platelets: 60 platelets are too few"
 "$exe" validate "$tmp/few" >/dev/null 2>&1
 check "too few platelets: validate exits 2" test $? -eq 2
 
@@ -158,18 +163,13 @@ check "sweep theory has a variant column" contains "$out" "concentration_mol_per
 # characters a folder name does not keep, would run into one folder: refused, nothing written.
 base "$tmp/twice"
 sed -i 's/concentration_mol_per_l = 1e-3/concentration_mol_per_l = [1e-3, 1e-2, 0.001]/' "$tmp/twice/case.toml"
-err=$("$exe" run "$tmp/twice" -q 2>&1)
-check "a value swept twice exits 2" test $? -eq 2
-check "a value swept twice is named" contains "$err" "case.toml:6:40: fluid.concentration_mol_per_l: the sweep lists 0.001 twice"
-check "a value swept twice writes nothing" test ! -e "$tmp/twice/results"
+refused "a value swept twice" "$tmp/twice" "case.toml:6:40: fluid.concentration_mol_per_l: the sweep lists 0.001 twice"
 base "$tmp/folders"
 printf 'title = ["a b", "a_b"]\n%s\n' "$(cat "$tmp/folders/case.toml")" > "$tmp/folders/case.toml"
 err=$("$exe" validate "$tmp/folders" 2>&1)
 check "variants sharing a folder: validate exits 2" test $? -eq 2
 check "variants sharing a folder: named" contains "$err" "the variants title=a b and title=a_b would share the result folder title=a_b"
-"$exe" run "$tmp/folders" -q 2>/dev/null
-check "variants sharing a folder: run exits 2" test $? -eq 2
-check "variants sharing a folder: run writes nothing" test ! -e "$tmp/folders/results"
+refused "variants sharing a folder" "$tmp/folders" "would share the result folder title=a_b"
 # --variant runs one variant of a sweep (by folder name or label) and keeps the others' results.
 "$exe" run "$tmp/sweep" --out "$tmp/sweep/part" --variant concentration_mol_per_l=0.01 -q
 check "--variant run exits 0" test $? -eq 0
