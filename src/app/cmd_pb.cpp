@@ -323,7 +323,10 @@ void run_check_fit(const std::string& fit, const std::string& z_range, const std
   pb::FitCheckGrid grid;
   std::tie(grid.z_min, grid.z_max) = parse_range(z_range, "--z");
   std::tie(grid.kd_min, grid.kd_max) = parse_range(kd_range, "--kd");
-  if (nz < 1 || nkd < 1) throw InputError("--nz and --nkd must be at least 1");
+  // 1000 x 1000 exact solves take some minutes; more is a mistake, not a study.
+  if (nz < 1 || nkd < 1 || nz > 1000 || nkd > 1000) {
+    throw InputError(fmt::format("--nz {} and --nkd {}: each must be 1..1000", nz, nkd));
+  }
   grid.z_count = nz;
   grid.kd_count = nkd;
   const auto r = pb::check_fit(*law, grid);
@@ -445,7 +448,11 @@ void add_pb_command(CLI::App& app) {
   auto p_points = std::make_shared<int>(101);
   auto p_out = std::make_shared<std::string>();
   profile->add_option("--half-spacing-nm,--half-gap-nm", *p_h, "half-spacing, nm")->required();
-  profile->add_option("--points", *p_points, "samples across the gap (odd, so the midplane is one)")
+  profile
+      ->add_option("--points", *p_points,
+                   "samples across the gap, 3..100001 (odd, so the midplane is one; an even "
+                   "count gets one more)")
+      ->check(CLI::Range(3, 100001))
       ->capture_default_str();
   profile->add_option("--output", *p_out, "CSV file (standard output when absent)");
   profile->callback([=] { run_profile(*pargs, *p_h, *p_points, *p_out); });

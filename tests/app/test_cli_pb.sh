@@ -89,11 +89,18 @@ assert all(abs(float(x['u'])/float(y['u'])-1) < 1e-10 and abs(float(x['z'])/floa
 
 # Profile and check-fit.
 check "profile" expect_rc 0 "$exe" pb profile --salt CaCl2 --conc 1e-3 --half-spacing-nm 3 --points 21 --output prof.csv
+# A count that would not fit in memory (or one too small to hold the midplane) is refused.
+check "profile --points too many" expect_rc 2 "$exe" pb profile --salt NaCl --conc 1e-3 --half-spacing-nm 3 --points 1000000000 --output big.csv
+check "profile --points names the flag" grep -q -- "--points: Value 1000000000 not in range 3 to 100001" err.txt
+check "profile --points too few" expect_rc 2 "$exe" pb profile --salt NaCl --conc 1e-3 --half-spacing-nm 3 --points 1 --output big.csv
+check "no profile written" test ! -e big.csv
 check "profile rows" test "$(wc -l < prof.csv)" -eq 22
 check "profile columns" grep -q "^x_nm,psi_mV,c_Ca2+_molL,c_Cl-_molL$" prof.csv
 check "check-fit" expect_rc 0 "$exe" pb check-fit --fit "u = 8*tanh(z/4)*exp(-kd)" --z 4:12 --kd 0.1:20 --nz 3 --nkd 20 --output fit.csv --plot ""
 check "check-fit table" grep -q "both errors < 1 % for every z: Kd" out.txt
 check "check-fit csv" test "$(wc -l < fit.csv)" -eq 61
+check "check-fit grid too large" expect_rc 2 "$exe" pb check-fit --fit "u = 8*exp(-kd)" --nz 100000 --nkd 100000 --output huge.csv --plot ""
+check "check-fit grid too large names the flags" grep -q -- "--nz 100000 and --nkd 100000: each must be 1..1000" err.txt
 check "check-fit bad formula" expect_rc 2 "$exe" pb check-fit --fit "u = kd +" --plot ""
 
 summary
