@@ -52,7 +52,7 @@ void add_bench_command(CLI::App& app) {
   auto warmup = std::make_shared<long>(300);
   contact->add_option("--warmup", *warmup, "untimed steps before timing")->capture_default_str();
   contact->callback([=] {
-    if (*n < 32) throw InputError("--platelets must be at least 32");
+    if (*n < 32 || *n > 1000000) throw InputError("--platelets must be 32..1000000");
     if (*steps < 1) throw InputError("--steps must be at least 1");
     if (*threads < 1) throw InputError("--threads must be at least 1");
     if (*warmup < 0) throw InputError("--warmup must be at least 0");
@@ -83,7 +83,7 @@ void add_bench_command(CLI::App& app) {
       ->capture_default_str();
   ddl->callback([=] {
     if (*interval < 1) throw InputError("--max-interval must be at least 1");
-    if (*dn < 32) throw InputError("--platelets must be at least 32");
+    if (*dn < 32 || *dn > 1000000) throw InputError("--platelets must be 32..1000000");
     if (*dsteps < 1) throw InputError("--steps must be at least 1");
     if (*dthreads < 1) throw InputError("--threads must be at least 1");
     if (*dwarm < 0) throw InputError("--warmup must be at least 0");

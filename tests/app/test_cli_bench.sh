@@ -17,6 +17,9 @@ check "ddl --max-interval 0 exits 2" test $? -eq 2
 check "ddl --max-interval 0 says what is allowed" grep -q "max-interval must be at least 1" <<<"$out"
 "$exe" bench contact --platelets 10 >/dev/null 2>&1
 check "too few platelets exits 2" test $? -eq 2
+err=$("$exe" bench ddl --platelets 100000000 2>&1 >/dev/null)
+check "too many platelets exits 2" test $? -eq 2
+check "too many platelets says the range" grep -q -- "--platelets must be 32..1000000" <<< "$err"
 "$exe" bench contact --threads 0 >/dev/null 2>&1
 check "zero threads exits 2" test $? -eq 2
 "$exe" bench nosuchscene >/dev/null 2>&1
