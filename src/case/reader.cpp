@@ -133,7 +133,7 @@ const std::vector<Key>& schema() {
       {"loading.last_kpa", Kind::number, "-", 0, 1e6, true, false, "", "... to last_kpa"},
       {"loading.factor", Kind::number, "2", 1, 100, true, false, "", "... by this factor"},
       {"loading.unload_kpa", Kind::numbers, "[]", 0, 1e6, true, false, "",
-       "stages appended after the loading, for rebound"},
+       "stages appended after the loading, for rebound, each below the one before"},
       // numerics
       {"numerics.threads", Kind::integer, "all cores", 0, 1024, false, false, "",
        "OpenMP threads (--threads overrides)"},
@@ -644,7 +644,18 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
     if (c.stages_pa.size() > 200) r.fail_at("loading.factor", "more than 200 stages");
   }
   if (auto un = r.numbers("loading.unload_kpa")) {
-    for (double v : *un) c.stages_pa.push_back(v * 1e3);
+    // Each below the one before (the last loading stage first): a larger value is reloading,
+    // which stages_kpa can say in so many words; here it is a typo.
+    for (double v : *un) {
+      if (!c.stages_pa.empty() && !(v * 1e3 < c.stages_pa.back())) {
+        r.fail_at("loading.unload_kpa",
+                  fmt::format("{:g} kPa is not below the stage before it ({:g} kPa); unloading "
+                              "stages decrease (to unload and reload, list every stage in "
+                              "stages_kpa)",
+                              v, c.stages_pa.back() / 1e3));
+      }
+      c.stages_pa.push_back(v * 1e3);
+    }
   }
   // numerics
   NumericsSpec& n = c.numerics;

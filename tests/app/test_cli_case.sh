@@ -87,6 +87,8 @@ bad typo 's/concentration_mol_per_l/concentraton_mol_per_l/' \
 bad range 's/concentration_mol_per_l = 1e-3/concentration_mol_per_l = -1/' \
   "case.toml:6:27: fluid.concentration_mol_per_l: -1 is out of range: allowed (0, 5]"
 bad type 's/generation = "stack"/generation = 3/' "sample.generation: expected a string, got a number"
+bad unload 's/^stages_kpa = .*/stages_kpa = [10, 100]\nunload_kpa = [10, 50]/' \
+  "loading.unload_kpa: 50 kPa is not below the stage before it (10 kPa); unloading stages decrease"
 bad choice 's/generation = "stack"/generation = "heap"/' "'heap' is not allowed: one of random, stack, csv"
 bad thickness 's/^\[clay\]/[clay]\nthickness_nm = 2/' "disagrees with 2 / (rho_s S) = 0.9091 nm"
 bad charge 's/^\[clay\]/[clay]\nsurface_charge_c_per_m2 = -0.1\ncec_meq_per_g = 1/' "not both"
