@@ -89,7 +89,13 @@ Model build_model(const CaseSpec& s) {
     p.void_ratio = 2.0 * p.half_gap_m / c.thickness_m;
     p.void_ratio_law = p.void_ratio;
     if (m.law && m.law != m.exact && name != "pb-direct") {
-      p.void_ratio_law = 2.0 * theory_half_gap(*m.law, lo, hi, sigma) / c.thickness_m;
+      try {
+        p.void_ratio_law = 2.0 * theory_half_gap(*m.law, lo, hi, sigma) / c.thickness_m;
+      } catch (const InputError& e) {
+        throw InputError(fmt::format("{}: the law cannot carry the stage at {:g} kPa: {}",
+                                     at(s, name == "fit" ? "double_layer.fit" : "double_layer.law"),
+                                     sigma / 1e3, e.what()));
+      }
     }
     m.theory.push_back(p);
   }

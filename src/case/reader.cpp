@@ -70,9 +70,10 @@ const std::vector<Key>& schema() {
        "or ions 'Na+:1e-3,Cl-:1e-3'"},
       {"fluid.concentration_mol_per_l", Kind::number, "1e-3", 0, 5, true, false, "",
        "concentration of a single named salt"},
-      {"fluid.eps_r", Kind::number, "78.54", 1, 200, false, false, "",
+      // The ranges the PB module supports (pb::validate), so a value outside is named here.
+      {"fluid.eps_r", Kind::number, "78.54", 2, 100, false, false, "",
        "relative permittivity of the pore fluid"},
-      {"fluid.temperature_k", Kind::number, "298.15", 250, 400, false, false, "", "temperature"},
+      {"fluid.temperature_k", Kind::number, "298.15", 273, 373, false, false, "", "temperature"},
       // double layer
       {"double_layer.law", Kind::text, "pb", 0, 0, false, false,
        "pb|pb-direct|weak-overlap|strong-overlap|fit|none",

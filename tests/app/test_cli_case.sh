@@ -87,6 +87,9 @@ bad typo 's/concentration_mol_per_l/concentraton_mol_per_l/' \
 bad range 's/concentration_mol_per_l = 1e-3/concentration_mol_per_l = -1/' \
   "case.toml:6:27: fluid.concentration_mol_per_l: -1 is out of range: allowed (0, 5]"
 bad type 's/generation = "stack"/generation = 3/' "sample.generation: expected a string, got a number"
+bad fit_law 's/^\[contact\]/[double_layer]\nlaw = "fit"\nfit = "u = -kd"\n[contact]/' \
+  "double_layer.fit: the law cannot carry the stage at 10 kPa"
+bad eps 's/^\[fluid\]/[fluid]\neps_r = 1/' "fluid.eps_r: 1 is out of range: allowed [2, 100]"
 bad unload 's/^stages_kpa = .*/stages_kpa = [10, 100]\nunload_kpa = [10, 50]/' \
   "loading.unload_kpa: 50 kPa is not below the stage before it (10 kPa); unloading stages decrease"
 bad choice 's/generation = "stack"/generation = "heap"/' "'heap' is not allowed: one of random, stack, csv"
