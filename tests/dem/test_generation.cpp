@@ -49,6 +49,46 @@ TEST(Generation, RandomSequentialHasNoOverlapsAndIsReproducible) {
   EXPECT_LT(order_parameter(p), 0.15);  // isotropic: ~1/sqrt(N)
 }
 
+// The placement bins the placed platelets; the oracle is the plain one, each trial tested
+// against every placed platelet, with the same draws. They must agree bit for bit, on a cell
+// many bins wide (a dense one, so trials are rejected often) and on one too narrow to bin.
+TEST(Generation, BinnedPlacementIsTheBruteForceOne) {
+  const double t = 1e-9, clearance = t * 1.05;
+  for (const PeriodicCell cell : {PeriodicCell{400e-9, 400e-9}, PeriodicCell{60e-9, 3000e-9}}) {
+    std::vector<double> drawn;
+    std::mt19937_64 lengths_rng(3);
+    std::uniform_real_distribution<double> ul(10e-9, 25e-9);
+    for (int k = 0; k < 1500; ++k) drawn.push_back(ul(lengths_rng));
+    std::mt19937_64 rng(11), oracle_rng(11);
+    const auto p = random_sequential(drawn, cell, t, Orientation{}, rng);
+    // The oracle, as random_sequential draws: x, y, then the angle, per attempt.
+    std::uniform_real_distribution<double> ux(0.0, cell.width_m), uy(0.0, cell.height_m);
+    std::vector<Segment> placed;
+    long rejected = 0;
+    for (double len : drawn) {
+      for (bool ok = false; !ok;) {
+        Segment s{
+            {ux(oracle_rng), uy(oracle_rng)}, axis_of(Orientation{}.sample(oracle_rng)), 0.5 * len};
+        ok = true;
+        for (Segment o : placed) {
+          o.center = s.center + minimum_image(o.center - s.center, cell.width_m, cell.height_m);
+          if (closest_points(s, o).distance_m < clearance) ok = false;
+        }
+        if (ok)
+          placed.push_back(s);
+        else
+          ++rejected;
+      }
+    }
+    ASSERT_EQ(p.size(), placed.size());
+    EXPECT_GT(rejected, 100);  // the test did reject trials
+    for (size_t i = 0; i < p.size(); ++i) {
+      ASSERT_EQ(p.position_m[i], placed[i].center) << "platelet " << i;
+      ASSERT_EQ(p.length_m[i], 2.0 * placed[i].half_length_m);
+    }
+  }
+}
+
 TEST(Generation, AlignedWithSpread) {
   std::mt19937_64 rng(4);
   Orientation o;
