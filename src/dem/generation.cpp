@@ -70,55 +70,38 @@ Platelets random_sequential(const std::vector<double>& drawn, const PeriodicCell
   std::vector<Segment> placed;
   placed.reserve(n);
   // Placed platelets binned by centre, bins at least the longest platelet plus the clearance
-  // wide: only the 3 x 3 bins around a trial can hold one it may touch. The test is the same
-  // as against every placed platelet (and so is the sample, bit for bit: test
-  // Generation.BinnedPlacementIsTheBruteForceOne), in O(N) instead of O(N^2). Fewer than 3
-  // bins across: every placed platelet is a candidate.
+  // wide: only the 3 x 3 bins around a trial (fewer, all of them, where the cell is under 3
+  // bins across) can hold one it may touch. The test is the same as against every placed
+  // platelet (and so is the sample, bit for bit: test
+  // Generation.BinnedPlacementIsTheBruteForceOne), in O(N) instead of O(N^2).
   const double reach = *std::max_element(drawn.begin(), drawn.end()) + clearance;
   const int nx = std::max(1, static_cast<int>(cell.width_m / reach));
   const int ny = std::max(1, static_cast<int>(cell.height_m / reach));
-  const bool binned = nx >= 3 && ny >= 3;
-  std::vector<std::vector<std::uint32_t>> bins(binned ? static_cast<size_t>(nx) * ny : 0);
-  auto bin_of = [&](const Vec2& c, int& bx, int& by) {
-    bx = std::min(nx - 1, static_cast<int>(c.x() / cell.width_m * nx));
-    by = std::min(ny - 1, static_cast<int>(c.y() / cell.height_m * ny));
-  };
-  std::vector<std::uint32_t> candidates;
+  std::vector<std::vector<std::uint32_t>> bins(static_cast<size_t>(nx) * ny);
   for (size_t k = 0; k < n; ++k) {
     const double len = drawn[k];
     bool ok = false;
     for (int attempt = 0; attempt < max_attempts && !ok; ++attempt) {
       Segment s{{ux(rng), uy(rng)}, axis_of(orientation.sample(rng)), 0.5 * len};
-      candidates.clear();
-      if (binned) {
-        int bx, by;
-        bin_of(s.center, bx, by);
-        for (int dy = -1; dy <= 1; ++dy) {
-          for (int dx = -1; dx <= 1; ++dx) {
-            const auto& bin =
-                bins[static_cast<size_t>((by + dy + ny) % ny) * nx + (bx + dx + nx) % nx];
-            candidates.insert(candidates.end(), bin.begin(), bin.end());
+      const int bx = std::min(nx - 1, static_cast<int>(s.center.x() / cell.width_m * nx));
+      const int by = std::min(ny - 1, static_cast<int>(s.center.y() / cell.height_m * ny));
+      ok = true;
+      for (int dy = -1; dy < std::min(ny, 3) - 1 && ok; ++dy) {
+        for (int dx = -1; dx < std::min(nx, 3) - 1 && ok; ++dx) {
+          const auto& bin =
+              bins[static_cast<size_t>((by + dy + ny) % ny) * nx + (bx + dx + nx) % nx];
+          for (size_t c = 0; c < bin.size() && ok; ++c) {
+            Segment o = placed[bin[c]];
+            const Vec2 d = minimum_image(o.center - s.center, cell.width_m, cell.height_m);
+            if (d.norm() > s.half_length_m + o.half_length_m + clearance) continue;
+            o.center = s.center + d;
+            ok = closest_points(s, o).distance_m >= clearance;
           }
         }
-      } else {
-        for (size_t m = 0; m < placed.size(); ++m)
-          candidates.push_back(static_cast<std::uint32_t>(m));
-      }
-      ok = true;
-      for (size_t c = 0; c < candidates.size() && ok; ++c) {
-        Segment o = placed[candidates[c]];
-        const Vec2 d = minimum_image(o.center - s.center, cell.width_m, cell.height_m);
-        if (d.norm() > s.half_length_m + o.half_length_m + clearance) continue;
-        o.center = s.center + d;
-        ok = closest_points(s, o).distance_m >= clearance;
       }
       if (ok) {
-        if (binned) {
-          int bx, by;
-          bin_of(s.center, bx, by);
-          bins[static_cast<size_t>(by) * nx + bx].push_back(
-              static_cast<std::uint32_t>(placed.size()));
-        }
+        bins[static_cast<size_t>(by) * nx + bx].push_back(
+            static_cast<std::uint32_t>(placed.size()));
         placed.push_back(s);
       }
     }
@@ -205,10 +188,9 @@ Platelets read_configuration_csv(const std::string& path, const PeriodicCell& ce
   NeighborList list;
   list.build(p, cell, 0.5 * thickness_m, 0.0);
   for (const auto& pair : list.pairs) {
-    const Vec2 ci = p.position_m[pair.i];
-    const Segment a{ci, axis_of(p.angle_rad[pair.i]), 0.5 * p.length_m[pair.i]};
-    const Segment b{ci + minimum_image(p.position_m[pair.j] - ci, cell.width_m, cell.height_m),
-                    axis_of(p.angle_rad[pair.j]), 0.5 * p.length_m[pair.j]};
+    const Segment a = p.segment(pair.i);
+    Segment b = p.segment(pair.j);
+    b.center = a.center + minimum_image(b.center - a.center, cell.width_m, cell.height_m);
     const double d = closest_points(a, b).distance_m;
     if (d < 0.5 * thickness_m) {
       throw InputError(fmt::format(
