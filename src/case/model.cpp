@@ -15,7 +15,16 @@ namespace claydem::cases {
 
 namespace {
 std::string at(const CaseSpec& s, const std::string& key) {
-  return fmt::format("{}: {}", s.file, key);
+  return s.at(key);
+}
+
+// The surface's key the file gives (the first of those that set it), for an error in it.
+std::string surface_at(const CaseSpec& s) {
+  for (const char* k : {"clay.surface_potential_mv", "clay.surface_charge_c_per_m2",
+                        "clay.cec_meq_per_g", "clay.specific_surface_m2_per_g"}) {
+    if (s.places.count(k)) return s.at(k);
+  }
+  return s.file + ": [clay]";
 }
 
 double theory_half_gap(const pb::PressureLaw& law, double lo, double hi, double sigma) {
@@ -44,7 +53,7 @@ Model build_model(const CaseSpec& s) {
   try {
     pb::validate(m.surface);
   } catch (const InputError& e) {
-    throw InputError(fmt::format("{}: [clay] {}", s.file, e.what()));
+    throw InputError(fmt::format("{}: {}", surface_at(s), e.what()));
   }
   m.exact = std::make_shared<pb::TabulatedPressureLaw>(
       pb::TabulatedPressureLaw::exact(m.fluid, m.surface));
@@ -75,14 +84,15 @@ Model build_model(const CaseSpec& s) {
   }
   m.law_description = m.law ? m.law->describe() : "none";
   const double lo = m.exact->min_half_gap_m(), hi = m.exact->max_half_gap_m();
-  for (double sigma : s.stages_pa) {
+  for (size_t k = 0; k < s.stages_pa.size(); ++k) {
+    const double sigma = s.stages_pa[k];
     TheoryPoint p;
     p.sigma_v_pa = sigma;
     if (m.exact->pressure_pa(lo) < sigma || m.exact->pressure_pa(hi) > sigma) {
       throw InputError(
           fmt::format("{}: {:g} kPa is outside what the PB module covers for this fluid ({:.3g} to "
                       "{:.3g} kPa)",
-                      at(s, "loading"), sigma / 1e3, m.exact->pressure_pa(hi) / 1e3,
+                      s.stage_at(k), sigma / 1e3, m.exact->pressure_pa(hi) / 1e3,
                       m.exact->pressure_pa(lo) / 1e3));
     }
     p.half_gap_m = theory_half_gap(*m.exact, lo, hi, sigma);
@@ -179,9 +189,9 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
     p = parallel_stack(rows, columns, lengths.a, t, m.theory.front().half_gap_m, 1.1 * t, cell);
     if (cell.width_m < 2.05 * reach_max) {
       throw InputError(fmt::format(
-          "{}: sample.stack_columns: a row of {} is {:.4g} nm wide, less than twice the reach "
-          "of the double layer ({:.4g} nm); use more columns or longer platelets",
-          s.file, columns, cell.width_m * 1e9, reach_max * 1e9));
+          "{}: a row of {} is {:.4g} nm wide, less than twice the reach of the double layer "
+          "({:.4g} nm); use more columns or longer platelets",
+          at(s, "sample.stack_columns"), columns, cell.width_m * 1e9, reach_max * 1e9));
     }
   } else if (gen == "csv") {
     cell = {s.sample.width_m, s.sample.height_m};
@@ -219,13 +229,13 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
     if (w_min > w_max) {
       const int needed = static_cast<int>(std::ceil(n * w_min / w_max));
       throw InputError(fmt::format(
-          "{}: sample.platelets: {} platelets are too few for this loading: the cell must be "
+          "{}: {} platelets are too few for this loading: the cell must be "
           "at least {:.4g} nm wide for the double layer's reach, but then it would be only "
           "{:.4g} nm tall at {:g} kPa (e = {:.3g}), less than twice the reach there. Use at "
           "least {} platelets, shorter platelets, lower stresses or a larger "
           "double_layer.cutoff_pressure_fraction",
-          s.file, n, w_min * 1e9, (1.0 + e_min) * solid / w_min * 1e9, s.stages_pa[tight] / 1e3,
-          e_min, needed));
+          at(s, "sample.platelets"), n, w_min * 1e9, (1.0 + e_min) * solid / w_min * 1e9,
+          s.stages_pa[tight] / 1e3, e_min, needed));
     }
     double e_low = HUGE_VAL;
     for (const auto& q : m.theory) e_low = std::min(e_low, q.void_ratio);

@@ -339,7 +339,9 @@ class Reader {
     if (!b) fail(*n, path, fmt::format("expected true or false, got {}", type_name(*n)));
     return *b;
   }
-  std::optional<std::vector<double>> numbers(const std::string& path) {
+  // With `element_places`, "file:line:column: key" of each element too.
+  std::optional<std::vector<double>> numbers(const std::string& path,
+                                             std::vector<std::string>* element_places = nullptr) {
     const toml::node* n = resolve(path);
     if (!n) return std::nullopt;
     const Key& k = key(path);
@@ -350,6 +352,7 @@ class Reader {
       const double v = as_number(e, path, "expected numbers in the list");
       check_range(e, path, k, v);
       out.push_back(v);
+      if (element_places) element_places->push_back(where(file_, e.source()) + ": " + path);
     }
     return out;
   }
@@ -362,6 +365,13 @@ class Reader {
     throw InputError(fmt::format("{}: {}: {}", where(file_, n.source()), path, what));
   }
   const std::string& file() const { return file_; }
+  // Where each key read so far stands ("file:line:column" of its value, the chosen one of a
+  // sweep).
+  const std::map<std::string, std::string>& places() const { return places_; }
+  std::string place_of(const std::string& path) const {
+    const auto it = places_.find(path);
+    return (it != places_.end() ? it->second : file_) + ": " + path;
+  }
 
  private:
   const Key& key(const std::string& path) const {
@@ -377,7 +387,10 @@ class Reader {
     const Key& k = key(path);
     const toml::array* a = n->as_array();
     const bool sweep = a && (k.kind != Kind::numbers || (!a->empty() && (*a)[0].is_array()));
-    if (!sweep) return n;
+    if (!sweep) {
+      places_[path] = where(file_, n->source());
+      return n;
+    }
     if (a->empty()) fail(*n, path, "an empty list of values to sweep");
     if (k.kind == Kind::numbers) {
       for (const auto& e : *a) {
@@ -385,11 +398,10 @@ class Reader {
       }
     }
     auto it = choice_.find(path);
-    if (it == choice_.end()) {
-      sweeps.emplace_back(path, a);
-      return &(*a)[0];
-    }
-    return &(*a)[it->second];
+    if (it == choice_.end()) sweeps.emplace_back(path, a);
+    const toml::node* chosen = &(*a)[it == choice_.end() ? 0 : it->second];
+    places_[path] = where(file_, chosen->source());
+    return chosen;
   }
   // An integer or a float as a double; else an error starting with `expected`.
   double as_number(const toml::node& n, const std::string& path, const char* expected) const {
@@ -424,6 +436,7 @@ class Reader {
   const toml::table& root_;
   std::string file_;
   const std::map<std::string, size_t>& choice_;
+  std::map<std::string, std::string> places_;
 };
 
 // Every key in the file must be in the schema: else the closest valid name.
@@ -628,7 +641,7 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
     reject_unused(r, "sample.stack_columns", gen_why);
   }
   // loading
-  if (auto list = r.numbers("loading.stages_kpa")) {
+  if (auto list = r.numbers("loading.stages_kpa", &c.stage_places)) {
     for (auto k : {"loading.first_kpa", "loading.last_kpa", "loading.factor"})
       reject_unused(r, k, "with loading.stages_kpa (give the list or the series)");
     if (list->empty()) r.fail_at("loading.stages_kpa", "needs at least one stage");
@@ -641,19 +654,25 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
     }
     const double factor = r.number("loading.factor", 2.0);
     if (*last < *first) r.fail_at("loading.last_kpa", "must not be below first_kpa");
-    for (double v = *first; v <= *last * (1 + 1e-9); v *= factor) c.stages_pa.push_back(v * 1e3);
+    for (double v = *first; v <= *last * (1 + 1e-9); v *= factor) {
+      // The lowest stage is first_kpa's; any other is too high for last_kpa's sake.
+      c.stage_places.push_back(
+          r.place_of(c.stages_pa.empty() ? "loading.first_kpa" : "loading.last_kpa"));
+      c.stages_pa.push_back(v * 1e3);
+    }
     if (c.stages_pa.size() > 200) r.fail_at("loading.factor", "more than 200 stages");
   }
-  if (auto un = r.numbers("loading.unload_kpa")) {
+  const size_t loading_stages = c.stage_places.size();
+  if (auto un = r.numbers("loading.unload_kpa", &c.stage_places)) {
     // Each below the one before (the last loading stage first): a larger value is reloading,
     // which stages_kpa can say in so many words; here it is a typo.
-    for (double v : *un) {
+    for (size_t k = 0; k < un->size(); ++k) {
+      const double v = (*un)[k];
       if (!c.stages_pa.empty() && !(v * 1e3 < c.stages_pa.back())) {
-        r.fail_at("loading.unload_kpa",
-                  fmt::format("{:g} kPa is not below the stage before it ({:g} kPa); unloading "
-                              "stages decrease (to unload and reload, list every stage in "
-                              "stages_kpa)",
-                              v, c.stages_pa.back() / 1e3));
+        throw InputError(fmt::format(
+            "{}: {:g} kPa is not below the stage before it ({:g} kPa); unloading stages "
+            "decrease (to unload and reload, list every stage in stages_kpa)",
+            c.stage_places[loading_stages + k], v, c.stages_pa.back() / 1e3));
       }
       c.stages_pa.push_back(v * 1e3);
     }
@@ -735,6 +754,7 @@ std::vector<CaseSpec> load_case(const std::string& directory) {
   const std::map<std::string, size_t> none;
   Reader discover(root, file, none);
   CaseSpec first = read_variant(discover, directory);
+  first.places = discover.places();
   std::vector<CaseSpec> out;
   if (discover.sweeps.empty()) {
     first.source_text = text.str();
@@ -778,6 +798,7 @@ std::vector<CaseSpec> load_case(const std::string& directory) {
     }
     Reader r(root, file, choice);
     CaseSpec c = read_variant(r, directory);
+    c.places = r.places();
     for (const auto& [path, array] : sweeps) {
       const std::string value = value_text((*array)[choice[path]]);
       const std::string leaf = path.substr(path.rfind('.') + 1);

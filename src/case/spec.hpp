@@ -1,6 +1,7 @@
 #pragma once
 // A case, as read from case.toml (docs/cases.md lists every key with its unit, default and
 // range). One CaseSpec is one variant: a case with sweeps expands into several.
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -97,6 +98,20 @@ struct CaseSpec {
   NumericsSpec numerics;
   OutputSpec output;
   std::string source_text;  // case.toml as read
+  // Where the file gives each key it gives ("file:line:column" of the value, the chosen one of
+  // a sweep), and each stage ("file:line:column: key" of the list element, or of the series'
+  // first_kpa or last_kpa): errors found after reading name the line too.
+  std::map<std::string, std::string> places;
+  std::vector<std::string> stage_places;
+  // "file:line:column: key" where the file gives key, else "file: key".
+  std::string at(const std::string& key) const {
+    const auto it = places.find(key);
+    return (it != places.end() ? it->second : file) + ": " + key;
+  }
+  // The same for stage k (0-based), else "file: loading".
+  std::string stage_at(size_t k) const {
+    return k < stage_places.size() ? stage_places[k] : file + ": loading";
+  }
 };
 
 // Reads DIR/case.toml: every variant, validated (InputError naming file:line:column, the key

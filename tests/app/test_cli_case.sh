@@ -88,10 +88,16 @@ bad range 's/concentration_mol_per_l = 1e-3/concentration_mol_per_l = -1/' \
   "case.toml:6:27: fluid.concentration_mol_per_l: -1 is out of range: allowed (0, 5]"
 bad type 's/generation = "stack"/generation = 3/' "sample.generation: expected a string, got a number"
 bad fit_law 's/^\[contact\]/[double_layer]\nlaw = "fit"\nfit = "u = -kd"\n[contact]/' \
-  "double_layer.fit: the law cannot carry the stage at 10 kPa"
+  "case.toml:9:7: double_layer.fit: the law cannot carry the stage at 10 kPa"
 bad eps 's/^\[fluid\]/[fluid]\neps_r = 1/' "fluid.eps_r: 1 is out of range: allowed [2, 100]"
 bad unload 's/^stages_kpa = .*/stages_kpa = [10, 100]\nunload_kpa = [10, 50]/' \
-  "loading.unload_kpa: 50 kPa is not below the stage before it (10 kPa); unloading stages decrease"
+  "case.toml:14:19: loading.unload_kpa: 50 kPa is not below the stage before it (10 kPa); unloading stages decrease"
+# Errors found after reading (the fluid, the surface, the PB range of a stage) name the line
+# and column of the value too.
+bad stage_range 's/^stages_kpa = .*/stages_kpa = [10, 900000]/' \
+  "case.toml:13:19: loading.stages_kpa: 900000 kPa is outside what the PB module covers"
+bad surface 's/^\[clay\]/[clay]\ncec_meq_per_g = 5/' \
+  "case.toml:2:17: clay.cec_meq_per_g: surface charge -0.603"
 bad choice 's/generation = "stack"/generation = "heap"/' "'heap' is not allowed: one of random, stack, csv"
 bad thickness 's/^\[clay\]/[clay]\nthickness_nm = 2/' "disagrees with 2 / (rho_s S) = 0.9091 nm"
 bad charge 's/^\[clay\]/[clay]\nsurface_charge_c_per_m2 = -0.1\ncec_meq_per_g = 1/' "not both"
@@ -100,7 +106,7 @@ bad far_key 's/^\[loading\]/[loading]\nfoo = 1/' \
   "unknown key 'loading.foo' ([loading] takes stages_kpa, first_kpa, last_kpa, factor, unload_kpa; see docs/cases.md)"
 bad far_section 's/^\[loading\]/[xyzzy]/' "unknown section [xyzzy] (allowed at the top level: title, clay,"
 bad syntax 's/^\[loading\]/[loading/' "case.toml:12:"
-bad salt 's/electrolyte = "NaCl"/electrolyte = "NaBr"/' "fluid.electrolyte"
+bad salt 's/electrolyte = "NaCl"/electrolyte = "NaBr"/' "case.toml:5:15: fluid.electrolyte: unknown salt 'NaBr'"
 bad unused 's/^\[sample\]/[sample]\nclearance_nm = 3/' "sample.clearance_nm: not used with generation = 'stack'"
 bad stiffness 's/friction = 0.0/friction = 0.0\nstiffness_to_stress = 100/' "not both"
 bad pictures 's/^pictures = "none"/picture_stages = [2, 9]/' "output.picture_stages: 9 is not a stage number (1 to 4)"
@@ -124,7 +130,7 @@ refused "unwritable --out" "$tmp/unwritable" "a_file/results: cannot create the 
 # double layer's reach): bad input for run as for validate, found before anything is written.
 base "$tmp/few"
 sed -i 's/^length_distribution = "fixed"/length_distribution = "uniform"\nlength_min_nm = 10\nlength_max_nm = 20/; /^length_nm/d; s/^generation = "stack"/generation = "random"\nplatelets = 60/; s/^stages_kpa = .*/stages_kpa = [20, 40]/' "$tmp/few/case.toml"
-refused "too few platelets" "$tmp/few" "error: $tmp/few/case.toml: sample.platelets: 60 platelets are too few"
+refused "too few platelets" "$tmp/few" "error: $tmp/few/case.toml:13:13: sample.platelets: 60 platelets are too few"
 "$exe" validate "$tmp/few" >/dev/null 2>&1
 check "too few platelets: validate exits 2" test $? -eq 2
 
