@@ -41,12 +41,23 @@ struct FluidArgs {
   CLI::Option* sigma = nullptr;
   CLI::Option* psi = nullptr;
   CLI::Option* conc = nullptr;
+  std::vector<CLI::Option*> all;  // every flag of the fluid and the surface
+
+  // The first of these flags given on the command line ("" for none).
+  std::string given() const {
+    for (const auto* o : all) {
+      if (o->count()) return o->get_name(false, true);
+    }
+    return "";
+  }
 
   void add_to(CLI::App* cmd) {
-    cmd->add_option("--electrolyte,--salt", electrolyte,
-                    "salt name (NaCl KCl LiCl CaCl2 MgCl2 Na2SO4), mixture 'NaCl:1e-3+CaCl2:1e-4', "
-                    "or ions 'Na+:1e-3,Cl-:1e-3'")
-        ->capture_default_str();
+    auto* salt =
+        cmd->add_option(
+               "--electrolyte,--salt", electrolyte,
+               "salt name (NaCl KCl LiCl CaCl2 MgCl2 Na2SO4), mixture 'NaCl:1e-3+CaCl2:1e-4', "
+               "or ions 'Na+:1e-3,Cl-:1e-3'")
+            ->capture_default_str();
     conc = cmd->add_option("--conc", conc_mol_per_l, "concentration of a single named salt, mol/L")
                ->capture_default_str();
     cmd->add_option("--epsr", eps_r, "relative permittivity of the pore fluid (2..100)")
@@ -61,6 +72,7 @@ struct FluidArgs {
     auto* ssa =
         cmd->add_option("--ssa", ssa_m2_per_g, "specific surface, m^2/g")->capture_default_str();
     psi = cmd->add_option("--psi-mv", psi_surface_mv, "constant surface potential, mV (signed)");
+    all = {salt, conc, cmd->get_option("--epsr"), cmd->get_option("--T"), sigma, cec, ssa, psi};
     sigma->excludes(cec)->excludes(ssa);
     psi->excludes(sigma)->excludes(cec)->excludes(ssa);
   }
@@ -402,19 +414,38 @@ void add_pb_command(CLI::App& app) {
   auto* pr = pb->add_option("--pressure-pa", *pressure_pa,
                             "find the half-spacing at which the pressure is this (Pa)");
   pr->excludes(h);
-  pb->add_option("--format", *format, "output format for one point")
-      ->check(CLI::IsMember({"text", "json", "csv"}))
-      ->capture_default_str();
+  auto* fmt_opt = pb->add_option("--format", *format, "output format for one point")
+                      ->check(CLI::IsMember({"text", "json", "csv"}))
+                      ->capture_default_str();
   auto* in = pb->add_option("--input", *input, "CSV of points (see docs/pb.md)");
-  pb->add_option("--output", *output, "CSV to write the results to");
+  auto* out = pb->add_option("--output", *output, "CSV to write the results of --input to");
   pb->add_flag("--dimensionless", *dimensionless,
                "symmetric z:z grid: columns z,kd (constant potential) or s,kd (constant charge)");
-  pb->add_option("--solver", *solver, "for --dimensionless: cvode (SUNDIALS) or elliptic (GSL)")
-      ->check(CLI::IsMember({"cvode", "elliptic"}))
-      ->capture_default_str();
+  auto* solver_opt =
+      pb->add_option("--solver", *solver, "for --dimensionless: cvode (SUNDIALS) or elliptic (GSL)")
+          ->check(CLI::IsMember({"cvode", "elliptic"}))
+          ->capture_default_str();
   h->excludes(in);
   pb->callback([=] {
     if (!pb->get_subcommands().empty()) return;
+    // A flag that would do nothing is refused, not ignored.
+    if (solver_opt->count() && !*dimensionless) {
+      throw InputError("--solver applies to --dimensionless grids only");
+    }
+    if (fmt_opt->count() && !input->empty()) {
+      throw InputError("--format applies to one point; --input writes CSV to --output");
+    }
+    if (const std::string flag = args->given(); !flag.empty() && !input->empty()) {
+      throw InputError(fmt::format(
+          "{}: with --input the fluid and the surface come from the file's columns{}; leave "
+          "the flag out",
+          flag, *dimensionless ? " (z, kd or s)" : " (docs/pb.md)"));
+    }
+    if (out->count() && input->empty()) {
+      throw InputError(
+          "--output writes the results of --input FILE.csv; for one point use --format csv "
+          "(or json) and redirect the standard output");
+    }
     if (!input->empty()) {
       if (output->empty()) throw InputError("--input needs --output FILE");
       if (*dimensionless) {

@@ -49,6 +49,15 @@ CSV
 check "batch" expect_rc 0 "$exe" pb --input points.csv --output out.csv
 check "batch header" grep -q "^electrolyte,conc_molL,epsr,T_K,bc,bc_value,half_spacing_nm,psi_mid_mV,psi_surf_mV,pressure_Pa,kappa_inv_nm$" out.csv
 check "batch rows" test "$(wc -l < out.csv)" -eq 4
+# A flag that would do nothing is refused (exit 2, its name), not ignored.
+check "fluid flag with --input" expect_rc 2 "$exe" pb --input points.csv --output o2.csv --salt CaCl2
+check "fluid flag with --input named" grep -q -- "--electrolyte,--salt: with --input the fluid" err.txt
+check "fluid flag with --input writes nothing" test ! -e o2.csv
+check "--format with --input" expect_rc 2 "$exe" pb --input points.csv --output o2.csv --format json
+check "--output for one point" expect_rc 2 "$exe" pb --half-spacing-nm 5 --output o2.csv
+check "--output for one point says why" grep -q -- "--output writes the results of --input" err.txt
+check "--output for one point writes nothing" test ! -e o2.csv
+check "--solver without --dimensionless" expect_rc 2 "$exe" pb --half-spacing-nm 5 --solver elliptic
 check "batch quoting kept" grep -q '^"Na+:1e-3,Ca2+:1e-4,Cl-:1.2e-3",' out.csv
 check "batch full precision" python3 -c "
 import csv; r=list(csv.DictReader(open('out.csv')))
