@@ -48,13 +48,14 @@ void add_bench_command(CLI::App& app) {
   auto steps = std::make_shared<long>(2000);
   contact->add_option("--platelets", *n, "number of platelets")->capture_default_str();
   contact->add_option("--steps", *steps, "time steps to time")->capture_default_str();
-  contact->add_option("--threads", *threads, "OpenMP threads")->capture_default_str();
+  contact->add_option("--threads", *threads, "OpenMP threads")
+      ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
   auto warmup = std::make_shared<long>(300);
   contact->add_option("--warmup", *warmup, "untimed steps before timing")->capture_default_str();
   contact->callback([=] {
     if (*n < 32 || *n > 1000000) throw InputError("--platelets must be 32..1000000");
     if (*steps < 1) throw InputError("--steps must be at least 1");
-    if (*threads < 1) throw InputError("--threads must be at least 1");
     if (*warmup < 0) throw InputError("--warmup must be at least 0");
     auto world = dem::contact_benchmark_scene(*n, *threads);
     report(*world, "contact", *n, *steps, *threads, *warmup);
@@ -67,25 +68,33 @@ void add_bench_command(CLI::App& app) {
   auto with = std::make_shared<std::string>("on");
   ddl->add_option("--platelets", *dn, "number of platelets")->capture_default_str();
   ddl->add_option("--steps", *dsteps, "time steps to time")->capture_default_str();
-  ddl->add_option("--threads", *dthreads, "OpenMP threads")->capture_default_str();
+  ddl->add_option("--threads", *dthreads, "OpenMP threads")
+      ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
   ddl->add_option("--warmup", *dwarm, "untimed steps before timing")->capture_default_str();
   ddl->add_option("--double-layer", *with, "on, or off for the contact-only cost of the same scene")
       ->check(CLI::IsMember({"on", "off"}))
       ->capture_default_str();
   auto rule = std::make_shared<std::string>("panels");
-  ddl->add_option("--quadrature", *rule, "the double layer's quadrature: panels or pieces")
-      ->check(CLI::IsMember({"panels", "pieces"}))
-      ->capture_default_str();
+  auto* rule_opt =
+      ddl->add_option("--quadrature", *rule, "the double layer's quadrature: panels or pieces")
+          ->check(CLI::IsMember({"panels", "pieces"}))
+          ->capture_default_str();
   auto interval = std::make_shared<int>(1);  // as a case's numerics.double_layer_max_interval
-  ddl->add_option("--max-interval", *interval,
-                  "multiple time steps: hold the double layer for up to this many steps "
-                  "(within its stability limit; 1: every step)")
-      ->capture_default_str();
+  auto* interval_opt =
+      ddl->add_option("--max-interval", *interval,
+                      "multiple time steps: hold the double layer for up to this many steps "
+                      "(within its stability limit; 1: every step)")
+          ->capture_default_str();
   ddl->callback([=] {
+    if (*with == "off") {  // the double layer's own settings would do nothing
+      for (const auto* o : {rule_opt, interval_opt}) {
+        if (o->count()) throw InputError(o->get_name() + " applies with --double-layer on only");
+      }
+    }
     if (*interval < 1) throw InputError("--max-interval must be at least 1");
     if (*dn < 32 || *dn > 1000000) throw InputError("--platelets must be 32..1000000");
     if (*dsteps < 1) throw InputError("--steps must be at least 1");
-    if (*dthreads < 1) throw InputError("--threads must be at least 1");
     if (*dwarm < 0) throw InputError("--warmup must be at least 0");
     auto world = dem::ddl_benchmark_scene(*dn, *dthreads, *with == "on", 1,
                                           *rule == "pieces" ? dem::DoubleLayer::Quadrature::pieces

@@ -22,6 +22,15 @@ check "too many platelets exits 2" test $? -eq 2
 check "too many platelets says the range" grep -q -- "--platelets must be 32..1000000" <<< "$err"
 "$exe" bench contact --threads 0 >/dev/null 2>&1
 check "zero threads exits 2" test $? -eq 2
+err=$(timeout 60 "$exe" bench ddl --threads 5000 --steps 1 2>&1 >/dev/null)
+check "5000 threads exits 2 (no hang)" test $? -eq 2
+check "5000 threads says the range" grep -q -- "not in range 1 to 1024" <<< "$err"
+# The double layer's settings with the double layer off would do nothing: refused.
+err=$("$exe" bench ddl --double-layer off --quadrature pieces --steps 1 2>&1 >/dev/null)
+check "--quadrature with the double layer off exits 2" test $? -eq 2
+check "--quadrature with the double layer off says why" grep -q -- "--quadrature applies with --double-layer on only" <<< "$err"
+"$exe" bench ddl --double-layer off --max-interval 8 --steps 1 >/dev/null 2>&1
+check "--max-interval with the double layer off exits 2" test $? -eq 2
 "$exe" bench nosuchscene >/dev/null 2>&1
 check "unknown scene exits 2" test $? -eq 2
 summary
