@@ -578,6 +578,15 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
   }
   dl.panels = static_cast<int>(r.number("double_layer.panels", 4));
   dl.quadrature = r.text("double_layer.quadrature", "pieces");
+  // Settings that would do nothing (unless the key that makes them act is swept).
+  if (dl.law == "none" && !r.swept("double_layer.law")) {
+    for (auto k :
+         {"double_layer.panels", "double_layer.quadrature", "double_layer.cutoff_pressure_fraction",
+          "double_layer.floor_half_gap_nm", "numerics.double_layer_max_interval"})
+      reject_unused(r, k, "with double_layer.law = \"none\"");
+  } else if (dl.quadrature == "pieces" && !r.swept("double_layer.quadrature")) {
+    reject_unused(r, "double_layer.panels", "with quadrature = \"pieces\" (the exact rule)");
+  }
   dl.cutoff_pressure_fraction = r.number("double_layer.cutoff_pressure_fraction", 1e-3);
   dl.floor_half_gap_m = r.number("double_layer.floor_half_gap_nm", 0.05) * 1e-9;
   // contact
@@ -685,6 +694,9 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
   n.damping = r.text("numerics.damping", "local");
   n.damping_coefficient =
       r.number("numerics.damping_coefficient", n.damping == "local" ? 0.7 : 0.0);
+  if (n.damping == "none" && !r.swept("numerics.damping")) {
+    reject_unused(r, "numerics.damping_coefficient", "with damping = \"none\"");
+  }
   if (n.damping == "local" && n.damping_coefficient >= 1.0) {
     r.fail_at("numerics.damping_coefficient", "local damping needs alpha in [0, 1)");
   }

@@ -108,6 +108,18 @@ bad far_section 's/^\[loading\]/[xyzzy]/' "unknown section [xyzzy] (allowed at t
 bad syntax 's/^\[loading\]/[loading/' "case.toml:12:"
 bad salt 's/electrolyte = "NaCl"/electrolyte = "NaBr"/' "case.toml:5:15: fluid.electrolyte: unknown salt 'NaBr'"
 bad unused 's/^\[sample\]/[sample]\nclearance_nm = 3/' "sample.clearance_nm: not used with generation = 'stack'"
+# A setting that the chosen mode does not use is refused (it would do nothing) ...
+bad unused_quadrature 's/^\[contact\]/[double_layer]\nlaw = "none"\nquadrature = "panels"\n[contact]/' \
+  'double_layer.quadrature: not used with double_layer.law = "none"'
+bad unused_panels 's/^\[contact\]/[double_layer]\npanels = 8\n[contact]/' \
+  'double_layer.panels: not used with quadrature = "pieces"'
+bad unused_damping 's/^check_every = 250/check_every = 250\ndamping = "none"\ndamping_coefficient = 0.5/' \
+  'numerics.damping_coefficient: not used with damping = "none"'
+# ... but not where the key that makes it act is swept.
+base "$tmp/swept_rule"
+sed -i 's/^\[contact\]/[double_layer]\nquadrature = ["pieces", "panels"]\npanels = 8\n[contact]/' "$tmp/swept_rule/case.toml"
+"$exe" validate "$tmp/swept_rule" >/dev/null 2>&1
+check "panels with a swept quadrature validate" test $? -eq 0
 bad stiffness 's/friction = 0.0/friction = 0.0\nstiffness_to_stress = 100/' "not both"
 bad pictures 's/^pictures = "none"/picture_stages = [2, 9]/' "output.picture_stages: 9 is not a stage number (1 to 4)"
 bad threads 's/^check_every = 250/check_every = 250\nthreads = [1, 2]/' \
