@@ -173,7 +173,7 @@ const std::vector<Key>& schema() {
       {"output.pictures", Kind::text, "ends", 0, 0, false, false, "ends|all|none",
        "PNG pictures of the configuration: first and last stage, every stage, none"},
       {"output.picture_stages", Kind::numbers, "-", 1, 1e6, false, false, "",
-       "stage numbers (from 1) to picture; overrides output.pictures"},
+       "stage numbers (from 1) to picture, instead of output.pictures"},
       {"output.plots", Kind::boolean, "true", 0, 0, false, false, "", "e_logp.png and pictures"},
       {"output.experimental_csv", Kind::text, "-", 0, 0, false, false, "",
        "measured points to plot: columns sigma_v_kPa, void_ratio"},
@@ -461,7 +461,9 @@ void check_known_keys(const toml::table& t, const std::string& prefix, const std
 std::string value_text(const toml::node& n) {
   if (auto s = n.value_exact<std::string>()) return *s;
   if (auto i = n.value_exact<int64_t>()) return std::to_string(*i);
-  if (auto d = n.value_exact<double>()) return fmt::format("{:g}", *d);
+  // Shortest round trip: values that differ are different variants, however close.
+  if (auto d = n.value_exact<double>()) return fmt::format("{}", *d);
+  if (auto b = n.value_exact<bool>()) return *b ? "true" : "false";
   if (const toml::array* a = n.as_array()) {
     std::string out;
     for (const auto& e : *a) out += (out.empty() ? "" : "-") + value_text(e);
@@ -740,6 +742,18 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
       }
       c.output.picture_stages.push_back(static_cast<int>(k));
     }
+    if (r.has("output.pictures")) {
+      r.fail_at("output.picture_stages",
+                "give output.pictures or output.picture_stages, not both (the stages list "
+                "chooses the pictures itself)");
+    }
+  }
+  // Pictures are plots: without plots none is drawn.
+  if (!c.output.plots && !r.swept("output.plots")) {
+    if (c.output.pictures != "none" && r.has("output.pictures")) {
+      r.fail_at("output.pictures", "draws nothing with output.plots = false");
+    }
+    reject_unused(r, "output.picture_stages", "with output.plots = false");
   }
   return c;
 }

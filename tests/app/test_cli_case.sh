@@ -120,6 +120,17 @@ base "$tmp/swept_rule"
 sed -i 's/^\[contact\]/[double_layer]\nquadrature = ["pieces", "panels"]\npanels = 8\n[contact]/' "$tmp/swept_rule/case.toml"
 "$exe" validate "$tmp/swept_rule" >/dev/null 2>&1
 check "panels with a swept quadrature validate" test $? -eq 0
+bad pictures_twice 's/^pictures = "none"/pictures = "all"\npicture_stages = [1]/; s/^plots = false/plots = true/' \
+  "output.picture_stages: give output.pictures or output.picture_stages, not both"
+bad pictures_unplotted 's/^pictures = "none"/pictures = "all"/' \
+  'output.pictures: draws nothing with output.plots = false'
+# A boolean can be swept, and values that differ only past the sixth digit are two variants.
+base "$tmp/swept_bool"
+sed -i 's/^plots = false/plots = [false, true]/; s/^concentration_mol_per_l = 1e-3/concentration_mol_per_l = [1e-3, 1.0000001e-3]/' "$tmp/swept_bool/case.toml"
+out=$("$exe" validate "$tmp/swept_bool" 2>&1)
+check "a swept boolean and close values validate" test $? -eq 0
+check "... as four variants" contains "$out" "valid (4 variants)"
+check "... named apart" contains "$out" "concentration_mol_per_l=0.0010000001,plots=true"
 bad stiffness 's/friction = 0.0/friction = 0.0\nstiffness_to_stress = 100/' "not both"
 bad pictures 's/^pictures = "none"/picture_stages = [2, 9]/' "output.picture_stages: 9 is not a stage number (1 to 4)"
 bad threads 's/^check_every = 250/check_every = 250\nthreads = [1, 2]/' \
