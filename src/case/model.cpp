@@ -274,19 +274,26 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
   num.damping_coefficient = s.numerics.damping_coefficient;
   num.double_layer_max_interval = s.numerics.double_layer_max_interval;
   num.threads = threads;
-  auto w =
-      std::make_unique<World>(std::move(p), cell, t, s.clay.solid_density_kg_per_m3, contact, num);
-  if (m.law) {
-    DoubleLayer ddl;
-    ddl.law = m.law;
-    ddl.floor_half_gap_m = s.double_layer.floor_half_gap_m;
-    ddl.panels = s.double_layer.panels;
-    ddl.quadrature = s.double_layer.quadrature == "pieces" ? dem::DoubleLayer::Quadrature::pieces
-                                                           : dem::DoubleLayer::Quadrature::panels;
-    ddl.cutoff_half_gap_m = cutoff_half_gap_m(s, m, s.stages_pa.front());
-    w->set_double_layer(ddl);
+  // The cell is checked against the reach here too (a csv sample's cell is the file's own;
+  // the other samples are made wide and tall enough above).
+  try {
+    auto w = std::make_unique<World>(std::move(p), cell, t, s.clay.solid_density_kg_per_m3, contact,
+                                     num);
+    if (m.law) {
+      DoubleLayer ddl;
+      ddl.law = m.law;
+      ddl.floor_half_gap_m = s.double_layer.floor_half_gap_m;
+      ddl.panels = s.double_layer.panels;
+      ddl.quadrature = s.double_layer.quadrature == "pieces" ? dem::DoubleLayer::Quadrature::pieces
+                                                             : dem::DoubleLayer::Quadrature::panels;
+      ddl.cutoff_half_gap_m = cutoff_half_gap_m(s, m, s.stages_pa.front());
+      w->set_double_layer(ddl);
+    }
+    return w;
+  } catch (const InputError& e) {
+    throw InputError(
+        fmt::format("{}: {}", at(s, gen == "csv" ? "sample.width_nm" : "sample"), e.what()));
   }
-  return w;
 }
 
 double compression_index(const std::vector<double>& target, const std::vector<double>& sigma,

@@ -186,7 +186,11 @@ Platelets read_configuration_csv(const std::string& path, const PeriodicCell& ce
   if (p.size() == 0) throw InputError(fmt::format("{}: no platelets", path));
   // No two may overlap by more than half the thickness: a run stops there (runaway overlap).
   NeighborList list;
-  list.build(p, cell, 0.5 * thickness_m, 0.0);
+  try {
+    list.build(p, cell, 0.5 * thickness_m, 0.0);
+  } catch (const InputError& e) {  // a cell too small for the file's platelets
+    throw InputError(fmt::format("{}: {}", path, e.what()));
+  }
   for (const auto& pair : list.pairs) {
     const Segment a = p.segment(pair.i);
     Segment b = p.segment(pair.j);

@@ -131,6 +131,15 @@ out=$("$exe" validate "$tmp/swept_bool" 2>&1)
 check "a swept boolean and close values validate" test $? -eq 0
 check "... as four variants" contains "$out" "valid (4 variants)"
 check "... named apart" contains "$out" "concentration_mol_per_l=0.0010000001,plots=true"
+# A csv sample's cell too small for the double layer's reach (though not for the platelets
+# themselves): the error names the case file's width key.
+d="$tmp/bad_csv_cell"
+base "$d"
+printf 'x_m,y_m,angle_rad,length_m\n1e-6,2e-7,0,2e-6\n3e-6,6e-7,0,2e-6\n' > "$d/s.csv"
+sed -i 's/^generation = "stack"/generation = "csv"\nfile = "s.csv"\nwidth_nm = 4100\nheight_nm = 1000/' "$d/case.toml"
+err=$("$exe" validate "$d" 2>&1)
+check "csv cell too small exits 2" test $? -eq 2
+check "csv cell too small names the key" contains "$err" "case.toml:13:12: sample.width_nm: the periodic cell"
 bad stiffness 's/friction = 0.0/friction = 0.0\nstiffness_to_stress = 100/' "not both"
 bad pictures 's/^pictures = "none"/picture_stages = [2, 9]/' "output.picture_stages: 9 is not a stage number (1 to 4)"
 bad threads 's/^check_every = 250/check_every = 250\nthreads = [1, 2]/' \

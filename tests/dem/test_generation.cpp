@@ -153,6 +153,10 @@ TEST(Generation, ConfigurationFromCsv) {
   const std::string crossing =
       error_of("1e-8,1e-7,0,3e-8\n1.5e-7,1e-7,0,3e-8\n1.99e-7,1e-7,1.5,3e-8\n");
   EXPECT_NE(crossing.find("lines 2 and 4 overlap by 1 of"), std::string::npos) << crossing;
+  // A platelet longer than half the cell (the minimum image would no longer be the one image
+  // within reach): the error names the file.
+  const std::string longer = error_of("1e-7,1e-7,0,1.2e-7\n");
+  EXPECT_EQ(longer.rfind(bad.string() + ": the periodic cell", 0), 0u) << longer;
   std::filesystem::remove(good);
   std::filesystem::remove(bad);
 }
