@@ -131,27 +131,30 @@ out=$("$exe" validate "$tmp/swept_bool" 2>&1)
 check "a swept boolean and close values validate" test $? -eq 0
 check "... as four variants" contains "$out" "valid (4 variants)"
 check "... named apart" contains "$out" "concentration_mol_per_l=0.0010000001,plots=true"
+# bad_with_file NAME FILE CONTENT SED TEXT: a broken case with FILE (CONTENT, a printf format)
+# beside its case.toml: validate exits 2 and says TEXT.
+bad_with_file() {
+  local d="$tmp/bad_$1"
+  base "$d"
+  printf "$3" > "$d/$2"
+  sed -i "$4" "$d/case.toml"
+  local err
+  err=$("$exe" validate "$d" 2>&1)
+  check "$1 exits 2" test $? -eq 2
+  check "$1 message" contains "$err" "$5"
+}
 # A csv sample's cell too small for the double layer's reach (though not for the platelets
 # themselves): the error names the case file's width key.
-d="$tmp/bad_csv_cell"
-base "$d"
-printf 'x_m,y_m,angle_rad,length_m\n1e-6,2e-7,0,2e-6\n3e-6,6e-7,0,2e-6\n' > "$d/s.csv"
-sed -i 's/^generation = "stack"/generation = "csv"\nfile = "s.csv"\nwidth_nm = 4100\nheight_nm = 1000/' "$d/case.toml"
-err=$("$exe" validate "$d" 2>&1)
-check "csv cell too small exits 2" test $? -eq 2
-check "csv cell too small names the key" contains "$err" "case.toml:13:12: sample.width_nm: the periodic cell"
+bad_with_file csv_cell s.csv 'x_m,y_m,angle_rad,length_m\n1e-6,2e-7,0,2e-6\n3e-6,6e-7,0,2e-6\n' \
+  's/^generation = "stack"/generation = "csv"\nfile = "s.csv"\nwidth_nm = 4100\nheight_nm = 1000/' \
+  "case.toml:13:12: sample.width_nm: the periodic cell"
 bad stiffness 's/friction = 0.0/friction = 0.0\nstiffness_to_stress = 100/' "not both"
 bad pictures 's/^pictures = "none"/picture_stages = [2, 9]/' "output.picture_stages: 9 is not a stage number (1 to 4)"
 bad threads 's/^check_every = 250/check_every = 250\nthreads = [1, 2]/' \
   "case.toml:22:11: numerics.threads cannot be swept"
 bad experiment 's/^plots = false/plots = false\nexperimental_csv = "exp.csv"/' "exp.csv: no such file"
-d="$tmp/bad_rows"
-base "$d"
-printf 'sigma_v_kPa,void_ratio\n100,3.1\n200,abc\n' > "$d/exp.csv"
-sed -i 's/^plots = false/plots = false\nexperimental_csv = "exp.csv"/' "$d/case.toml"
-err=$("$exe" validate "$d" 2>&1)
-check "bad experimental row exits 2" test $? -eq 2
-check "bad experimental row names line and column" contains "$err" "exp.csv:3: column 'void_ratio'"
+bad_with_file experimental_row exp.csv 'sigma_v_kPa,void_ratio\n100,3.1\n200,abc\n' \
+  's/^plots = false/plots = false\nexperimental_csv = "exp.csv"/' "exp.csv:3: column 'void_ratio'"
 "$exe" run "$tmp/nonexistent" >/dev/null 2>&1
 check "missing folder exits 2" test $? -eq 2
 base "$tmp/unwritable"
