@@ -10,6 +10,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -754,6 +755,36 @@ void check_distinct_folders(const std::vector<CaseSpec>& variants) {
   }
 }
 
+// A variant's label (key=value parts joined by "," as in CaseSpec::variant, or by "__" as in
+// its folder name) with every number in its shortest exact form, as the reader names them: so
+// --variant concentration_mol_per_l=1e-2 finds the variant named ...=0.01.
+std::string normalized_label(const std::string& label) {
+  std::string out, part;
+  auto flush = [&] {
+    const size_t eq = part.find('=');
+    if (eq != std::string::npos && eq + 1 < part.size()) {
+      const char* value = part.c_str() + eq + 1;
+      char* stop = nullptr;
+      const double d = std::strtod(value, &stop);
+      if (*stop == '\0' && std::isfinite(d)) part = part.substr(0, eq + 1) + fmt::format("{}", d);
+    }
+    out += part;
+    part.clear();
+  };
+  for (size_t k = 0; k < label.size(); ++k) {
+    const bool folder_join = label.compare(k, 2, "__") == 0;
+    if (label[k] == ',' || folder_join) {
+      flush();
+      out += ',';
+      if (folder_join) ++k;
+    } else {
+      part += label[k];
+    }
+  }
+  flush();
+  return out;
+}
+
 }  // namespace
 
 int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
@@ -769,7 +800,9 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
     bool found = false;
     for (size_t k = 0; k < variants.size(); ++k) {
       const std::string folder = fs::path(variant_dir(out, variants[k])).filename().string();
-      if (!variants[k].variant.empty() && (name == folder || name == variants[k].variant)) {
+      if (!variants[k].variant.empty() &&
+          (name == folder || name == variants[k].variant ||
+           normalized_label(name) == normalized_label(variants[k].variant))) {
         selected[k] = found = true;
       }
       names += (k ? ", " : "") + folder;

@@ -228,8 +228,10 @@ check "quadrature names the one left out" contains "$out" "concentration_mol_per
 check "--variant sweep table lists the one run" test "$(grep -c ',0.01,' "$tmp/sweep/part/sweep.csv")" -eq 4
 check "--variant report names the one not run" contains "$(cat "$tmp/sweep/part/report.md")" "| concentration_mol_per_l=0.001 | not run |"
 kept=$(md5sum <"$tmp/sweep/part/concentration_mol_per_l=0.01/stages.csv")
-"$exe" run "$tmp/sweep" --out "$tmp/sweep/part" --variant concentration_mol_per_l=0.001 -q
+# (its number written in another form: 1e-3 is the variant named 0.001)
+"$exe" run "$tmp/sweep" --out "$tmp/sweep/part" --variant concentration_mol_per_l=1e-3 -q
 check "second --variant run exits 0" test $? -eq 0
+check "second --variant runs the one named 0.001" test -s "$tmp/sweep/part/concentration_mol_per_l=0.001/e_logp.csv"
 check "the first variant's results are kept" test "$(md5sum <"$tmp/sweep/part/concentration_mol_per_l=0.01/stages.csv")" = "$kept"
 check "the sweep table has both" test "$(tail -n +2 "$tmp/sweep/part/sweep.csv" | wc -l)" -eq 8
 check "each variant's stack on its own theory" python3 - "$tmp/sweep/part/sweep.csv" <<'PY'
