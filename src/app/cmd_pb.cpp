@@ -245,7 +245,8 @@ void run_batch(const std::string& input, const std::string& output) {
                       r.pressure_pa, r.debye_length_m * 1e9);
   }
   out.commit();
-  fmt::print("claydem pb: {} points from {} written to {}\n", points.size(), input, output);
+  fmt::print("claydem pb: {} point{} from {} written to {}\n", points.size(),
+             points.size() == 1 ? "" : "s", input, output);
 }
 
 void run_dimensionless(const std::string& input, const std::string& output,
@@ -289,7 +290,8 @@ void run_dimensionless(const std::string& input, const std::string& output,
     os << (charge ? fmt::format("{},{}\n", u[i], zs[i]) : fmt::format("{}\n", u[i]));
   }
   out.commit();
-  fmt::print("claydem pb: {} dimensionless points ({}) written to {}\n", bc.size(), solver, output);
+  fmt::print("claydem pb: {} dimensionless point{} ({}) written to {}\n", bc.size(),
+             bc.size() == 1 ? "" : "s", solver, output);
 }
 
 std::pair<double, double> parse_range(const std::string& text, const char* flag) {

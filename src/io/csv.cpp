@@ -85,10 +85,20 @@ CsvTable read_csv(const std::string& path) {
   int number = 0;
   while (std::getline(in, line)) {
     ++number;
+    // A UTF-8 byte-order mark (spreadsheets write one) is not part of the first column's name.
+    if (number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     if (line[line.find_first_not_of(" \t")] == '#') continue;
     auto fields = split_record(line, path, number);
     if (t.header.empty()) {
+      for (size_t i = 0; i < fields.size(); ++i) {
+        for (size_t j = 0; j < i; ++j) {
+          if (fields[i] == fields[j]) {
+            throw InputError(
+                fmt::format("{}:{}: the header names column '{}' twice", path, number, fields[i]));
+          }
+        }
+      }
       t.header = std::move(fields);
       continue;
     }

@@ -49,6 +49,15 @@ CSV
 check "batch" expect_rc 0 "$exe" pb --input points.csv --output out.csv
 check "batch header" grep -q "^electrolyte,conc_molL,epsr,T_K,bc,bc_value,half_spacing_nm,psi_mid_mV,psi_surf_mV,pressure_Pa,kappa_inv_nm$" out.csv
 check "batch rows" test "$(wc -l < out.csv)" -eq 4
+# A spreadsheet's CSV: a UTF-8 byte-order mark and CRLF line ends read as plain CSV.
+printf '\xef\xbb\xbfelectrolyte,conc_molL,epsr,T_K,bc,bc_value,half_spacing_nm\r\nNaCl,1e-3,78.54,298.15,charge,-0.1206,5\r\n' > bom.csv
+check "byte-order mark and CRLF" expect_rc 0 "$exe" pb --input bom.csv --output bom_out.csv
+check "byte-order mark and CRLF: the header read" grep -q "^electrolyte,conc_molL," bom_out.csv
+check "byte-order mark and CRLF: the same pressure" test "$(cut -d, -f10 bom_out.csv | tail -1)" = "$(cut -d, -f10 out.csv | sed -n 2p)"
+# A column named twice is an error naming it (the second would be silently ignored).
+printf 'electrolyte,conc_molL,epsr,T_K,bc,bc_value,half_spacing_nm,epsr\nNaCl,1e-3,78.54,298.15,charge,-0.1206,5,40\n' > twice.csv
+check "column named twice" expect_rc 2 "$exe" pb --input twice.csv --output twice_out.csv
+check "column named twice: named" grep -q "twice.csv:1: the header names column 'epsr' twice" err.txt
 # A flag that would do nothing is refused (exit 2, its name), not ignored.
 check "fluid flag with --input" expect_rc 2 "$exe" pb --input points.csv --output o2.csv --salt CaCl2
 check "fluid flag with --input named" grep -q -- "--electrolyte,--salt: with --input the fluid" err.txt
