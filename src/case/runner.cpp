@@ -448,9 +448,22 @@ std::string report_text(const CaseSpec& spec, const Model& m, const Progress& pr
   }
   const double cc = compression_index(tgt, sig, e), cct = compression_index(tsig, tsig, te);
   r += fmt::format(
-      "\nCompression index Cc over 100-1000 kPa: DEM {}, parallel-plate theory {}.\n\n",
+      "\nCompression index Cc over 100-1000 kPa: DEM {}, parallel-plate theory {}",
       std::isfinite(cc) ? fmt::format("{:.3f}", cc) : "n/a (fewer than two stages there)",
       std::isfinite(cct) ? fmt::format("{:.3f}", cct) : "n/a");
+  // Where the run has no two stages there, over its own loading branch instead.
+  double lo = 0.0, peak = 0.0;
+  for (double t : tgt) {
+    if (t < peak) break;
+    if (lo == 0.0) lo = t;
+    peak = t;
+  }
+  const double own = compression_index(tgt, sig, e, lo, peak);
+  if (!std::isfinite(cc) && std::isfinite(own)) {
+    r += fmt::format("; over this run's loading stages, {:g}-{:g} kPa: DEM {:.3f}, theory {:.3f}",
+                     lo / 1e3, peak / 1e3, own, compression_index(tsig, tsig, te, lo, peak));
+  }
+  r += ".\n\n";
   if (!pr.stages.empty() && spec.double_layer.law != "none") {
     double worst = 0.0, cost = 0.0, reference = 0.0;
     int measured = 0;
