@@ -76,6 +76,15 @@ void add_case_commands(CLI::App& app) {
     quad->add_option("--threads", *threads, "threads (default: all cores)")
         ->check(CLI::Range(1, 1024));
     quad->callback([=] {
+      // A reference no finer than a tested rule would measure its own error, not the rule's.
+      for (int n : *panels) {
+        if (n >= *reference) {
+          throw InputError(fmt::format(
+              "--reference {}: must be finer than every --panels count (here {}); the exact "
+              "pieces (0) want a fine one, such as the default 1024",
+              *reference, n));
+        }
+      }
       const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
       fmt::print("{}", cases::quadrature_report(cases::load_case(*dir), *out, *panels, *reference,
                                                 *threads > 0 ? *threads : cores));

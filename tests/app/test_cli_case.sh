@@ -326,6 +326,9 @@ check "quadrature tables the pieces" contains "$out" "| pieces | "
 "$exe" quadrature "$tmp/sweep" >"$tmp/out" 2>"$tmp/err"
 check "quadrature without a run exits 2" test $? -eq 2
 check "quadrature without a run says why" contains "$(cat "$tmp/err")" "no checkpoint"
+"$exe" quadrature "$tmp/ok" --out "$tmp/ok/out" --panels 4,64 --reference 64 >"$tmp/out" 2>"$tmp/err"
+check "quadrature reference no finer than a rule exits 2" test $? -eq 2
+check "quadrature reference no finer than a rule says why" contains "$(cat "$tmp/err")" "--reference 64: must be finer than every --panels count"
 "$exe" quadrature "$tmp/ok" --out "$tmp/ok/out" --panels -1 >"$tmp/out" 2>"$tmp/err"
 check "quadrature --panels -1 exits 2" test $? -eq 2
 check "quadrature --panels -1 names the flag" contains "$(cat "$tmp/err")" "--panels"
