@@ -25,6 +25,7 @@
 #include "case/plot_case_py.hpp"
 #include "io/atomic_file.hpp"
 #include "io/binary.hpp"
+#include "io/hash.hpp"
 #include "io/hdf5.hpp"
 #include "io/python.hpp"
 #include "pb/error.hpp"
@@ -182,8 +183,17 @@ Progress load_progress(const std::string& path) {
   return pr;
 }
 
+// The case a checkpoint was written for: its case.toml text and variant, by FNV-1a (stable
+// across builds and libraries).
 std::uint64_t case_hash(const CaseSpec& s) {
-  return std::hash<std::string>{}(s.source_text + "\n#variant " + s.variant);
+  return io::fnv1a_64(s.source_text + "\n#variant " + s.variant);
+}
+
+// Whether a progress file's hash is of this case: by case_hash, or by the std::hash that
+// progress files written before 2026-12-18 hold (so their runs still restart).
+bool same_case(std::uint64_t stored, const CaseSpec& s) {
+  return stored == case_hash(s) ||
+         stored == std::hash<std::string>{}(s.source_text + "\n#variant " + s.variant);
 }
 
 double quantile(std::vector<double> v, double q) {
@@ -748,7 +758,7 @@ std::optional<Progress> run_of_this_case(const CaseSpec& v, const std::string& d
   const std::string prog = dir + "/checkpoint/progress.bin";
   if (!fs::exists(prog)) return std::nullopt;
   Progress pr = load_progress(prog);
-  if (pr.case_hash != case_hash(v)) return std::nullopt;
+  if (!same_case(pr.case_hash, v)) return std::nullopt;
   return pr;
 }
 
@@ -848,7 +858,7 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
     begun[k] = has;
     if (!has && first_missing.empty()) first_missing = dir + "/checkpoint";
     // A restart goes on with the case the checkpoint was written for, finished or not.
-    if (o.restart && has && load_progress(prog).case_hash != case_hash(v)) {
+    if (o.restart && has && !same_case(load_progress(prog).case_hash, v)) {
       throw InputError(
           fmt::format("{}: the case changed since the checkpoint in {}; run "
                       "without --restart (and with --fresh) to start over",

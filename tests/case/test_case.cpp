@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "case/model.hpp"
+#include "io/hash.hpp"
 
 using claydem::cases::compression_index;
 
@@ -30,4 +31,12 @@ TEST(CompressionIndex, NeedsTwoStagesInTheRange) {
 TEST(CompressionIndex, ChoosesStagesByTarget) {
   const double cc = compression_index({1e5, 2e5}, {0.9998e5, 2e5}, {10.0, 9.0});
   EXPECT_NEAR(cc, 1.0 / (std::log10(2e5) - std::log10(0.9998e5)), 1e-12);
+}
+
+// The hash a progress file keeps of its case.toml: FNV-1a 64 against the published test
+// vectors of its authors (so it cannot drift with a library, as std::hash may).
+TEST(CaseHash, Fnv1a64MatchesThePublishedVectors) {
+  EXPECT_EQ(claydem::io::fnv1a_64(""), 0xcbf29ce484222325ull);
+  EXPECT_EQ(claydem::io::fnv1a_64("a"), 0xaf63dc4c8601ec8cull);
+  EXPECT_EQ(claydem::io::fnv1a_64("foobar"), 0x85944171f73967e8ull);
 }
