@@ -415,6 +415,31 @@ void write_results_h5(const std::string& dir, const CaseSpec& spec, const Model&
   write_text(dir + "/results.xdmf", x);
 }
 
+// Cc over 100-1000 kPa, DEM (target, measured sigma, e of the stages run) and theory (every
+// stage); where the run has fewer than two stages there, also over its own loading branch.
+struct CompressionIndices {
+  double dem = NAN, theory = NAN;
+  double lo_pa = 0.0, hi_pa = 0.0, own_dem = NAN, own_theory = NAN;
+  bool own_range() const { return !std::isfinite(dem) && std::isfinite(own_dem); }
+};
+CompressionIndices compression_indices(const std::vector<double>& target,
+                                       const std::vector<double>& sigma,
+                                       const std::vector<double>& e,
+                                       const std::vector<double>& theory_sigma,
+                                       const std::vector<double>& theory_e) {
+  CompressionIndices c;
+  c.dem = compression_index(target, sigma, e);
+  c.theory = compression_index(theory_sigma, theory_sigma, theory_e);
+  for (double t : target) {  // the loading branch: up to the first decrease
+    if (t < c.hi_pa) break;
+    if (c.lo_pa == 0.0) c.lo_pa = t;
+    c.hi_pa = t;
+  }
+  c.own_dem = compression_index(target, sigma, e, c.lo_pa, c.hi_pa);
+  c.own_theory = compression_index(theory_sigma, theory_sigma, theory_e, c.lo_pa, c.hi_pa);
+  return c;
+}
+
 std::string report_text(const CaseSpec& spec, const Model& m, const Progress& pr,
                         const dem::World* w, bool complete, const std::vector<int>& pictures) {
   std::vector<double> tgt, sig, e, et;
@@ -456,22 +481,14 @@ std::string report_text(const CaseSpec& spec, const Model& m, const Progress& pr
         q.sigma_h_pa / q.sigma_v_pa, q.coordination, q.order_parameter, q.contact_share,
         q.converged ? "yes" : "**no**", q.steps);
   }
-  const double cc = compression_index(tgt, sig, e), cct = compression_index(tsig, tsig, te);
+  const CompressionIndices cc = compression_indices(tgt, sig, e, tsig, te);
   r += fmt::format(
       "\nCompression index Cc over 100-1000 kPa: DEM {}, parallel-plate theory {}",
-      std::isfinite(cc) ? fmt::format("{:.3f}", cc) : "n/a (fewer than two stages there)",
-      std::isfinite(cct) ? fmt::format("{:.3f}", cct) : "n/a");
-  // Where the run has no two stages there, over its own loading branch instead.
-  double lo = 0.0, peak = 0.0;
-  for (double t : tgt) {
-    if (t < peak) break;
-    if (lo == 0.0) lo = t;
-    peak = t;
-  }
-  const double own = compression_index(tgt, sig, e, lo, peak);
-  if (!std::isfinite(cc) && std::isfinite(own)) {
+      std::isfinite(cc.dem) ? fmt::format("{:.3f}", cc.dem) : "n/a (fewer than two stages there)",
+      std::isfinite(cc.theory) ? fmt::format("{:.3f}", cc.theory) : "n/a");
+  if (cc.own_range()) {
     r += fmt::format("; over this run's loading stages, {:g}-{:g} kPa: DEM {:.3f}, theory {:.3f}",
-                     lo / 1e3, peak / 1e3, own, compression_index(tsig, tsig, te, lo, peak));
+                     cc.lo_pa / 1e3, cc.hi_pa / 1e3, cc.own_dem, cc.own_theory);
   }
   r += ".\n\n";
   if (!pr.stages.empty() && spec.double_layer.law != "none") {
@@ -1006,9 +1023,17 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
         ts.push_back(p.sigma_v_pa);
         te.push_back(p.void_ratio);
       }
+      const CompressionIndices cc = compression_indices(g, s, e, ts, te);
+      // n/a over 100-1000 kPa: the run's own loading range beside it
+      auto cell = [&](double in_range, double own) {
+        return (std::isfinite(in_range) ? num(in_range) : "n/a") +
+               (cc.own_range()
+                    ? fmt::format(" ({:g}-{:g} kPa: {:.4g})", cc.lo_pa / 1e3, cc.hi_pa / 1e3, own)
+                    : "");
+      };
       r += fmt::format("| {} | {} of {} | {} | {} | [report]({}/report.md) |\n", v.variant, conv,
-                       v.stages_pa.size(), num(compression_index(g, s, e)),
-                       num(compression_index(ts, ts, te)), names[k]);
+                       v.stages_pa.size(), cell(cc.dem, cc.own_dem), cell(cc.theory, cc.own_theory),
+                       names[k]);
     }
     write_text(out + "/report.md", r);
   }

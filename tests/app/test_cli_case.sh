@@ -169,25 +169,30 @@ refused "too few platelets" "$tmp/few" "error: $tmp/few/case.toml:13:13: sample.
 "$exe" validate "$tmp/few" >/dev/null 2>&1
 check "too few platelets: validate exits 2" test $? -eq 2
 
-# Stages that miss 100-1000 kPa: the report gives Cc over the run's own loading stages too,
-# the stack's (by least squares over its e-log p rows) against the theory's.
+# Stages that miss 100-1000 kPa: each report gives Cc over the run's own loading stages too,
+# the stack's (by least squares over its e-log p rows) against the theory's, and so does the
+# sweep's table.
 base "$tmp/low"
-sed -i 's/^stages_kpa = .*/stages_kpa = [10, 20, 40]/' "$tmp/low/case.toml"
+sed -i 's/^stages_kpa = .*/stages_kpa = [10, 20, 40]/; s/^concentration_mol_per_l = 1e-3/concentration_mol_per_l = [1e-3, 1e-2]/' "$tmp/low/case.toml"
 "$exe" run "$tmp/low" -q
 check "low stages run" test $? -eq 0
 check "low stages: Cc over the run's own stages" python3 - "$tmp/low/results" <<'PY'
 import csv, math, re, sys
-d = sys.argv[1]
-m = re.search(r"over this run's loading stages, 10-40 kPa: DEM ([0-9]+\.[0-9]+), theory ([0-9]+\.[0-9]+)",
-              open(d + "/report.md").read())
-assert m, "no Cc over the run's own stages"
-rows = list(csv.DictReader(open(d + "/e_logp.csv")))
-x = [math.log10(float(r["sigma_v_kPa"])) for r in rows]
-y = [float(r["void_ratio"]) for r in rows]
-mx, my = sum(x) / len(x), sum(y) / len(y)
-cc = -sum((a - mx) * (b - my) for a, b in zip(x, y)) / sum((a - mx) ** 2 for a in x)
-assert abs(float(m.group(1)) - cc) < 2e-3 * cc, (m.group(1), cc)
-assert abs(float(m.group(1)) / float(m.group(2)) - 1) < 5e-3, m.groups()
+top = open(sys.argv[1] + "/report.md").read()
+for v in ["concentration_mol_per_l=0.001", "concentration_mol_per_l=0.01"]:
+    d = sys.argv[1] + "/" + v
+    m = re.search(r"over this run's loading stages, 10-40 kPa: DEM ([0-9]+\.[0-9]+), "
+                  r"theory ([0-9]+\.[0-9]+)", open(d + "/report.md").read())
+    assert m, "no Cc over the run's own stages"
+    rows = list(csv.DictReader(open(d + "/e_logp.csv")))
+    x = [math.log10(float(r["sigma_v_kPa"])) for r in rows]
+    y = [float(r["void_ratio"]) for r in rows]
+    mx, my = sum(x) / len(x), sum(y) / len(y)
+    cc = -sum((a - mx) * (b - my) for a, b in zip(x, y)) / sum((a - mx) ** 2 for a in x)
+    assert abs(float(m.group(1)) - cc) < 2e-3 * cc, (m.group(1), cc)
+    assert abs(float(m.group(1)) / float(m.group(2)) - 1) < 5e-3, m.groups()
+    row = re.search(r"\| " + re.escape(v) + r" \| 3 of 3 \| n/a \(10-40 kPa: ([0-9.]+)\)", top)
+    assert row and abs(float(row.group(1)) / cc - 1) < 1e-3, (v, row and row.group(1), cc)
 PY
 
 # A run that diverges (contact only, contacts far too soft for 10 MPa) stops with exit 3, names
