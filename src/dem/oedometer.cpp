@@ -78,8 +78,10 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c,
   long steps = resume.steps;
   const long evaluations0 = w.double_layer_evaluations() - resume.double_layer_evaluations;
   while (steps < c.max_steps) {
-    w.run(c.check_every);
-    steps += c.check_every;
+    // Checks every check_every steps, and at the budget (which is then spent, not overshot).
+    const long chunk = std::min(c.check_every, c.max_steps - steps);
+    w.run(chunk);
+    steps += chunk;
     w.refresh_double_layer();  // with multiple time steps, judge the stage on fresh forces
     double unbalanced = 0.0;
     for (const auto& f : w.platelets().force_n_per_m) unbalanced += f.norm();

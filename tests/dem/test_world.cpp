@@ -14,6 +14,8 @@
 #include <vector>
 
 #include "dem/generation.hpp"
+#include "dem/oedometer.hpp"
+#include "dem/scenes.hpp"
 #include "dem/world.hpp"
 
 using namespace claydem::dem;
@@ -316,4 +318,27 @@ TEST(World, DivergenceStopsWithADiagnostic) {
   p.velocity_m_per_s = {Vec2(2000.0, 0.0), Vec2(-2000.0, 0.0)};  // far too fast for these springs
   World w(p, {100e-9, 100e-9}, kT, kRho, frictionless(), Numerics{});
   EXPECT_THROW(w.run(2000), DivergenceError);
+}
+
+// A stage that cannot converge (a kinetic-energy bound of zero) spends exactly its budget,
+// checked every check_every steps and at the budget itself: 1000 steps with checks every
+// 300, not 1200. It is reported as not converged, with the steps the world took.
+TEST(Stage, SpendsExactlyItsBudgetWhenItDoesNotConverge) {
+  auto w = claydem::dem::contact_benchmark_scene(64, 1);
+  claydem::dem::StageControl control;
+  control.max_kinetic_energy_ratio = 0.0;
+  control.min_steps = 0;
+  control.check_every = 300;
+  control.max_steps = 1000;
+  const long before = w->step_count();
+  int checks = 0;
+  const auto r = claydem::dem::run_stage(
+      *w, 0, 1e5, control, [&](const claydem::dem::World&, const claydem::dem::StageRecord&) {
+        ++checks;
+        return false;
+      });
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.steps, 1000);
+  EXPECT_EQ(w->step_count() - before, 1000);
+  EXPECT_EQ(checks, 4);  // at 300, 600, 900 and 1000
 }
