@@ -422,11 +422,17 @@ struct CompressionIndices {
   double lo_pa = 0.0, hi_pa = 0.0, own_dem = NAN, own_theory = NAN;
   bool own_range() const { return !std::isfinite(dem) && std::isfinite(own_dem); }
 };
-CompressionIndices compression_indices(const std::vector<double>& target,
-                                       const std::vector<double>& sigma,
-                                       const std::vector<double>& e,
-                                       const std::vector<double>& theory_sigma,
-                                       const std::vector<double>& theory_e) {
+CompressionIndices compression_indices(const Progress& pr, const Model& m) {
+  std::vector<double> target, sigma, e, theory_sigma, theory_e;
+  for (const auto& q : pr.stages) {
+    target.push_back(q.record.target_pa);
+    sigma.push_back(q.record.sigma_v_pa);
+    e.push_back(q.record.void_ratio);
+  }
+  for (const auto& p : m.theory) {
+    theory_sigma.push_back(p.sigma_v_pa);
+    theory_e.push_back(p.void_ratio);
+  }
   CompressionIndices c;
   c.dem = compression_index(target, sigma, e);
   c.theory = compression_index(theory_sigma, theory_sigma, theory_e);
@@ -442,18 +448,6 @@ CompressionIndices compression_indices(const std::vector<double>& target,
 
 std::string report_text(const CaseSpec& spec, const Model& m, const Progress& pr,
                         const dem::World* w, bool complete, const std::vector<int>& pictures) {
-  std::vector<double> tgt, sig, e, et;
-  for (const auto& s : pr.stages) {
-    tgt.push_back(s.record.target_pa);
-    sig.push_back(s.record.sigma_v_pa);
-    e.push_back(s.record.void_ratio);
-    et.push_back(m.theory[s.record.stage].void_ratio);
-  }
-  std::vector<double> tsig, te;
-  for (const auto& p : m.theory) {
-    tsig.push_back(p.sigma_v_pa);
-    te.push_back(p.void_ratio);
-  }
   int converged = 0;
   for (const auto& s : pr.stages) converged += s.record.converged;
   std::string r =
@@ -481,7 +475,7 @@ std::string report_text(const CaseSpec& spec, const Model& m, const Progress& pr
         q.sigma_h_pa / q.sigma_v_pa, q.coordination, q.order_parameter, q.contact_share,
         q.converged ? "yes" : "**no**", q.steps);
   }
-  const CompressionIndices cc = compression_indices(tgt, sig, e, tsig, te);
+  const CompressionIndices cc = compression_indices(pr, m);
   r += fmt::format(
       "\nCompression index Cc over 100-1000 kPa: DEM {}, parallel-plate theory {}",
       std::isfinite(cc.dem) ? fmt::format("{:.3f}", cc.dem) : "n/a (fewer than two stages there)",
@@ -1011,19 +1005,9 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
         r += fmt::format("| {} | not run | | | |\n", v.variant);
         continue;
       }
-      std::vector<double> g, s, e, ts, te;
       int conv = 0;
-      for (const auto& q : runs[k]->stages) {
-        g.push_back(q.record.target_pa);
-        s.push_back(q.record.sigma_v_pa);
-        e.push_back(q.record.void_ratio);
-        conv += q.record.converged;
-      }
-      for (const auto& p : m.theory) {
-        ts.push_back(p.sigma_v_pa);
-        te.push_back(p.void_ratio);
-      }
-      const CompressionIndices cc = compression_indices(g, s, e, ts, te);
+      for (const auto& q : runs[k]->stages) conv += q.record.converged;
+      const CompressionIndices cc = compression_indices(*runs[k], m);
       // n/a over 100-1000 kPa: the run's own loading range beside it
       auto cell = [&](double in_range, double own) {
         return (std::isfinite(in_range) ? num(in_range) : "n/a") +
