@@ -183,17 +183,21 @@ Progress load_progress(const std::string& path) {
   return pr;
 }
 
-// The case a checkpoint was written for: its case.toml text and variant, by FNV-1a (stable
-// across builds and libraries).
+// What identifies the case a checkpoint was written for: its case.toml text and variant.
+std::string case_identity(const CaseSpec& s) {
+  return s.source_text + "\n#variant " + s.variant;
+}
+
+// Its hash, by FNV-1a (stable across builds and libraries).
 std::uint64_t case_hash(const CaseSpec& s) {
-  return io::fnv1a_64(s.source_text + "\n#variant " + s.variant);
+  return io::fnv1a_64(case_identity(s));
 }
 
 // Whether a progress file's hash is of this case: by case_hash, or by the std::hash that
 // progress files written before 2026-12-18 hold (so their runs still restart).
 bool same_case(std::uint64_t stored, const CaseSpec& s) {
-  return stored == case_hash(s) ||
-         stored == std::hash<std::string>{}(s.source_text + "\n#variant " + s.variant);
+  const std::string identity = case_identity(s);
+  return stored == io::fnv1a_64(identity) || stored == std::hash<std::string>{}(identity);
 }
 
 double quantile(std::vector<double> v, double q) {
