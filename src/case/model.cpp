@@ -14,10 +14,6 @@
 namespace claydem::cases {
 
 namespace {
-std::string at(const CaseSpec& s, const std::string& key) {
-  return s.at(key);
-}
-
 // The surface's key the file gives (the first of those that set it), for an error in it.
 std::string surface_at(const CaseSpec& s) {
   for (const char* k : {"clay.surface_potential_mv", "clay.surface_charge_c_per_m2",
@@ -40,7 +36,7 @@ Model build_model(const CaseSpec& s) {
     m.fluid.ions = pb::parse_electrolyte(s.fluid.electrolyte, s.fluid.concentration_mol_per_l);
     pb::validate(m.fluid);
   } catch (const InputError& e) {
-    throw InputError(fmt::format("{}: {}", at(s, "fluid.electrolyte"), e.what()));
+    throw InputError(fmt::format("{}: {}", s.at("fluid.electrolyte"), e.what()));
   }
   const ClaySpec& c = s.clay;
   if (c.surface_potential_mv != 0.0) {
@@ -73,7 +69,7 @@ Model build_model(const CaseSpec& s) {
       }
     } catch (const InputError& e) {
       throw InputError(fmt::format(
-          "{}: {}", at(s, name == "fit" ? "double_layer.fit" : "double_layer.law"), e.what()));
+          "{}: {}", s.at(name == "fit" ? "double_layer.fit" : "double_layer.law"), e.what()));
     }
     auto make = [&]() -> std::unique_ptr<pb::PressureLaw> {
       return std::make_unique<pb::SemiEmpiricalPressureLaw>(pb::make_ukd_law(spec), m.fluid,
@@ -103,7 +99,7 @@ Model build_model(const CaseSpec& s) {
         p.void_ratio_law = 2.0 * theory_half_gap(*m.law, lo, hi, sigma) / c.thickness_m;
       } catch (const InputError& e) {
         throw InputError(fmt::format("{}: the law cannot carry the stage at {:g} kPa: {}",
-                                     at(s, name == "fit" ? "double_layer.fit" : "double_layer.law"),
+                                     s.at(name == "fit" ? "double_layer.fit" : "double_layer.law"),
                                      sigma / 1e3, e.what()));
       }
     }
@@ -191,7 +187,7 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
       throw InputError(fmt::format(
           "{}: a row of {} is {:.4g} nm wide, less than twice the reach of the double layer "
           "({:.4g} nm); use more columns or longer platelets",
-          at(s, "sample.stack_columns"), columns, cell.width_m * 1e9, reach_max * 1e9));
+          s.at("sample.stack_columns"), columns, cell.width_m * 1e9, reach_max * 1e9));
     }
   } else if (gen == "csv") {
     cell = {s.sample.width_m, s.sample.height_m};
@@ -234,7 +230,7 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
           "{:.4g} nm tall at {:g} kPa (e = {:.3g}), less than twice the reach there. Use at "
           "least {} platelets, shorter platelets, lower stresses or a larger "
           "double_layer.cutoff_pressure_fraction",
-          at(s, "sample.platelets"), n, w_min * 1e9, (1.0 + e_min) * solid / w_min * 1e9,
+          s.at("sample.platelets"), n, w_min * 1e9, (1.0 + e_min) * solid / w_min * 1e9,
           s.stages_pa[tight] / 1e3, e_min, needed));
     }
     double e_low = HUGE_VAL;
@@ -292,7 +288,7 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
     return w;
   } catch (const InputError& e) {
     throw InputError(
-        fmt::format("{}: {}", at(s, gen == "csv" ? "sample.width_nm" : "sample"), e.what()));
+        fmt::format("{}: {}", s.at(gen == "csv" ? "sample.width_nm" : "sample"), e.what()));
   }
 }
 

@@ -368,10 +368,7 @@ class Reader {
   // Where each key read so far stands ("file:line:column" of its value, the chosen one of a
   // sweep).
   const std::map<std::string, std::string>& places() const { return places_; }
-  std::string place_of(const std::string& path) const {
-    const auto it = places_.find(path);
-    return (it != places_.end() ? it->second : file_) + ": " + path;
-  }
+  std::string place_of(const std::string& path) const { return key_place(places_, file_, path); }
 
  private:
   const Key& key(const std::string& path) const {
@@ -755,6 +752,7 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
     }
     reject_unused(r, "output.picture_stages", "with output.plots = false");
   }
+  c.places = r.places();
   return c;
 }
 
@@ -780,7 +778,6 @@ std::vector<CaseSpec> load_case(const std::string& directory) {
   const std::map<std::string, size_t> none;
   Reader discover(root, file, none);
   CaseSpec first = read_variant(discover, directory);
-  first.places = discover.places();
   std::vector<CaseSpec> out;
   if (discover.sweeps.empty()) {
     first.source_text = text.str();
@@ -824,7 +821,6 @@ std::vector<CaseSpec> load_case(const std::string& directory) {
     }
     Reader r(root, file, choice);
     CaseSpec c = read_variant(r, directory);
-    c.places = r.places();
     for (const auto& [path, array] : sweeps) {
       const std::string value = value_text((*array)[choice[path]]);
       const std::string leaf = path.substr(path.rfind('.') + 1);

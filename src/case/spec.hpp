@@ -84,6 +84,14 @@ struct OutputSpec {
   std::string experimental_csv;  // sigma_v_kPa, void_ratio (resolved to a path)
 };
 
+// "file:line:column: key" where `places` (key -> "file:line:column") holds key, else
+// "file: key": how an error names the key it is about.
+inline std::string key_place(const std::map<std::string, std::string>& places,
+                             const std::string& file, const std::string& key) {
+  const auto it = places.find(key);
+  return (it != places.end() ? it->second : file) + ": " + key;
+}
+
 struct CaseSpec {
   std::string directory, file;  // the case folder and its case.toml
   std::string title;
@@ -104,10 +112,7 @@ struct CaseSpec {
   std::map<std::string, std::string> places;
   std::vector<std::string> stage_places;
   // "file:line:column: key" where the file gives key, else "file: key".
-  std::string at(const std::string& key) const {
-    const auto it = places.find(key);
-    return (it != places.end() ? it->second : file) + ": " + key;
-  }
+  std::string at(const std::string& key) const { return key_place(places, file, key); }
   // The same for stage k (0-based), else "file: loading".
   std::string stage_at(size_t k) const {
     return k < stage_places.size() ? stage_places[k] : file + ": loading";
