@@ -38,6 +38,13 @@ void report(dem::World& world, const char* scene, int n, long steps, int threads
   fmt::print("wall {:.4f} s\n", seconds);
   fmt::print("platelet_steps_per_s={:.6g}\n", rate);
 }
+// The flags both scenes share.
+void check_scene(int platelets, long steps, long warmup) {
+  if (platelets < 32 || platelets > 1000000) throw InputError("--platelets must be 32..1000000");
+  if (steps < 1) throw InputError("--steps must be at least 1");
+  if (warmup < 0) throw InputError("--warmup must be at least 0");
+}
+
 }  // namespace
 
 void add_bench_command(CLI::App& app) {
@@ -54,9 +61,7 @@ void add_bench_command(CLI::App& app) {
   auto warmup = std::make_shared<long>(300);
   contact->add_option("--warmup", *warmup, "untimed steps before timing")->capture_default_str();
   contact->callback([=] {
-    if (*n < 32 || *n > 1000000) throw InputError("--platelets must be 32..1000000");
-    if (*steps < 1) throw InputError("--steps must be at least 1");
-    if (*warmup < 0) throw InputError("--warmup must be at least 0");
+    check_scene(*n, *steps, *warmup);
     auto world = dem::contact_benchmark_scene(*n, *threads);
     report(*world, "contact", *n, *steps, *threads, *warmup);
   });
@@ -93,9 +98,7 @@ void add_bench_command(CLI::App& app) {
       }
     }
     if (*interval < 1) throw InputError("--max-interval must be at least 1");
-    if (*dn < 32 || *dn > 1000000) throw InputError("--platelets must be 32..1000000");
-    if (*dsteps < 1) throw InputError("--steps must be at least 1");
-    if (*dwarm < 0) throw InputError("--warmup must be at least 0");
+    check_scene(*dn, *dsteps, *dwarm);
     auto world = dem::ddl_benchmark_scene(*dn, *dthreads, *with == "on", 1,
                                           *rule == "pieces" ? dem::DoubleLayer::Quadrature::pieces
                                                             : dem::DoubleLayer::Quadrature::panels,
