@@ -33,6 +33,7 @@ add_library(claydem_dem
   dem/output.cpp
   dem/oedometer.cpp
   dem/double_layer.cpp
+  dem/double_layer_field.cpp
 )
 target_include_directories(claydem_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(claydem_dem PUBLIC Eigen3::Eigen fmt::fmt OpenMP::OpenMP_CXX claydem_io claydem_pb

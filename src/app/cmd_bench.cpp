@@ -1,5 +1,7 @@
-// `claydem bench contact`: the contact-only benchmark scene (bench/README.md). Its last line is
-// platelet_steps_per_s=<value>.
+// `claydem bench contact` and `ddl`: the benchmark scenes of one step (bench/README.md), whose
+// last line is platelet_steps_per_s=<value>; `claydem bench stage`: what a user waits for, the
+// wall time and steps of one converged stage, whose last line is
+// seconds_per_stage=<v> steps_per_stage=<v>.
 #include <fmt/format.h>
 
 #include <chrono>
@@ -7,6 +9,8 @@
 #include <string>
 
 #include "app/commands.hpp"
+#include "case/model.hpp"
+#include "case/spec.hpp"
 #include "dem/scenes.hpp"
 #include "pb/error.hpp"
 
@@ -38,6 +42,54 @@ void report(dem::World& world, const char* scene, int n, long steps, int threads
   fmt::print("wall {:.4f} s\n", seconds);
   fmt::print("platelet_steps_per_s={:.6g}\n", rate);
 }
+// The stage benchmark's sample: the quickstart's clay and fluid (10-20 nm platelets, 1 mM
+// NaCl, exact PB law, the pieces rule), a random sample of n platelets made for the stage.
+std::string stage_case_text(int n, double stage_kpa, const std::string& solver, unsigned seed) {
+  return fmt::format(R"(title = "bench stage"
+[clay]
+length_distribution = "uniform"
+length_min_nm = 10
+length_max_nm = 20
+[fluid]
+electrolyte = "NaCl"
+concentration_mol_per_l = 1e-3
+[double_layer]
+law = "pb"
+cutoff_pressure_fraction = 1e-2
+[sample]
+generation = "random"
+platelets = {}
+seed = {}
+[loading]
+stages_kpa = [{}]
+[numerics]
+solver = "{}"
+max_steps_per_stage = 400000
+[output]
+plots = false
+)",
+                     n, seed, stage_kpa, solver);
+}
+
+struct StageTiming {
+  double seconds = 0.0;
+  dem::StageRecord record;
+};
+
+StageTiming time_stage(int n, double stage_kpa, const std::string& solver, unsigned seed,
+                       int threads) {
+  const auto specs = cases::parse_case(stage_case_text(n, stage_kpa, solver, seed),
+                                       "bench-stage.toml", ".");
+  const cases::CaseSpec& spec = specs.front();
+  const cases::Model model = cases::build_model(spec);
+  auto world = cases::build_world(spec, model, threads);
+  const auto start = std::chrono::steady_clock::now();
+  StageTiming t;
+  t.record = dem::run_stage(*world, 0, spec.stages_pa.front(), cases::stage_control(spec));
+  t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return t;
+}
+
 // The flags both scenes share.
 void check_scene(int platelets, long steps, long warmup) {
   if (platelets < 32 || platelets > 1000000) throw InputError("--platelets must be 32..1000000");
@@ -105,6 +157,50 @@ void add_bench_command(CLI::App& app) {
                                           *interval);
     report(*world, *with == "on" ? "ddl" : "ddl scene, contact only", *dn, *dsteps, *dthreads,
            *dwarm);
+  });
+
+  auto* stage = bench->add_subcommand(
+      "stage", "one oedometer stage of a random sample, to convergence: wall time and steps");
+  auto sn = std::make_shared<int>(1000), sthreads = std::make_shared<int>(2);
+  auto skpa = std::make_shared<double>(100.0);
+  auto ssolver = std::make_shared<std::string>("fire");
+  auto sseed = std::make_shared<unsigned>(1);
+  stage->add_option("--platelets", *sn, "number of platelets")->capture_default_str();
+  stage->add_option("--stage-kpa", *skpa, "the stage's vertical stress (kPa)")
+      ->check(CLI::Range(1.0, 1e5))
+      ->capture_default_str();
+  stage->add_option("--solver", *ssolver,
+                    "fire, dynamics, or both (the same sample with each; the last line is fire's)")
+      ->check(CLI::IsMember({"fire", "dynamics", "both"}))
+      ->capture_default_str();
+  stage->add_option("--seed", *sseed, "the sample's seed")->capture_default_str();
+  stage->add_option("--threads", *sthreads, "OpenMP threads")
+      ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  stage->callback([=] {
+    if (*sn < 32 || *sn > 1000000) throw InputError("--platelets must be 32..1000000");
+    std::vector<std::string> solvers;
+    if (*ssolver == "both") {
+      solvers = {"dynamics", "fire"};
+    } else {
+      solvers = {*ssolver};
+    }
+    StageTiming last;
+    for (const auto& solver : solvers) {
+      last = time_stage(*sn, *skpa, solver, *sseed, *sthreads);
+      const auto& r = last.record;
+      fmt::print(
+          "solver {}: {} platelets, stage {} kPa, {} thread(s): {}, {} steps, {:.3f} s, "
+          "{:.4g} platelet-steps/s; e {:.5g}, sigma_v {:.5g} kPa, unbalanced force {:.2g}, "
+          "torque {:.2g}, largest force {:.2g}, drift {:.2g}, kinetic {:.2g}, K0 {:.3f}, Z {:.3f}\n",
+          solver, *sn, *skpa, *sthreads, r.converged ? "converged" : "NOT converged", r.steps,
+          last.seconds,
+          static_cast<double>(*sn) * static_cast<double>(r.steps) / last.seconds, r.void_ratio,
+          r.sigma_v_pa / 1e3, r.unbalanced_force_ratio, r.unbalanced_torque_ratio,
+          r.max_force_ratio, r.void_ratio_drift, r.kinetic_energy_ratio,
+          r.sigma_h_pa / r.sigma_v_pa, r.coordination);
+    }
+    fmt::print("seconds_per_stage={:.6g} steps_per_stage={}\n", last.seconds, last.record.steps);
   });
 }
 

@@ -123,6 +123,10 @@ dem::StageControl stage_control(const CaseSpec& s) {
   c.servo_tolerance = n.servo_tolerance;
   c.max_unbalanced_force_ratio = n.max_unbalanced_force_ratio;
   c.max_kinetic_energy_ratio = n.max_kinetic_energy_ratio;
+  c.criterion = n.solver == "fire" ? dem::StageControl::Criterion::balance
+                                   : dem::StageControl::Criterion::kinetic;
+  c.max_void_ratio_drift = n.max_void_ratio_drift;
+  c.drift_window = n.drift_window;
   c.max_steps = n.max_steps_per_stage;
   c.min_steps = n.min_steps_per_stage;
   c.check_every = n.check_every;
@@ -269,6 +273,7 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
                                                   : Damping::none;
   num.damping_coefficient = s.numerics.damping_coefficient;
   num.double_layer_max_interval = s.numerics.double_layer_max_interval;
+  num.solver = s.numerics.solver == "fire" ? Solver::fire : Solver::dynamics;
   num.threads = threads;
   // The cell is checked against the reach here too (a csv sample's cell is the file's own;
   // the other samples are made wide and tall enough above).

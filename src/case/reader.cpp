@@ -138,6 +138,9 @@ const std::vector<Key>& schema() {
       // numerics
       {"numerics.threads", Kind::integer, "all cores", 0, 1024, false, false, "",
        "OpenMP threads (--threads overrides)"},
+      {"numerics.solver", Kind::text, "fire", 0, 0, false, false, "fire|dynamics",
+       "fire: FIRE 2.0 relaxation to each stage's equilibrium on per-platelet masses; "
+       "dynamics: damped velocity Verlet at the true (scaled) masses, a physical path"},
       {"numerics.time_step_factor", Kind::number, "0.5", 0, 1, true, false, "",
        "dt over the stability limit of the stiffest mode"},
       {"numerics.mass_scale", Kind::number, "1", 0, 1e12, true, false, "",
@@ -159,6 +162,10 @@ const std::vector<Key>& schema() {
        "stage converged: mean |F| / (target x mean L) below this"},
       {"numerics.max_kinetic_energy_ratio", Kind::number, "1e-6", 0, 1, true, false, "",
        "stage converged: kinetic energy / (target x cell area) below this"},
+      {"numerics.max_void_ratio_drift", Kind::number, "1e-4", 0, 1, true, false, "",
+       "fire: stage converged when also the relative change of e over the last drift_window steps is below this"},
+      {"numerics.drift_window", Kind::integer, "1000", 1, 1e9, false, false, "",
+       "fire: steps over which the void ratio's drift is measured (a multiple of check_every)"},
       {"numerics.max_steps_per_stage", Kind::integer, "200000", 1, 1e12, false, false, "",
        "step budget of a stage (reported as not converged when spent)"},
       {"numerics.min_steps_per_stage", Kind::integer, "2000", 0, 1e12, false, false, "",
@@ -688,6 +695,23 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
   // numerics
   NumericsSpec& n = c.numerics;
   n.threads = static_cast<int>(r.number("numerics.threads", 0));
+  n.solver = r.text("numerics.solver", "fire");
+  // Settings of the other solver would do nothing (unless the solver is swept).
+  if (!r.swept("numerics.solver")) {
+    if (n.solver == "fire") {
+      for (const char* k : {"numerics.mass_scale", "numerics.damping", "numerics.damping_coefficient",
+                            "numerics.double_layer_max_interval",
+                            "numerics.max_kinetic_energy_ratio"}) {
+        reject_unused(r, k, "with solver = \"fire\" (it scales each platelet's mass itself, "
+                            "has no damping, evaluates the double layer every step and checks "
+                            "balance, not kinetic energy)");
+      }
+    } else {
+      for (const char* k : {"numerics.max_void_ratio_drift", "numerics.drift_window"}) {
+        reject_unused(r, k, "with solver = \"dynamics\" (a fire setting)");
+      }
+    }
+  }
   n.time_step_factor = r.number("numerics.time_step_factor", 0.5);
   n.mass_scale = r.number("numerics.mass_scale", 1.0);
   n.damping = r.text("numerics.damping", "local");
@@ -706,6 +730,8 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
   n.servo_tolerance = r.number("numerics.servo_tolerance", 0.01);
   n.max_unbalanced_force_ratio = r.number("numerics.max_unbalanced_force_ratio", 0.01);
   n.max_kinetic_energy_ratio = r.number("numerics.max_kinetic_energy_ratio", 1e-6);
+  n.max_void_ratio_drift = r.number("numerics.max_void_ratio_drift", 1e-4);
+  n.drift_window = static_cast<long>(r.number("numerics.drift_window", 1000));
   n.max_steps_per_stage = static_cast<long>(r.number("numerics.max_steps_per_stage", 200000));
   n.min_steps_per_stage = static_cast<long>(r.number("numerics.min_steps_per_stage", 2000));
   n.check_every = static_cast<long>(r.number("numerics.check_every", 200));
@@ -768,6 +794,12 @@ std::vector<CaseSpec> load_case(const std::string& directory) {
   std::ifstream in(file);
   std::stringstream text;
   text << in.rdbuf();
+  return parse_case(text.str(), file, directory);
+}
+
+std::vector<CaseSpec> parse_case(const std::string& source, const std::string& file,
+                                 const std::string& directory) {
+  std::stringstream text(source);
   toml::table root;
   try {
     root = toml::parse(text.str(), file);

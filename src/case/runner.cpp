@@ -98,16 +98,18 @@ struct Progress {
   std::vector<Snapshot> snapshots;
 };
 
-constexpr char kProgressMagic[16] = "claydem-prog-v3";
-// Versions 1 (before the quadrature-error estimate) and 2 (before the cutoff's cost and the
-// mid-stage resume) are still read: their stages have none (the cutoff's cost is NaN: not
-// measured), and an interrupted stage starts over.
+constexpr char kProgressMagic[16] = "claydem-prog-v4";
+// Versions 1 (before the quadrature-error estimate), 2 (before the cutoff's cost and the
+// mid-stage resume) and 3 (before the balance criterion) are still read: their stages have
+// none (the cutoff's cost is NaN: not measured), and an interrupted stage starts over
+// (version 3: goes on with a fresh drift window).
+constexpr char kProgressMagicV3[16] = "claydem-prog-v3";
 constexpr char kProgressMagicV1[16] = "claydem-prog-v1";
 constexpr char kProgressMagicV2[16] = "claydem-prog-v2";
 
 // The one list of what the progress file holds, for writing and reading alike.
 template <class Archive>
-void serialize(Archive& ar, Progress& pr, int version = 3) {
+void serialize(Archive& ar, Progress& pr, int version = 4) {
   ar.value(pr.case_hash);
   ar.value(pr.next_stage);
   ar.value(pr.wall_s);
@@ -115,6 +117,14 @@ void serialize(Archive& ar, Progress& pr, int version = 3) {
     ar.value(pr.resume.steps);
     ar.value(pr.resume.double_layer_evaluations);
     ar.value(pr.stage_wall_s);
+  }
+  if (version >= 4) {
+    ar.value(pr.resume.window_start_step);
+    ar.value(pr.resume.window_start_void_ratio);
+    ar.value(pr.resume.void_ratio_drift);
+  } else {
+    pr.resume.window_start_step = pr.resume.steps;
+    pr.resume.void_ratio_drift = std::numeric_limits<double>::quiet_NaN();
   }
   ar.sequence(pr.stages, [&](StageResult& s) {
     auto& r = s.record;
@@ -142,6 +152,13 @@ void serialize(Archive& ar, Progress& pr, int version = 3) {
     r.converged = converged != 0;
     ar.value(r.steps);
     ar.array(r.face_gaps_m);
+    if (version >= 4) {
+      for (double* v : {&r.unbalanced_torque_ratio, &r.max_force_ratio, &r.void_ratio_drift})
+        ar.value(*v);
+    } else {
+      r.unbalanced_torque_ratio = r.max_force_ratio = r.void_ratio_drift =
+          std::numeric_limits<double>::quiet_NaN();
+    }
   });
   ar.sequence(pr.snapshots, [&](Snapshot& s) {
     ar.value(s.stage);
@@ -171,7 +188,8 @@ Progress load_progress(const std::string& path) {
   char magic[16] = {};
   in.read(magic, sizeof magic);
   const std::string m(magic, 15);
-  const int version = m == std::string(kProgressMagic, 15)     ? 3
+  const int version = m == std::string(kProgressMagic, 15)     ? 4
+                      : m == std::string(kProgressMagicV3, 15) ? 3
                       : m == std::string(kProgressMagicV2, 15) ? 2
                       : m == std::string(kProgressMagicV1, 15) ? 1
                                                                : 0;
@@ -245,11 +263,13 @@ std::string stages_text(const Progress& pr, const Model& m) {
       "face_gap_p10_nm,face_gap_median_nm,face_gap_p90_nm,cutoff_half_gap_nm,cutoff_pressure_kPa,"
       "steps,converged,unbalanced_force_ratio,kinetic_energy_ratio,wall_s,"
       "quadrature_reference_panels,quadrature_stress_error,quadrature_force_error,"
-      "quadrature_torque_error,cutoff_stress_error,cutoff_reference_pressure_kPa\n";
+      "quadrature_torque_error,cutoff_stress_error,cutoff_reference_pressure_kPa,"
+      "unbalanced_torque_ratio,max_force_ratio,void_ratio_drift\n";
   for (const auto& s : pr.stages) {
     const auto& r = s.record;
     t += fmt::format(
-        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},"
+        "{},{}\n",
         r.stage + 1, num(r.target_pa / 1e3), num(r.sigma_v_pa / 1e3), num(r.sigma_h_pa / 1e3),
         num(r.sigma_h_pa / r.sigma_v_pa), num(r.void_ratio), num(m.theory[r.stage].void_ratio),
         num(r.coordination), num(r.order_parameter), num(r.principal_angle_rad * 180 / M_PI),
@@ -260,7 +280,8 @@ std::string stages_text(const Progress& pr, const Model& m) {
         num(r.unbalanced_force_ratio), num(r.kinetic_energy_ratio), num(s.wall_s),
         r.quadrature_reference_panels, num(r.quadrature_stress_error),
         num(r.quadrature_force_error), num(r.quadrature_torque_error), num(r.cutoff_stress_error),
-        num(r.cutoff_reference_pressure_pa / 1e3));
+        num(r.cutoff_reference_pressure_pa / 1e3), num(r.unbalanced_torque_ratio),
+        num(r.max_force_ratio), num(r.void_ratio_drift));
   }
   return t;
 }
@@ -652,7 +673,7 @@ Outcome run_variant(const VariantRun& v) {
         }
         if (seconds_since(t_ckpt) > spec.numerics.checkpoint_every_s) {
           pr.next_stage = k;  // a restart goes on in this stage from the saved state
-          pr.resume = {r.steps, r.double_layer_evaluations};
+          pr.resume = dem::resume_point(r);
           pr.stage_wall_s = stage_wall_before + seconds_since(t_stage);
           checkpoint();
           t_ckpt = Clock::now();
@@ -662,7 +683,7 @@ Outcome run_variant(const VariantRun& v) {
       dem::StageRecord r = dem::run_stage(*w, k, target, control, monitor, resume);
       if (r.interrupted) {
         pr.next_stage = k;
-        pr.resume = {r.steps, r.double_layer_evaluations};
+        pr.resume = dem::resume_point(r);
         pr.stage_wall_s = stage_wall_before + seconds_since(t_stage);
         checkpoint();
         write_tables();

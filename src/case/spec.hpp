@@ -59,7 +59,8 @@ struct SampleSpec {
 };
 
 struct NumericsSpec {
-  int threads = 0;  // 0: all cores (or --threads)
+  int threads = 0;                // 0: all cores (or --threads)
+  std::string solver = "fire";    // fire | dynamics (docs/numerics.md, "Relaxation solver")
   double time_step_factor = 0.5;
   double mass_scale = 1.0;
   std::string damping = "local";  // local | viscous | none
@@ -69,7 +70,9 @@ struct NumericsSpec {
   double servo_band = 0.05;
   double servo_tolerance = 0.01;
   double max_unbalanced_force_ratio = 0.01;
-  double max_kinetic_energy_ratio = 1e-6;
+  double max_kinetic_energy_ratio = 1e-6;  // dynamics
+  double max_void_ratio_drift = 1e-4;     // fire: |de| / e over the last drift_window steps
+  long drift_window = 1000;
   long max_steps_per_stage = 200000;
   long min_steps_per_stage = 2000;
   long check_every = 200;
@@ -122,6 +125,9 @@ struct CaseSpec {
 // Reads DIR/case.toml: every variant, validated (InputError naming file:line:column, the key
 // and what is allowed). Nothing is written.
 std::vector<CaseSpec> load_case(const std::string& directory);
+// The same from case.toml's text, named `file` in errors; relative paths resolve in directory.
+std::vector<CaseSpec> parse_case(const std::string& text, const std::string& file,
+                                 const std::string& directory);
 
 // The key reference of docs/cases.md, as a Markdown table.
 std::string key_reference_markdown();

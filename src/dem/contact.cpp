@@ -58,7 +58,9 @@ void contact_force(const ContactLaw& law, double t, double dt, const PairState& 
   const double sine = std::abs(cross(s.a.axis, s.b.axis));
   bool touched[2] = {false, false};
   const FacingRegion face = facing_region(s.a, s.b);
-  if (sine < law.parallel_sine && !face.empty() && face.length_m() > 1e-9 * t) {
+  const double parallel = (h.two_points ? 2.0 : 1.0) * law.parallel_sine;
+  h.two_points = sine < parallel && !face.empty() && face.length_m() > 1e-9 * t;
+  if (h.two_points) {
     // Near-parallel and overlapping: one point at each end of the facing region.
     for (int k = 0; k < 2; ++k) {
       const Vec2 pa = s.a.point(k == 0 ? face.s_min : face.s_max);
@@ -81,6 +83,7 @@ void contact_force(const ContactLaw& law, double t, double dt, const PairState& 
     h.active[k] = touched[k];
     if (!touched[k]) h.spring_m[k].setZero();
   }
+  if (!touched[0] && !touched[1]) h.two_points = 0;  // apart: the next touch chooses afresh
 }
 
 double contact_time_step_s(const ContactLaw& law, double m, double inertia, double max_length,

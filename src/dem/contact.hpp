@@ -17,6 +17,8 @@ struct ContactLaw {
   double friction = 0.3;       // Coulomb coefficient
   // Below this |sin| of the angle between two overlapping platelets, the contact is carried by
   // two points at the ends of the facing region (no spurious torque on a face-to-face stack).
+  // A pair carried so stays so up to twice this |sin| (hysteresis): a pair resting at the
+  // threshold would otherwise switch at every step, and its force with it, and never settle.
   double parallel_sine = 0.02;
 };
 
@@ -26,7 +28,8 @@ struct ContactLaw {
 struct ContactHistory {
   std::array<Vec2, 2> spring_m{Vec2::Zero(), Vec2::Zero()};
   std::array<bool, 2> active{false, false};
-  std::array<std::uint8_t, 14> unused{};
+  std::uint8_t two_points = 0;  // carried by two points at the last step (see parallel_sine)
+  std::array<std::uint8_t, 13> unused{};
 };
 static_assert(sizeof(ContactHistory) == 2 * sizeof(Vec2) + 2 + 14, "ContactHistory has padding");
 

@@ -67,6 +67,7 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c,
     law.tangential_stiffness_pa = ratio * law.normal_stiffness_pa;
     w.set_contact_law(law, fresh);
   }
+  if (fresh) w.reset_fire();  // FIRE starts each stage from rest
   w.set_height_control(HeightControl::stress_servo);
   auto& servo = w.servo();
   servo.target_sigma_yy_pa = target;
@@ -77,20 +78,48 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c,
   servo.proportional_per_s = servo.max_strain_rate_per_s / c.servo_band;
   long steps = resume.steps;
   const long evaluations0 = w.double_layer_evaluations() - resume.double_layer_evaluations;
+  const bool balance = c.criterion == StageControl::Criterion::balance;
+  r.window_start_step = fresh ? 0 : resume.window_start_step;
+  r.window_start_void_ratio = fresh ? w.void_ratio() : resume.window_start_void_ratio;
+  r.void_ratio_drift = fresh ? std::numeric_limits<double>::quiet_NaN() : resume.void_ratio_drift;
+  const double l_mean2 = l_mean * l_mean;
   while (steps < c.max_steps) {
     // Checks every check_every steps, and at the budget (which is then spent, not overshot).
     const long chunk = std::min(c.check_every, c.max_steps - steps);
     w.run(chunk);
     steps += chunk;
     w.refresh_double_layer();  // with multiple time steps, judge the stage on fresh forces
-    double unbalanced = 0.0;
-    for (const auto& f : w.platelets().force_n_per_m) unbalanced += f.norm();
-    r.unbalanced_force_ratio =
-        unbalanced / static_cast<double>(w.platelets().size()) / (target * l_mean);
-    r.kinetic_energy_ratio = w.platelets().kinetic_energy_j_per_m() / (target * w.cell().area_m2());
-    if (steps >= c.min_steps && std::abs(w.stress().yy / target - 1.0) < c.servo_tolerance &&
-        r.unbalanced_force_ratio < c.max_unbalanced_force_ratio &&
-        r.kinetic_energy_ratio < c.max_kinetic_energy_ratio) {
+    const Platelets& p = w.platelets();
+    const double count = static_cast<double>(p.size());
+    double unbalanced = 0.0, largest = 0.0, torque = 0.0;
+    for (size_t i = 0; i < p.size(); ++i) {
+      const double f = p.force_n_per_m[i].norm();
+      unbalanced += f;
+      largest = std::max(largest, f);
+      torque += std::abs(p.torque_n[i]);
+    }
+    r.unbalanced_force_ratio = unbalanced / count / (target * l_mean);
+    r.max_force_ratio = largest / (target * l_mean);
+    r.unbalanced_torque_ratio = torque / count / (target * l_mean2);
+    r.kinetic_energy_ratio = p.kinetic_energy_j_per_m() / (target * w.cell().area_m2());
+    // The drift window: tumbling, so that a stage is judged at its ends only.
+    bool window_end = false;
+    if (steps - r.window_start_step >= c.drift_window) {
+      const double e = w.void_ratio();
+      r.void_ratio_drift = std::abs(e - r.window_start_void_ratio) / e;
+      r.window_start_step = steps;
+      r.window_start_void_ratio = e;
+      window_end = true;
+    }
+    const bool on_target = steps >= c.min_steps &&
+                           std::abs(w.stress().yy / target - 1.0) < c.servo_tolerance &&
+                           r.unbalanced_force_ratio < c.max_unbalanced_force_ratio;
+    const bool settled =
+        balance ? window_end && r.unbalanced_torque_ratio < c.max_unbalanced_force_ratio &&
+                      r.max_force_ratio < 10.0 * c.max_unbalanced_force_ratio &&
+                      r.void_ratio_drift < c.max_void_ratio_drift
+                : r.kinetic_energy_ratio < c.max_kinetic_energy_ratio;
+    if (on_target && settled) {
       r.converged = true;
       break;
     }

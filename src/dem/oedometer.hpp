@@ -1,8 +1,11 @@
 #pragma once
 // One-dimensional compression through stress stages (docs/dem.md, "Oedometer"). Each stage
-// sets the servo's target sigma_v and runs until the servo is within tolerance, the unbalanced
-// force is small and the kinetic energy negligible, or until its step budget is spent, in which
-// case the stage is reported as NOT converged.
+// sets the servo's target sigma_v and runs until it is converged (docs/numerics.md, "When a
+// stage is done"), or until its step budget is spent, in which case the stage is reported as
+// NOT converged. Converged means the servo is within tolerance and, with the kinetic criterion
+// (damped dynamics), the mean unbalanced force is small and the kinetic energy negligible;
+// with the balance criterion (FIRE), the mean unbalanced force and torque are small, no
+// platelet's force exceeds ten times that, and the void ratio has stopped drifting.
 #include <functional>
 #include <vector>
 
@@ -11,9 +14,15 @@
 namespace claydem::dem {
 
 struct StageControl {
+  enum class Criterion { kinetic, balance };
+  Criterion criterion = Criterion::kinetic;
   double servo_tolerance = 0.01;             // |sigma_yy / target - 1|
   double max_unbalanced_force_ratio = 1e-3;  // mean |F_i| / (target x mean L)
-  double max_kinetic_energy_ratio = 1e-9;    // kinetic energy / (target x cell area)
+  double max_kinetic_energy_ratio = 1e-9;    // kinetic: kinetic energy / (target x cell area)
+  // balance: also mean |T_i| / (target x mean L^2) below max_unbalanced_force_ratio, the largest
+  // |F_i| / (target x mean L) below 10 x it, and |e - e(drift_window steps ago)| / e below this.
+  double max_void_ratio_drift = 1e-4;
+  long drift_window = 1000;
   long max_steps = 200000;
   long min_steps = 1000;
   long check_every = 200;
@@ -47,6 +56,11 @@ struct StageRecord {
   long steps = 0;
   long double_layer_evaluations = 0;  // with multiple time steps, fewer than steps
   double unbalanced_force_ratio = 0.0, kinetic_energy_ratio = 0.0;
+  double unbalanced_torque_ratio = 0.0, max_force_ratio = 0.0;  // see StageControl
+  double void_ratio_drift = 0.0;  // |de| / e over the last drift window (NaN before one)
+  // Where the drift window now running began (balance criterion; a resumed stage needs it).
+  long window_start_step = 0;
+  double window_start_void_ratio = 0.0;
   // The double layer's quadrature error at the stage's end, against a reference with
   // quadrature_reference_panels (docs/numerics.md, "Quadrature error"): the error of its
   // sigma_yy over the target; the rms errors of its forces and torques on the platelets over
@@ -96,7 +110,15 @@ using StageMonitor = std::function<bool(const World&, const StageRecord&)>;
 struct StageResume {
   long steps = 0;
   long double_layer_evaluations = 0;
+  long window_start_step = 0;  // the drift window of the balance criterion
+  double window_start_void_ratio = 0.0;
+  double void_ratio_drift = 0.0;
 };
+// Where the stage of a record the monitor saw stands.
+inline StageResume resume_point(const StageRecord& r) {
+  return {r.steps, r.double_layer_evaluations, r.window_start_step, r.window_start_void_ratio,
+          r.void_ratio_drift};
+}
 
 // Runs one stage; with a double layer, re-cuts it for this stage's target. With `resume` the
 // world must be the checkpoint taken where the monitor saw that record: the stage then goes on

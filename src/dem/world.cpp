@@ -62,13 +62,12 @@ void World::set_contact_law(const ContactLaw& contact, bool refresh) {
 }
 
 void World::set_double_layer(DoubleLayer ddl, bool refresh) {
-  if (!ddl.law) throw InputError("double layer: no pressure law");
-  if (!(ddl.cutoff_half_gap_m > 0.0) || ddl.panels < 1) {
-    throw InputError("double layer: the cutoff half-gap must be positive and panels >= 1");
+  // A new model keeps the held evaluation (a stage resumed mid-hold goes on bit for bit).
+  if (ddl_) {
+    ddl_->set_model(std::move(ddl));
+  } else {
+    ddl_.emplace(std::move(ddl));
   }
-  ddl_ = std::move(ddl);
-  ddl_->energy =
-      std::make_shared<GapEnergy>(*ddl_->law, ddl_->floor_half_gap_m, ddl_->cutoff_half_gap_m);
   candidates_build_ = -1;  // the candidates depend on the cutoff
   if (!refresh) return;
   neighbors_.reference_position_m.clear();  // the range has grown
@@ -76,71 +75,19 @@ void World::set_double_layer(DoubleLayer ddl, bool refresh) {
   update_time_step();
 }
 
-double World::double_layer_step_s(double stiffness_over_mass) const {
-  if (!(stiffness_over_mass > 0.0)) return HUGE_VAL;
-  const double omega =
-      std::sqrt(12.0 * stiffness_over_mass *
-                (1.0 + 0.25 * max_length_ * max_length_ * min_mass_ / min_inertia_));
-  return numerics_.time_step_factor * 2.0 / omega;
+DoubleLayerHoldRule World::double_layer_hold_rule() const {
+  return {{numerics_.time_step_factor, max_length_, min_mass_, min_inertia_},
+          dt_contact_,
+          numerics_.double_layer_max_interval,
+          numerics_.double_layer_hold_fraction};
 }
 
 void World::update_time_step() {
   // The double layer's stiffness dPi/dh grows without bound as gaps close: the step follows it
   // (docs/dem.md, "Adaptive time step"), never exceeding the contact law's own.
-  dt_ = ddl_ ? std::min(dt_contact_, double_layer_step_s(ddl_stiffness_over_mass_)) : dt_contact_;
-}
-
-void World::build_adjacency() {
-  // The double layer's candidates of each platelet: its listed neighbours, less those that can
-  // neither face it nor come within its window's inclination before the list is rebuilt. About
-  // 70 % of listed neighbours are of these (most lie beyond an end); the per-step test in
-  // add_double_layer would drop them every step. They are judged at the list's reference
-  // state, with margins for all the motion the skin allows, so the choice never drops a pair
-  // the per-step test keeps, and it does not depend on when it is made: forces are the same
-  // bits as without it, and restarts stay bit-identical (docs/numerics.md, "Double layer").
-  const size_t n = p_.size();
-  const auto& ref = neighbors_.reference_position_m;
-  const auto& ref_angle = neighbors_.reference_angle_rad;
-  const double skin = neighbors_.skin_m, height = neighbors_.reference_height_m;
-  const double cos_off = ddl_->inclination_cos_off;
-  std::vector<Vec2> axis(n);
-  for (size_t i = 0; i < n; ++i) axis[i] = axis_of(ref_angle[i]);
-  // Until the rebuild every material point stays within D_i of its affinely moved reference,
-  // with 2 max D + strain reach_y < skin: two points of a listed pair move apart by less than
-  // the skin, and each platelet turns by less than skin / L (D_i >= L_i |dtheta_i| / 2). The
-  // factor 1.5 covers the rounding of these bounds (end points a little beyond reach_y).
-  auto may_act = [&](size_t a, size_t b) {
-    if (!numerics_.candidate_filter) return true;
-    const double la = p_.length_m[a], lb = p_.length_m[b];
-    const Vec2 ua = axis[a], ub = axis[b];
-    const double turn = 1.5 * (skin / la + skin / lb);
-    if (std::abs(ub.dot(ua)) + turn <= cos_off) return false;  // stays too steep
-    const Vec2 cb = minimum_image(ref[b] - ref[a], cell_.width_m, height);
-    const Vec2 e1 = cb - 0.5 * lb * ub, e2 = cb + 0.5 * lb * ub;
-    // Each end's coordinate along a's axis moves by less than skin + |e| |dtheta_a|.
-    const double m1 = 1.5 * skin * (1.0 + (e1.norm() + skin) / la);
-    const double m2 = 1.5 * skin * (1.0 + (e2.norm() + skin) / la);
-    const double p1 = e1.dot(ua), p2 = e2.dot(ua);
-    const double lo = std::min(p1 - m1, p2 - m2), hi = std::max(p1 + m1, p2 + m2);
-    return hi >= -0.5 * la && lo <= 0.5 * la;  // may face a
-  };
-  adjacency_offset_.assign(n + 1, 0);
-  std::vector<std::uint8_t> act(2 * neighbors_.pairs.size());
-  for (size_t k = 0; k < neighbors_.pairs.size(); ++k) {
-    const auto& pr = neighbors_.pairs[k];
-    act[2 * k] = may_act(pr.i, pr.j);
-    act[2 * k + 1] = may_act(pr.j, pr.i);
-    adjacency_offset_[pr.i + 1] += act[2 * k];
-    adjacency_offset_[pr.j + 1] += act[2 * k + 1];
-  }
-  for (size_t i = 0; i < n; ++i) adjacency_offset_[i + 1] += adjacency_offset_[i];
-  adjacency_.resize(adjacency_offset_[n]);
-  std::vector<std::uint32_t> fill(adjacency_offset_.begin(), adjacency_offset_.end() - 1);
-  for (size_t k = 0; k < neighbors_.pairs.size(); ++k) {
-    const auto& pr = neighbors_.pairs[k];
-    if (act[2 * k]) adjacency_[fill[pr.i]++] = pr.j;
-    if (act[2 * k + 1]) adjacency_[fill[pr.j]++] = pr.i;
-  }
+  dt_ = ddl_ ? std::min(dt_contact_, double_layer_hold_rule().step.step_s(
+                                         ddl_->held().stiffness_over_mass))
+             : dt_contact_;
 }
 
 void World::build_candidates() {
@@ -166,7 +113,7 @@ void World::build_candidates() {
       pairs[k].history = ContactHistory{};
     }
   }
-  if (ddl_) build_adjacency();
+  if (ddl_) ddl_->build_candidates(p_, cell_, neighbors_, numerics_.candidate_filter);
   candidates_build_ = neighbors_.builds;
 }
 
@@ -178,7 +125,7 @@ double World::pair_law_range_m() const {
 
 void World::refresh_forces() {
   double range = pair_law_range_m();
-  if (ddl_) range = std::max(range, ddl_->range_m(thickness_m_));
+  if (ddl_) range = std::max(range, ddl_->model().range_m(thickness_m_));
   const double skin =
       (ddl_ ? numerics_.double_layer_skin_fraction : numerics_.skin_fraction) * thickness_m_;
   if (neighbors_.needs_rebuild(p_, cell_, numerics_.threads) || neighbors_.range_m != range ||
@@ -220,21 +167,25 @@ std::array<double, 3> World::kinetic_part(long lo, long hi) const {
 }
 
 void World::step() {
-  // Three parallel regions a step: kick + drift, forces, kick + observe. Per-thread sums use
-  // fixed chunks combined in thread order, so a run is reproducible for a thread count.
+  if (numerics_.solver == Solver::fire) {
+    step_fire();
+  } else {
+    step_dynamics();
+  }
+}
+
+void World::drift(double dt, double stretch, bool kick_first) {
   const int threads = std::max(1, numerics_.threads);
-  const double stretch =
-      control_ != HeightControl::fixed ? 1.0 + cell_.strain_rate_per_s * dt_ : 1.0;
   cell_.height_m *= stretch;
   const long n = static_cast<long>(p_.size());
   const bool listed = neighbors_.reference_position_m.size() == p_.size();
   double worst = 0.0;  // the rebuild test, fused into the drift
 #pragma omp parallel for num_threads(threads) schedule(static) reduction(max : worst)
   for (long i = 0; i < n; ++i) {
-    kick_one(i, 0.5 * dt_);
+    if (kick_first) kick_one(i, 0.5 * dt);
     Vec2& x = p_.position_m[i];
-    x += dt_ * p_.velocity_m_per_s[i];
-    p_.angle_rad[i] += dt_ * p_.angular_velocity_rad_per_s[i];
+    x += dt * p_.velocity_m_per_s[i];
+    p_.angle_rad[i] += dt * p_.angular_velocity_rad_per_s[i];
     x.y() *= stretch;  // the cell's affine motion
     x.x() -= cell_.width_m * std::floor(x.x() / cell_.width_m);
     x.y() -= cell_.height_m * std::floor(x.y() / cell_.height_m);
@@ -246,6 +197,16 @@ void World::step() {
   if (!listed || neighbors_.rebuild_due(worst, cell_)) {
     neighbors_.build(p_, cell_, neighbors_.range_m, neighbors_.skin_m);
   }
+}
+
+void World::step_dynamics() {
+  // Three parallel regions a step: kick + drift, forces, kick + observe. Per-thread sums use
+  // fixed chunks combined in thread order, so a run is reproducible for a thread count.
+  const int threads = std::max(1, numerics_.threads);
+  const double stretch =
+      control_ != HeightControl::fixed ? 1.0 + cell_.strain_rate_per_s * dt_ : 1.0;
+  drift(dt_, stretch, true);
+  const long n = static_cast<long>(p_.size());
   compute_forces(false);  // the double layer of the sources whose hold is over
   std::vector<std::array<double, 3>> part(threads, {0.0, 0.0, 0.0});
   long bad = -1;  // a platelet with a non-finite state
@@ -266,6 +227,109 @@ void World::step() {
     cell_.strain_rate_per_s = servo_.update(stress_.yy, dt_);
   }
   update_time_step();
+  check_divergence(bad);
+}
+
+void World::reset_fire() {
+  fire_.dt_factor = 1.0;
+  fire_.alpha = numerics_.fire.alpha_start;
+  fire_.positive_steps = 0;
+  for (auto& v : p_.velocity_m_per_s) v.setZero();
+  for (auto& w : p_.angular_velocity_rad_per_s) w = 0.0;
+}
+
+void World::relaxation_masses(std::vector<double>& mass, std::vector<double>& inertia) const {
+  // dt0 = dt_contact_ is the contact law's stable step on the lightest platelet (eq. D3: omega^2
+  // = 48 k / m for a rod), so a platelet of mass min_mass (1 + k_dl / kn) is as stable at dt0
+  // with its double layer's stiffness k_dl (World::double_layer_hold_rule: the same 48) as the
+  // lightest one is with contacts alone. Every platelet gets that mass: the ones the double
+  // layer holds stiffly are heavier, the long ones lighter, and all move at about one period.
+  const size_t n = p_.size();
+  mass.resize(n);
+  inertia.resize(n);
+  const double kn = std::max(contact_.normal_stiffness_pa, contact_.tangential_stiffness_pa);
+  const auto* sources = ddl_ && ddl_->held().sources.size() == n ? &ddl_->held().sources : nullptr;
+  for (size_t i = 0; i < n; ++i) {
+    const double k_dl = sources ? (*sources)[i].stiffness_over_mass * p_.mass_kg_per_m[i] : 0.0;
+    mass[i] = min_mass_ * (1.0 + k_dl / kn);
+    inertia[i] = mass[i] * p_.length_m[i] * p_.length_m[i] / 12.0;
+  }
+}
+
+void World::step_fire() {
+  // FIRE 2.0 with semi-implicit Euler (docs/numerics.md, "Relaxation solver"): the power P of
+  // the forces decides, then v += dt F / m, v mixes toward F, x += dt v. Velocities are in the
+  // masses' metric (|v|^2 = sum m v^2 + I omega^2, |F|^2 = sum F^2 / m + T^2 / I), so the
+  // mixing does not depend on units. No half step back on a reset: every move is then one that
+  // the contacts' tangential springs integrate (dt v is the true displacement of the step).
+  const FireParams& fp = numerics_.fire;
+  const int threads = std::max(1, numerics_.threads);
+  const long n = static_cast<long>(p_.size());
+  relaxation_masses(fire_mass_, fire_inertia_);
+  auto& v = p_.velocity_m_per_s;
+  auto& w = p_.angular_velocity_rad_per_s;
+  const auto& f = p_.force_n_per_m;
+  const auto& tq = p_.torque_n;
+  double power = 0.0;
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(+ : power)
+  for (long i = 0; i < n; ++i) power += f[i].dot(v[i]) + tq[i] * w[i];
+  if (power > 0.0) {
+    if (++fire_.positive_steps > fp.delay) {
+      fire_.dt_factor = std::min(fire_.dt_factor * fp.dt_grow, fp.dt_max_factor);
+      fire_.alpha *= fp.alpha_shrink;
+    }
+  } else {
+    fire_.positive_steps = 0;
+    fire_.dt_factor = std::max(fire_.dt_factor * fp.dt_shrink, fp.dt_min_factor);
+    fire_.alpha = fp.alpha_start;
+    ++fire_.resets;
+  }
+  dt_ = fire_.dt_factor * dt_contact_;
+  const double dt = dt_;
+  double v2 = 0.0, f2 = 0.0;
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(+ : v2, f2)
+  for (long i = 0; i < n; ++i) {
+    const double m = fire_mass_[i], inertia = fire_inertia_[i];
+    if (power > 0.0) {
+      v[i] += (dt / m) * f[i];
+      w[i] += (dt / inertia) * tq[i];
+    } else {
+      v[i] = (dt / m) * f[i];
+      w[i] = (dt / inertia) * tq[i];
+    }
+    v2 += m * v[i].squaredNorm() + inertia * w[i] * w[i];
+    f2 += f[i].squaredNorm() / m + tq[i] * tq[i] / inertia;
+  }
+  const double mix = power > 0.0 && f2 > 0.0 ? fire_.alpha * std::sqrt(v2 / f2) : 0.0;
+  const double keep = power > 0.0 ? 1.0 - fire_.alpha : 1.0;
+  const double max_move = fp.max_move_fraction * thickness_m_;
+#pragma omp parallel for num_threads(threads) schedule(static)
+  for (long i = 0; i < n; ++i) {
+    v[i] = keep * v[i] + (mix / fire_mass_[i]) * f[i];
+    w[i] = keep * w[i] + (mix / fire_inertia_[i]) * tq[i];
+    // No end moves more than max_move in the step.
+    const double move = dt * (v[i].norm() + 0.5 * p_.length_m[i] * std::abs(w[i]));
+    if (move > max_move) {
+      v[i] *= max_move / move;
+      w[i] *= max_move / move;
+    }
+  }
+  const double stretch =
+      control_ != HeightControl::fixed ? 1.0 + cell_.strain_rate_per_s * dt : 1.0;
+  drift(dt, stretch, false);
+  compute_forces(true);
+  long bad = -1;
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(max : bad)
+  for (long i = 0; i < n; ++i) {
+    if (!finite_state(i)) bad = std::max(bad, i);
+  }
+  ++step_;
+  time_s_ += dt;
+  // The static stress: FIRE's velocities are not a physical motion, so no kinetic part.
+  finish_stress({});
+  if (control_ == HeightControl::stress_servo) {
+    cell_.strain_rate_per_s = servo_.update(stress_.yy, dt);
+  }
   check_divergence(bad);
 }
 
@@ -376,116 +440,28 @@ void World::compute_forces(bool evaluate_double_layer) {
   coordination_ = 2.0 * static_cast<double>(contacts) / static_cast<double>(n);
   // The double layer (docs/dem.md, "Double layer"): the sources due now, the others held.
   if (ddl_) {
-    update_double_layer(evaluate_double_layer);
-  } else {
-    ddl_force_.clear();
-    ddl_torque_.clear();
-    ddl_sources_.clear();
-    ddl_shares_.clear();
-    ddl_virial_xx_ = ddl_virial_yy_ = ddl_virial_xy_ = ddl_stiffness_over_mass_ = 0.0;
+    ddl_->update(double_layer_scene(), evaluate_double_layer, threads, double_layer_hold_rule());
+    add_double_layer_to_forces(+1.0);
   }
-  for (long i = 0; i < count; ++i) {
-    if (ddl_) {
-      p_.force_n_per_m[i] += ddl_force_[i];
-      p_.torque_n[i] += ddl_torque_[i];
-    }
-    p_.force_n_per_m[i] += p_.external_force_n_per_m[i];
-  }
-  virial_xx_ += ddl_virial_xx_;
-  virial_yy_ += ddl_virial_yy_;
-  virial_xy_ += ddl_virial_xy_;
+  for (long i = 0; i < count; ++i) p_.force_n_per_m[i] += p_.external_force_n_per_m[i];
 }
 
-void World::update_double_layer(bool all) {
-  const int threads = std::max(1, numerics_.threads);
-  const size_t n = p_.size();
-  if (ddl_sources_.size() != n || ddl_shares_.size() != n) {
-    ddl_sources_.assign(n, DoubleLayerSource{});
-    ddl_shares_.assign(n, {});
-    all = true;
+void World::add_double_layer_to_forces(double sign) {
+  const auto& held = ddl_->held();
+  const long count = static_cast<long>(p_.size());
+  for (long i = 0; i < count; ++i) {
+    p_.force_n_per_m[i] += sign * held.force[i];
+    p_.torque_n[i] += sign * held.torque[i];
   }
-  // Due: every source whose hold is over (docs/numerics.md, "Multiple time steps").
-  ddl_due_.clear();
-  for (size_t a = 0; a < n; ++a) {
-    DoubleLayerSource& src = ddl_sources_[a];
-    if (all || src.age + 1 >= src.interval) {
-      ddl_due_.push_back(static_cast<std::uint32_t>(a));
-    } else {
-      ++src.age;
-    }
-  }
-  thread_ddl_force_.resize(threads);
-  thread_ddl_torque_.resize(threads);
-  const long due = static_cast<long>(ddl_due_.size());
-  // Each source is evaluated on its own into a zeroed scratch array, and its shares (on itself
-  // and on the candidates its rays can hit) are taken out: what a source holds does not depend
-  // on the thread, so neither does the sum below.
-#pragma omp parallel num_threads(threads)
-  {
-    const int tid = omp_get_thread_num();
-    auto& sf = thread_ddl_force_[tid];
-    auto& st = thread_ddl_torque_[tid];
-    if (sf.size() != n) {
-      sf.assign(n, Vec2::Zero());
-      st.assign(n, 0.0);
-    }
-#pragma omp for schedule(dynamic, 8)
-    for (long k = 0; k < due; ++k) {
-      const std::uint32_t a = ddl_due_[k];
-      DoubleLayerSource& src = ddl_sources_[a];
-      src = DoubleLayerSource{};
-      add_double_layer(a, ddl_->panels, ddl_->quadrature, sf, st, src.vxx, src.vyy, src.vxy,
-                       src.stiffness_over_mass);
-      auto& shares = ddl_shares_[a];
-      shares.clear();
-      auto take = [&](std::uint32_t b) {
-        if (!sf[b].isZero(0.0) || st[b] != 0.0) shares.push_back({sf[b], st[b], b});
-        sf[b] = Vec2::Zero();
-        st[b] = 0.0;
-      };
-      take(a);
-      for (std::uint32_t e = adjacency_offset_[a]; e < adjacency_offset_[a + 1]; ++e) {
-        take(adjacency_[e]);
-      }
-    }
-  }
-  ddl_force_.assign(n, Vec2::Zero());
-  ddl_torque_.assign(n, 0.0);
-  ddl_virial_xx_ = ddl_virial_yy_ = ddl_virial_xy_ = ddl_stiffness_over_mass_ = 0.0;
-  for (size_t a = 0; a < n; ++a) {  // source order: deterministic
-    for (const auto& sh : ddl_shares_[a]) {
-      ddl_force_[sh.target] += sh.force;
-      ddl_torque_[sh.target] += sh.torque;
-    }
-    const DoubleLayerSource& src = ddl_sources_[a];
-    ddl_virial_xx_ += src.vxx;
-    ddl_virial_yy_ += src.vyy;
-    ddl_virial_xy_ += src.vxy;
-    ddl_stiffness_over_mass_ = std::max(ddl_stiffness_over_mass_, src.stiffness_over_mass);
-  }
-  // The hold of each source just evaluated: as long as keeps n dt within the hold fraction of
-  // the stable step of its own stiffness (taken on the lightest platelet, since its shares act
-  // on others too), with dt the step that the largest stiffness gives.
-  const double dt = std::min(dt_contact_, double_layer_step_s(ddl_stiffness_over_mass_));
-  const double max_interval = std::max(1, numerics_.double_layer_max_interval);
-  for (std::uint32_t a : ddl_due_) {
-    DoubleLayerSource& src = ddl_sources_[a];
-    const double k = src.stiffness_over_mass * p_.mass_kg_per_m[a] / min_mass_;
-    const double hold =
-        std::floor(numerics_.double_layer_hold_fraction * double_layer_step_s(k) / dt);
-    src.interval = static_cast<int>(std::clamp(hold, 1.0, max_interval));
-    src.age = 0;
-  }
-  ddl_interval_ = 1;
-  for (const auto& src : ddl_sources_) ddl_interval_ = std::max(ddl_interval_, src.interval);
-  ddl_evaluations_ += due;
+  virial_xx_ += sign * held.virial_xx;
+  virial_yy_ += sign * held.virial_yy;
+  virial_xy_ += sign * held.virial_xy;
 }
 
 void World::refresh_double_layer() {
-  if (!ddl_ || ddl_sources_.size() != p_.size() || ddl_force_.size() != p_.size()) return;
   // Every source evaluated at this state already (always so without holds): nothing to do.
-  if (std::all_of(ddl_sources_.begin(), ddl_sources_.end(),
-                  [](const DoubleLayerSource& src) { return src.age == 0; })) {
+  if (!ddl_ || ddl_->held().sources.size() != p_.size() || ddl_->held().force.size() != p_.size() ||
+      ddl_->fresh(p_.size())) {
     return;
   }
   const long count = static_cast<long>(p_.size());
@@ -495,515 +471,31 @@ void World::refresh_double_layer() {
   }
   if (candidates_build_ != neighbors_.builds) build_candidates();
   // Take the held double layer out of the forces and the virial, and put the fresh one in.
-  for (long i = 0; i < count; ++i) {
-    p_.force_n_per_m[i] -= ddl_force_[i];
-    p_.torque_n[i] -= ddl_torque_[i];
-  }
-  virial_xx_ -= ddl_virial_xx_;
-  virial_yy_ -= ddl_virial_yy_;
-  virial_xy_ -= ddl_virial_xy_;
-  update_double_layer(true);
-  for (long i = 0; i < count; ++i) {
-    p_.force_n_per_m[i] += ddl_force_[i];
-    p_.torque_n[i] += ddl_torque_[i];
-  }
-  virial_xx_ += ddl_virial_xx_;
-  virial_yy_ += ddl_virial_yy_;
-  virial_xy_ += ddl_virial_xy_;
+  add_double_layer_to_forces(-1.0);
+  ddl_->update(double_layer_scene(), true, numerics_.threads, double_layer_hold_rule());
+  add_double_layer_to_forces(+1.0);
   observe();
   update_time_step();
 }
 
-namespace {
-// One ray hit of a double-layer sample: the ray from x = c_a + s u_a along m = side n_a meets
-// b's axis at x + lambda m = c_b + mu u_b; det = m x u_b (|det| = |cos| of the inclination).
-// The gradients of lambda, mu and det with respect to c_b (those with respect to c_a are the
-// negatives), theta_a and theta_b are closed forms of these (docs/dem.md, "Double layer").
-// Only b is initialised (-1: no hit); the rest is set with a hit (arrays of these are made
-// per sample and piece, and zeroing them cost 2 % of the double layer).
-struct RayHit {
-  long b = -1;
-  Vec2 cb, ub;
-  double half, lambda, mu, det;
-  double l1, m1;  // d lambda / ds and d mu / ds along a's face
-  double window, d_window_d_mu, d_window_d_det;
-};
-
-struct Gradient {  // of a scalar with respect to c_b, theta_a, theta_b
-  Vec2 cb = Vec2::Zero();
-  double ta = 0.0, tb = 0.0;
-};
-}  // namespace
-
-void World::add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrature,
-                             std::vector<Vec2>& force, std::vector<double>& torque, double& vxx,
-                             double& vyy, double& vxy, double& k_over_m, double* energy) const {
-  static constexpr double kNode[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
-                                      0.8611363115940526};
-  static constexpr double kWeight[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
-                                        0.3478548451374538};
-  const DoubleLayer& ddl = *ddl_;
-  const GapEnergy& gap_energy = *ddl.energy;
-  const double taper = ddl.end_taper_m > 0.0 ? ddl.end_taper_m : 0.5 * thickness_m_;
-  const double cos_off = ddl.inclination_cos_off, cos_span = ddl.inclination_cos_on - cos_off;
-  const Vec2 ca = p_.position_m[a], ua = axes_[a];
-  const Vec2 na(-ua.y(), ua.x());
-  const double la = p_.length_m[a], panel = la / panels;
-  const double lambda_max = thickness_m_ + 2.0 * ddl.cutoff_half_gap_m;
-  const double lambda_floor = thickness_m_ + 2.0 * ddl.floor_half_gap_m;
-  // V, Pi and dPi/dh at a gap: from the table, or, for a law that solves at every call
-  // (pb-direct), Pi and its slope from the law itself (V, for the windows' terms, still from
-  // the table).
-  const bool per_sample_law = ddl.law->solves_per_call();
-  auto pressure_at = [&](double h) {
-    GapEnergy::Point e = gap_energy.at(h);
-    if (per_sample_law && h < ddl.cutoff_half_gap_m) {
-      const pb::PressureSample ps = ddl.law->evaluate(std::max(h, ddl.floor_half_gap_m));
-      e.pressure_pa = ps.pressure_pa;
-      e.dpressure_dh_pa_per_m = h > ddl.floor_half_gap_m ? ps.dpressure_dh_pa_per_m : 0.0;
-    }
-    return e;
-  };
-  // Candidates on each side of a, with the span of a's axis they cover and a lower bound on
-  // their distance from a's line (at one of their ends), sorted by that bound: a ray stops
-  // searching once the bound exceeds the nearest hit so far. The ray from c_a + s u_a along
-  // m = side n_a meets b's axis at lambda = l0 + l1 s, mu = m0 + m1 s, with det = m x u_b.
-  struct Candidate {
-    long b;
-    Vec2 cb, ub;
-    double half, s_lo, s_hi, d_lo;
-    double det, l0, l1, m0, m1;
-  };
-  thread_local std::vector<Candidate> sides[2];
-  sides[0].clear();
-  sides[1].clear();
-  for (std::uint32_t e = adjacency_offset_[a]; e < adjacency_offset_[a + 1]; ++e) {
-    const long b = adjacency_[e];
-    const Vec2 cb = ca + minimum_image(p_.position_m[b] - ca, cell_.width_m, cell_.height_m);
-    const Vec2 ub = axes_[b];
-    const double half = 0.5 * p_.length_m[b];
-    if (std::abs(ub.dot(ua)) <= cos_off) continue;  // too steep: its window is zero
-    const Vec2 e1 = cb - half * ub - ca, e2 = cb + half * ub - ca;
-    const double d1 = e1.dot(na), d2 = e2.dot(na);
-    const double s_lo = std::max(-0.5 * la, std::min(e1.dot(ua), e2.dot(ua)));
-    const double s_hi = std::min(0.5 * la, std::max(e1.dot(ua), e2.dot(ua)));
-    if (s_lo > s_hi) continue;  // no part of b faces a
-    const bool crosses = (d1 > 0) != (d2 > 0);
-    const double d_lo = crosses ? 0.0 : std::min(std::abs(d1), std::abs(d2));
-    // Every ray meets b beyond the cutoff: b adds nothing, and what it shields is farther.
-    if (d_lo >= lambda_max) continue;
-    auto add = [&](int side) {
-      const Vec2 m = (side == 0 ? -1.0 : 1.0) * na, r0 = cb - ca;
-      const double det = cross(m, ub);
-      sides[side].push_back({b, cb, ub, half, s_lo, s_hi, d_lo, det, cross(r0, ub) / det,
-                             -cross(ua, ub) / det, cross(r0, m) / det, -cross(ua, m) / det});
-    };
-    if (d1 < 0 || d2 < 0) add(0);
-    if (d1 > 0 || d2 > 0) add(1);
-  }
-  for (auto& list : sides) {
-    std::sort(list.begin(), list.end(), [](const Candidate& x, const Candidate& y) {
-      return x.d_lo < y.d_lo || (x.d_lo == y.d_lo && x.b < y.b);
-    });
-  }
-  double stiffness = 0.0, e_sum = 0.0;
-  for (int side = 0; side < 2; ++side) {
-    const double sg = side == 0 ? -1.0 : 1.0;
-    const Vec2 m = sg * na;  // ray direction, away from the face
-    const auto& list = sides[side];
-    if (list.empty()) continue;
-    // W = S((half - |mu|) / taper) S((|det| - cos_off) / span), and its slopes.
-    auto set_window = [&](RayHit& hit) {
-      const double ze = (hit.half - std::abs(hit.mu)) / std::min(taper, hit.half);
-      const double zi = (std::abs(hit.det) - cos_off) / cos_span;
-      const double we = smoothstep(ze), wi = smoothstep(zi);
-      hit.window = we * wi;
-      hit.d_window_d_mu =
-          -wi * smoothstep_slope(ze) * (hit.mu > 0 ? 1.0 : -1.0) / std::min(taper, hit.half);
-      hit.d_window_d_det = we * smoothstep_slope(zi) * (hit.det > 0 ? 1.0 : -1.0) / cos_span;
-    };
-    // The nearest hit beyond lambda_min and within the cutoff, excluding platelet `skip`. A
-    // platelet beyond the cutoff would shield only farther ones: no hit then, and no energy.
-    auto nearest = [&](double s, double lambda_min, long skip) {
-      RayHit hit;
-      double best = lambda_max;
-      const Candidate* found = nullptr;
-      for (const auto& c : list) {
-        if (c.d_lo >= best) break;
-        if (c.b == skip || s < c.s_lo || s > c.s_hi) continue;
-        const double lambda = c.l0 + c.l1 * s;
-        if (lambda > lambda_min && lambda < best && std::abs(c.m0 + c.m1 * s) < c.half) {
-          best = lambda;
-          found = &c;
-        }
-      }
-      if (found) {
-        const Candidate& c = *found;
-        hit = {c.b, c.cb, c.ub, c.half, best, c.m0 + c.m1 * s, c.det, c.l1, c.m1, 0.0, 0.0, 0.0};
-        set_window(hit);
-      }
-      return hit;
-    };
-    // What one gap sample (or a piece's integral) hit by the ray contributes, as coefficients
-    // of the gradients of its lambda, mu and det: de = cl dlambda + cm dmu + cd ddet, with
-    // cl_s, cl_lambda, cl_mu and cm_mu the same weighted by s, lambda and mu (along a piece
-    // these vary, the hit's geometry does not, so the samples of a piece add up).
-    struct Share {
-      double cl = 0, cl_s = 0, cl_lambda = 0, cl_mu = 0, cm = 0, cm_mu = 0, cd = 0, stiff = 0;
-      void add(const Share& o) {
-        cl += o.cl, cl_s += o.cl_s, cl_lambda += o.cl_lambda, cl_mu += o.cl_mu;
-        cm += o.cm, cm_mu += o.cm_mu, cd += o.cd, stiff += o.stiff;
-      }
-    };
-    // The force, torques, virial and stiffness of a share (closed-form gradients of lambda,
-    // mu and det; docs/dem.md, "Double layer").
-    auto apply = [&](const RayHit& hk, const Share& c) {
-      const Vec2 nb(-hk.ub.y(), hk.ub.x());
-      const double inv = 1.0 / hk.det;
-      const double cab = cross(ua, hk.ub), cnb = cross(na, hk.ub), cmn = cross(m, nb);
-      const Vec2 dl_cb = -inv * nb;
-      const double dl_ta = inv * (-c.cl_s * cnb + c.cl_lambda * sg * cab);
-      const double dl_tb = -inv * c.cl_mu;
-      const Vec2 dm_cb = inv * Vec2(m.y(), -m.x());
-      const double rxu = cross(hk.cb - ca, ua);    // (c_b - x) x u_a, the same for every s
-      const Vec2 f = c.cl * dl_cb + c.cm * dm_cb;  // on a: -de/dc_a = +de/dc_b
-      const double de_dta = dl_ta + inv * sg * (cab * c.cm_mu - rxu * c.cm) - c.cd * sg * cab;
-      const double de_dtb = dl_tb - inv * cmn * c.cm_mu + c.cd * cmn;
-      force[a] += f;
-      force[hk.b] -= f;
-      torque[a] -= de_dta;
-      torque[hk.b] -= de_dtb;
-      const Vec2 branch = hk.cb - ca;  // Love-Weber, as for pairs
-      vxx -= f.x() * branch.x();
-      vyy -= f.y() * branch.y();
-      vxy -= 0.5 * (f.x() * branch.y() + f.y() * branch.x());
-      stiffness += 0.5 * c.stiff * inv * inv;
-    };
-    // The hits along a ray, nearest first, for as long as the ones in front let some through
-    // (window < 1): e = sum_k P_k W_k V_k with P_k = prod_{j<k} (1 - W_j). So e is continuous
-    // wherever a window fades, a platelet ends or two lines cross (with only the nearest two,
-    // a third popped in where the second ended behind a fading first).
-    constexpr int kMaxHits = 8;
-    auto chain = [&](double s, RayHit* hits) {
-      int n = 0;
-      double lambda_min = 0.0;
-      long skip = -1;
-      while (n < kMaxHits) {
-        hits[n] = nearest(s, lambda_min, skip);
-        if (hits[n].b < 0) break;
-        lambda_min = hits[n].lambda;
-        skip = hits[n].b;
-        if (hits[n++].window >= 1.0) break;
-      }
-      return n;
-    };
-    // P_k = prod_{j<k} (1 - W_j), and T_k = W_k V_k + (1 - W_k) T_{k+1}: what shows from the
-    // k-th hit on, for V (or its integral along a piece) given per hit.
-    auto show_through = [](const RayHit* hits, int n, const auto& value, double* p_front,
-                           double* tail) {
-      p_front[0] = 1.0;
-      for (int k = 1; k < n; ++k) p_front[k] = p_front[k - 1] * (1.0 - hits[k - 1].window);
-      tail[n] = 0.0;
-      for (int k = n - 1; k >= 0; --k)
-        tail[k] = hits[k].window * value(k) + (1.0 - hits[k].window) * tail[k + 1];
-    };
-    // One sample of the integrand at s with weight w (per unit length of the face: half the
-    // rule's weight, for the neighbour samples the same gap from its side). `local`, where
-    // given, holds each hit's interpolant about a nearby gap, used where it holds. With `sum`
-    // the shares are added there (per hit) rather than applied.
-    auto sample_hits = [&](const RayHit* hits, int n, double s, double w,
-                           const GapEnergy::Local* local, Share* sum) {
-      double pressure[kMaxHits], v[kMaxHits], dpdh[kMaxHits], p_front[kMaxHits], tail[kMaxHits + 1];
-      for (int k = 0; k < n; ++k) {
-        const double h = 0.5 * (hits[k].lambda - thickness_m_);
-        const GapEnergy::Point e = local && local[k].holds(h) ? local[k].at(h) : pressure_at(h);
-        pressure[k] = e.pressure_pa;
-        dpdh[k] = e.dpressure_dh_pa_per_m;
-        v[k] = e.v;
-      }
-      show_through(
-          hits, n, [&](int k) { return v[k]; }, p_front, tail);  // dV/dlambda = -Pi
-      if (energy) e_sum += w * tail[0];
-      for (int k = 0; k < n; ++k) {
-        const RayHit& hk = hits[k];
-        const double wk = p_front[k] * hk.window;
-        const double coef_w = w * p_front[k] * (v[k] - tail[k + 1]);
-        const double coef_l = -w * wk * pressure[k];
-        if (coef_w == 0.0 && coef_l == 0.0) continue;
-        const double cm = coef_w * hk.d_window_d_mu;
-        const Share share{
-            coef_l, coef_l * s, coef_l * hk.lambda,         coef_l * hk.mu,
-            cm,     cm * hk.mu, coef_w * hk.d_window_d_det, std::abs(dpdh[k]) * w * wk};
-        if (sum) {
-          sum[k].add(share);
-        } else {
-          apply(hk, share);
-        }
-      }
-    };
-    auto sample = [&](double s, double w) {
-      RayHit hits[kMaxHits];
-      const int n = chain(s, hits);
-      if (n > 0) sample_hits(hits, n, s, w, nullptr, nullptr);
-    };
-    if (quadrature == DoubleLayer::Quadrature::panels) {
-      for (int q = 0; q < panels; ++q) {
-        for (int g = 0; g < 4; ++g) {
-          sample(-0.5 * la + panel * (q + 0.5 + 0.5 * kNode[g]), 0.5 * 0.5 * panel * kWeight[g]);
-        }
-      }
-      continue;
-    }
-    // Pieces (docs/numerics.md, "Quadrature error"). Along a's face, each candidate's line is
-    // lambda = l0 + l1 s, mu = m0 + m1 s. The integrand is smooth between the points where a
-    // candidate ends or its taper starts, where its line crosses a's (lambda = 0) or the
-    // cutoff (lambda = lambda_max), and where two candidates' lines cross: cut the face there.
-    thread_local std::vector<double> cuts;
-    cuts.clear();
-    const double s_min = -0.5 * la, s_max = 0.5 * la;
-    auto add_cut = [&](double s) {
-      if (s > s_min && s < s_max) cuts.push_back(s);
-    };
-    // Only candidates that some ray can see need cuts. In the order of their lower bound on
-    // lambda (the list's order), a candidate is hidden where nearer ones are fully on (every
-    // window 1) at a lambda below that bound; one hidden along all of its span is left out.
-    struct Span {
-      double lo, hi, lambda_top;
-    };
-    thread_local std::vector<Span> pending;  // fully-on spans not yet below the bound
-    thread_local std::vector<Span> covered;  // their union once below it (sorted, disjoint)
-    thread_local std::vector<std::array<double, 4>> lines;  // l0, l1 and the span of the visible
-    pending.clear();
-    covered.clear();
-    lines.clear();
-    auto cover = [&](double lo, double hi) {
-      Span merged{lo, hi, 0.0};
-      size_t out = 0;
-      for (const Span& c : covered) {
-        if (c.hi < merged.lo || c.lo > merged.hi) {
-          covered[out++] = c;
-        } else {
-          merged.lo = std::min(merged.lo, c.lo);
-          merged.hi = std::max(merged.hi, c.hi);
-        }
-      }
-      covered.resize(out);
-      covered.push_back(merged);
-    };
-    for (const auto& c : list) {
-      for (size_t k = 0; k < pending.size();) {
-        if (pending[k].lambda_top < c.d_lo) {
-          cover(pending[k].lo, pending[k].hi);
-          pending[k] = pending.back();
-          pending.pop_back();
-        } else {
-          ++k;
-        }
-      }
-      const double det = c.det, l0 = c.l0, l1 = c.l1, m0 = c.m0, m1 = c.m1;
-      const double te = std::min(taper, c.half);
-      const double span_lo = std::max(c.s_lo, s_min), span_hi = std::min(c.s_hi, s_max);
-      bool hidden = false;
-      for (const Span& v : covered) hidden = hidden || (v.lo <= span_lo && v.hi >= span_hi);
-      if (std::abs(det) >= ddl.inclination_cos_on) {  // where c itself is fully on
-        const double a1 = (te - c.half - m0) / m1, a2 = (c.half - te - m0) / m1;
-        const double lo = std::max(span_lo, std::min(a1, a2)),
-                     hi = std::min(span_hi, std::max(a1, a2));
-        const double top = std::max(l0 + l1 * lo, l0 + l1 * hi);
-        if (lo < hi && l0 + l1 * lo > 0.0 && l0 + l1 * hi > 0.0 && top < lambda_max) {
-          pending.push_back({lo, hi, top});
-        }
-      }
-      if (hidden) continue;
-      for (double mu : {-c.half, c.half, te - c.half, c.half - te}) add_cut((mu - m0) / m1);
-      if (l1 != 0.0) {
-        add_cut(-l0 / l1);
-        add_cut((lambda_max - l0) / l1);
-        add_cut((lambda_floor - l0) / l1);  // Pi is held below the floor: a kink in Pi
-      }
-      // A crossing matters only where both lines face a (within both spans), in front of the
-      // face and within the cutoff.
-      for (const auto& other : lines) {
-        if (other[1] == l1) continue;
-        const double sx = (l0 - other[0]) / (other[1] - l1), lx = l0 + l1 * sx;
-        if (sx > std::max(span_lo, other[2]) && sx < std::min(span_hi, other[3]) && lx > 0.0 &&
-            lx < lambda_max) {
-          add_cut(sx);
-        }
-      }
-      lines.push_back({l0, l1, span_lo, span_hi});
-    }
-    cuts.push_back(s_min);
-    cuts.push_back(s_max);
-    std::sort(cuts.begin(), cuts.end());
-    for (size_t piece = 0; piece + 1 < cuts.size(); ++piece) {
-      const double s0 = cuts[piece], s1 = cuts[piece + 1], len = s1 - s0, sm = 0.5 * (s0 + s1);
-      if (!(len > 0.0)) continue;
-      RayHit hits[kMaxHits];
-      const int n = chain(sm, hits);
-      if (n == 0) continue;
-      bool varies = false;  // a window varies along the piece (it spans t/2 of the hit platelet)
-      for (int k = 0; k < n; ++k) {
-        varies = varies || std::abs(hits[k].mu) > hits[k].half - std::min(taper, hits[k].half);
-      }
-      if (varies) {
-        // 6-point Gauss (exact to degree 11): the window is a quintic in s there, times a
-        // smooth V. (4 points left the forces 5e-5 of the largest away from the energy's
-        // gradient in the random-assembly test, from the pieces' moving ends; 6, 4e-8.) The
-        // hits are the same along the piece, each with its lambda and mu linear in s: no
-        // search per sample, and mostly no table lookup either (the gaps stay within the
-        // interpolant's interval at the middle).
-        static constexpr double kNode6[6] = {-0.9324695142031521, -0.6612093864662645,
-                                             -0.2386191860831969, 0.2386191860831969,
-                                             0.6612093864662645,  0.9324695142031521};
-        static constexpr double kWeight6[6] = {0.1713244923791704, 0.3607615730481386,
-                                               0.4679139345726910, 0.4679139345726910,
-                                               0.3607615730481386, 0.1713244923791704};
-        RayHit at_s[kMaxHits];
-        GapEnergy::Local local[kMaxHits];
-        Share sum[kMaxHits];
-        // (not for a law that solves at every call: it gives Pi at each point)
-        const GapEnergy::Local* expansions = per_sample_law ? nullptr : local;
-        if (expansions != nullptr) {
-          for (int k = 0; k < n; ++k)
-            local[k] = gap_energy.local(0.5 * (hits[k].lambda - thickness_m_));
-        }
-        for (int g = 0; g < 6; ++g) {
-          const double sigma = 0.5 * len * kNode6[g];
-          for (int k = 0; k < n; ++k) {
-            at_s[k] = hits[k];
-            at_s[k].lambda += hits[k].l1 * sigma;
-            at_s[k].mu += hits[k].m1 * sigma;
-            set_window(at_s[k]);
-          }
-          sample_hits(at_s, n, sm + sigma, 0.5 * 0.5 * len * kWeight6[g], expansions, sum);
-        }
-        for (int k = 0; k < n; ++k) apply(hits[k], sum[k]);
-        continue;
-      }
-      // Every window is constant here, and each gap is linear in s, h = h_m + k sigma with
-      // sigma = s - sm and k = dh/ds. Where the gaps stay within one interval of the table, V
-      // is one quintic along the piece: with a = k len / 2 and c_i = V^(i)(h_m) / i!, the
-      // integrals of V, Pi and sigma Pi are
-      //   len (c0 + c2 a^2/3 + c4 a^4/5),  -len (c1 + c3 a^2 + c5 a^4) / 2,
-      //   -k len^3 (c2/12 + c4 a^2/10),
-      // exactly. Elsewhere, with U' = -V and V' = -2 Pi, they are
-      //   (U0 - U1) / k,  (V0 - V1) / (2 k),  (IV - len (V0 + V1) / 2) / (2 k);
-      // where V changes by a fraction tau along the piece these lose digits (the last keeps
-      // about tau^3 / 12 of them), and below tau = 5 % 4-point Gauss is used instead (exact to
-      // (Delta h / decay length)^8). A law that solves at every call (pb-direct) gives Pi at
-      // those Gauss points, always taken then instead of the local expansion.
-      struct Integrals {
-        double iv = 0.0, j0 = 0.0, j1 = 0.0, stiff = 0.0;
-      } in[kMaxHits];
-      for (int k = 0; k < n; ++k) {
-        const RayHit& hk = hits[k];
-        Integrals& q = in[k];
-        const double hm = 0.5 * (hk.lambda - thickness_m_), kh = 0.5 * hk.l1;
-        const double h0 = hm - 0.5 * len * kh, h1 = hm + 0.5 * len * kh;
-        if (!per_sample_law) {
-          const GapEnergy::Local l = gap_energy.local(hm);
-          if (l.holds(h0) && l.holds(h1)) {
-            const double* c = l.c;
-            const double a2 = 0.25 * len * len * kh * kh;
-            constexpr double k3 = 1.0 / 3, k5 = 1.0 / 5, k10 = 1.0 / 10, k12 = 1.0 / 12;
-            q.iv = len * (c[0] + a2 * (k3 * c[2] + a2 * k5 * c[4]));
-            q.j0 = -0.5 * len * (c[1] + a2 * (c[3] + a2 * c[5]));
-            q.j1 = -kh * len * len * len * (k12 * c[2] + a2 * k10 * c[4]);
-            q.stiff = len * std::abs(c[2]);
-            continue;
-          }
-        }
-        const GapEnergy::Point e0 = gap_energy.at(h0), e1 = gap_energy.at(h1);
-        if (!(std::abs(e0.v - e1.v) > 0.05 * std::max(std::abs(e0.v), std::abs(e1.v)))) {
-          for (int g = 0; g < 4; ++g) {
-            const double sigma = 0.5 * len * kNode[g], wg = 0.5 * len * kWeight[g];
-            const GapEnergy::Point e = pressure_at(hm + kh * sigma);
-            q.iv += wg * e.v;
-            q.j0 += wg * e.pressure_pa;
-            q.j1 += wg * sigma * e.pressure_pa;
-            q.stiff += wg * std::abs(e.dpressure_dh_pa_per_m);
-          }
-        } else {
-          q.iv = (e0.u - e1.u) / kh;
-          q.j0 = (e0.v - e1.v) / (2.0 * kh);
-          q.j1 = (q.iv - 0.5 * len * (e0.v + e1.v)) / (2.0 * kh);
-          q.stiff = std::abs(e0.pressure_pa - e1.pressure_pa) / std::abs(kh);
-        }
-      }
-      // As for a sample, with the integrals for V and Pi; per unit length the weight is 1/2.
-      double p_front[kMaxHits], tail[kMaxHits + 1];
-      show_through(
-          hits, n, [&](int k) { return in[k].iv; }, p_front, tail);
-      if (energy) e_sum += 0.5 * tail[0];
-      for (int k = 0; k < n; ++k) {
-        const RayHit& hk = hits[k];
-        const Integrals& q = in[k];
-        const double wk = p_front[k] * hk.window;
-        const double coef_w = 0.5 * p_front[k] * (q.iv - tail[k + 1]);
-        const double cl0 = -0.5 * wk * q.j0, cl1 = -0.5 * wk * q.j1;
-        if (cl0 == 0.0 && cl1 == 0.0 && coef_w == 0.0) continue;
-        const double cm = coef_w * hk.d_window_d_mu;
-        apply(hk, {cl0, cl0 * sm + cl1, cl0 * hk.lambda + cl1 * hk.l1, cl0 * hk.mu + cl1 * hk.m1,
-                   cm, cm * hk.mu, coef_w * hk.d_window_d_det, 0.5 * wk * q.stiff});
-      }
-    }
-  }
-  if (energy) *energy += e_sum;
-  // Both samplings of a gap load the same pair: count the stiffness twice.
-  k_over_m = 2.0 * stiffness / p_.mass_kg_per_m[a];
-}
-
 double World::double_layer_energy_j_per_m() const {
-  if (!ddl_) return 0.0;
-  std::vector<Vec2> f(p_.size(), Vec2::Zero());
-  std::vector<double> t(p_.size(), 0.0);
-  double e = 0.0, xx = 0, yy = 0, xy = 0, k = 0;
-  for (long a = 0; a < static_cast<long>(p_.size()); ++a) {
-    add_double_layer(a, ddl_->panels, ddl_->quadrature, f, t, xx, yy, xy, k, &e);
-  }
-  return e;
+  return ddl_ ? ddl_->energy_j_per_m(double_layer_scene()) : 0.0;
 }
 
 World::QuadratureError World::double_layer_quadrature_error(int reference_panels) const {
   QuadratureError q;
   if (!ddl_) return q;
-  q.panels = ddl_->panels;
+  const DoubleLayer& model = ddl_->model();
+  q.panels = model.panels;
   q.reference_panels = reference_panels;
   const long n = static_cast<long>(p_.size());
-  const int threads = std::max(1, numerics_.threads);
-  // The double layer alone, with the given panels: per-platelet forces, torques and the yy
-  // virial, from per-thread buffers summed in thread order.
-  auto evaluate = [&](int panels, DoubleLayer::Quadrature rule, std::vector<Vec2>& f,
-                      std::vector<double>& t) {
-    std::vector<std::vector<Vec2>> tf(threads, std::vector<Vec2>(n, Vec2::Zero()));
-    std::vector<std::vector<double>> tt(threads, std::vector<double>(n, 0.0));
-    std::vector<double> yy(threads, 0.0);
-#pragma omp parallel num_threads(threads)
-    {
-      const int tid = omp_get_thread_num();
-      double xx = 0.0, xy = 0.0, k = 0.0;
-#pragma omp for schedule(static)
-      for (long a = 0; a < n; ++a)
-        add_double_layer(a, panels, rule, tf[tid], tt[tid], xx, yy[tid], xy, k);
-    }
-    f.assign(n, Vec2::Zero());
-    t.assign(n, 0.0);
-    double sum_yy = 0.0;
-    for (int k = 0; k < threads; ++k) {
-      for (long i = 0; i < n; ++i) {
-        f[i] += tf[k][i];
-        t[i] += tt[k][i];
-      }
-      sum_yy += yy[k];
-    }
-    return sum_yy / cell_.area_m2();
-  };
+  const DoubleLayerScene scene = double_layer_scene();
   std::vector<Vec2> f, f_ref;
   std::vector<double> t, t_ref;
-  q.sigma_yy_pa = evaluate(q.panels, ddl_->quadrature, f, t);
-  q.reference_sigma_yy_pa =
-      evaluate(reference_panels, DoubleLayer::Quadrature::panels, f_ref, t_ref);
+  q.sigma_yy_pa = ddl_->evaluate_all(scene, q.panels, model.quadrature, numerics_.threads, f, t);
+  q.reference_sigma_yy_pa = ddl_->evaluate_all(scene, reference_panels,
+                                               DoubleLayer::Quadrature::panels,
+                                               numerics_.threads, f_ref, t_ref);
   double df2 = 0.0, dt2 = 0.0;
   for (long i = 0; i < n; ++i) {
     df2 += (f[i] - f_ref[i]).squaredNorm();
@@ -1059,7 +551,6 @@ double World::potential_energy_j_per_m() const {
   for (const auto& pair : neighbors_.pairs) {
     Segment a = p_.segment(pair.i), b = p_.segment(pair.j);
     b.center = a.center + minimum_image(b.center - a.center, cell_.width_m, cell_.height_m);
-    const double sine = std::abs(cross(a.axis, b.axis));
     const FacingRegion face = facing_region(a, b);
     auto add_point = [&](const Vec2& pa, const Vec2& pb, const Vec2& spring) {
       const double overlap = thickness_m_ - (pa - pb).norm();
@@ -1068,7 +559,8 @@ double World::potential_energy_j_per_m() const {
              0.5 * contact_.tangential_stiffness_pa * spring.squaredNorm();
       }
     };
-    if (sine < contact_.parallel_sine && !face.empty() && face.length_m() > 1e-9 * thickness_m_) {
+    // The points the contact law chose at the last force evaluation (contact_force).
+    if (pair.history.two_points && !face.empty()) {
       for (int k = 0; k < 2; ++k) {
         const Vec2 pa = a.point(k == 0 ? face.s_min : face.s_max);
         add_point(pa, b.point(closest_arc_position(b, pa)), pair.history.spring_m[k]);
@@ -1098,10 +590,12 @@ double World::unbalanced_force_ratio() const {
 
 // ---- checkpoints ------------------------------------------------------------------------
 namespace {
-constexpr char kMagic[16] = "claydem-ckpt-v5";
-// Older versions are still read: version 3 (before the servo's stiffness estimate) with a
-// fresh servo, versions 3 and 4 (before multiple time steps) with the double layer evaluated
+constexpr char kMagic[16] = "claydem-ckpt-v6";
+// Older versions are still read: version 5 (before FIRE) with FIRE at rest, version 3 (before
+// the servo's stiffness estimate) with a fresh servo, versions 3 and 4 (before multiple time
+// steps) with the double layer evaluated
 // at the next step.
+constexpr char kMagicV5[16] = "claydem-ckpt-v5";
 constexpr char kMagicV4[16] = "claydem-ckpt-v4";
 constexpr char kMagicV3[16] = "claydem-ckpt-v3";
 
@@ -1152,23 +646,20 @@ void World::serialize_state(Archive& ar, int version) {
   ar.value(sum_normal_force_);
   ar.value(contacts_);
   ar.value(contact_virial_yy_);
-  ar.value(ddl_virial_yy_);
-  ar.value(ddl_stiffness_over_mass_);
+  // The double layer's held evaluation (none without one: empty records).
+  DoubleLayerField::Held none;
+  DoubleLayerField::Held& held = ddl_ ? ddl_->held() : none;
+  ar.value(held.virial_yy);
+  ar.value(held.stiffness_over_mass);
   if (version >= 4) {
     ar.value(servo_.stiffness);
     ar.value(servo_.last_sigma_yy_pa);
     ar.value(servo_.last_strain);
   }
   if (version >= 5) {  // the held double layer (multiple time steps)
-    ar.sequence(ddl_shares_, [&](std::vector<DoubleLayerShare>& shares) { ar.array(shares); });
-    ar.array(ddl_sources_);
-    ar.array(ddl_force_);
-    ar.array(ddl_torque_);
-    ar.value(ddl_virial_xx_);
-    ar.value(ddl_virial_xy_);
-    ar.value(ddl_interval_);
-    ar.value(ddl_evaluations_);
+    held.serialize_holds(ar);
   }
+  if (version >= 6) ar.value(fire_);
 }
 
 void World::save_checkpoint(const std::string& path) const {
@@ -1199,20 +690,19 @@ void World::load_checkpoint(const std::string& path) {
   char magic[16] = {};
   in.read(magic, sizeof magic);
   const std::string head(magic, 15);
-  const int version = head == std::string(kMagic, 15)     ? 5
+  const int version = head == std::string(kMagic, 15)     ? 6
+                      : head == std::string(kMagicV5, 15) ? 5
                       : head == std::string(kMagicV4, 15) ? 4
                       : head == std::string(kMagicV3, 15) ? 3
                                                           : 0;
   if (version == 0) {
-    throw InputError(fmt::format("{}: not a claydem checkpoint (version 3, 4 or 5)", path));
+    throw InputError(fmt::format("{}: not a claydem checkpoint (version 3 to 6)", path));
   }
   Reader reader{in};
   servo_ = StressServo{};
-  ddl_shares_.clear();  // versions 3 and 4: evaluated afresh at the next step
-  ddl_sources_.clear();
-  ddl_force_.clear();
-  ddl_torque_.clear();
-  ddl_virial_xx_ = ddl_virial_xy_ = 0.0;
+  if (ddl_) ddl_->clear_held();  // versions 3 and 4: evaluated afresh at the next step
+  fire_ = FireState{};           // versions 3 to 5: FIRE starts at rest
+  fire_.alpha = numerics_.fire.alpha_start;
   serialize_state(reader, version);
   candidates_build_ = -1;  // rebuilt from the loaded list's reference state
   std::uint64_t n = 0;

@@ -22,6 +22,7 @@
 #include "dem/cell.hpp"
 #include "dem/contact.hpp"
 #include "dem/double_layer.hpp"
+#include "dem/double_layer_field.hpp"
 #include "dem/neighbor.hpp"
 #include "dem/platelets.hpp"
 
@@ -55,6 +56,23 @@ class ContactPairLaw final : public PairLaw {
 
 enum class Damping { none, viscous, local };
 
+// How a step moves the platelets (docs/numerics.md, "Relaxation solver"). dynamics: velocity
+// Verlet at the (uniformly scaled) masses with the configured damping, a physical trajectory.
+// fire: FIRE 2.0 (Bitzek et al. 2006; Guenole et al. 2020) on per-platelet masses scaled to
+// each platelet's own stiffness, a minimiser that only seeks the equilibrium.
+enum class Solver { dynamics, fire };
+
+// FIRE 2.0's parameters (LAMMPS min_style fire's defaults, but dt_max: our dt0 is already half
+// the stability limit of the stiffest mode, not a small MD step).
+struct FireParams {
+  int delay = 20;            // steps of P > 0 before dt grows
+  double dt_grow = 1.1, dt_shrink = 0.5;
+  double alpha_start = 0.25, alpha_shrink = 0.99;
+  double dt_max_factor = 2.0;   // dt_max = this x dt0 (dt0: the contact law's stable step)
+  double dt_min_factor = 0.02;
+  double max_move_fraction = 0.1;  // largest move of a platelet's end in one step, over t
+};
+
 struct Numerics {
   double time_step_factor = 0.5;  // dt = factor x the stability limit of the stiffest mode (eq. D3)
   double mass_scale = 1.0;        // multiplies every mass and inertia (reported in every log)
@@ -76,6 +94,8 @@ struct Numerics {
   // 1: every step.
   int double_layer_max_interval = 1;
   double double_layer_hold_fraction = 0.25;  // n dt omega <= 0.25 with the default factor 0.5
+  Solver solver = Solver::dynamics;
+  FireParams fire;
 };
 
 struct StressTensor {
@@ -110,20 +130,23 @@ class World {
   // The longest hold of any platelet's double layer now (1 without multiple time steps), and
   // the platelet evaluations so far: steps x platelets / evaluations is the mean hold
   // (diagnostics and the benchmark).
-  int double_layer_interval() const { return ddl_interval_; }
-  long double_layer_evaluations() const { return ddl_evaluations_; }
-  const DoubleLayer* double_layer() const { return ddl_ ? &*ddl_ : nullptr; }
+  int double_layer_interval() const { return ddl_ ? ddl_->held().interval : 1; }
+  long double_layer_evaluations() const { return ddl_ ? ddl_->held().evaluations : 0; }
+  const DoubleLayer* double_layer() const { return ddl_ ? &ddl_->model() : nullptr; }
+  const DoubleLayerField* double_layer_field() const { return ddl_ ? &*ddl_ : nullptr; }
   // Directed (platelet, candidate) entries the double layer tests each step (diagnostics).
-  size_t double_layer_candidate_entries() const { return adjacency_.size(); }
+  size_t double_layer_candidate_entries() const { return ddl_ ? ddl_->candidate_entries() : 0; }
   // Listed pairs the pair laws (contact) test each step (diagnostics).
   size_t contact_candidate_pairs() const { return contact_candidates_.size(); }
   // sigma_yy carried by mechanical contacts and by the double layer (Pa, compression positive).
   double contact_sigma_yy_pa() const { return contact_virial_yy_ / cell_.area_m2(); }
-  double double_layer_sigma_yy_pa() const { return ddl_virial_yy_ / cell_.area_m2(); }
+  double double_layer_sigma_yy_pa() const {
+    return ddl_ ? ddl_->held().virial_yy / cell_.area_m2() : 0.0;
+  }
 
   void set_height_control(HeightControl mode) { control_ = mode; }
   StressServo& servo() { return servo_; }
-  void step();
+  void step();  // one step of the configured solver
   void run(long steps) {
     for (long k = 0; k < steps; ++k) step();
   }
@@ -159,6 +182,15 @@ class World {
   double void_ratio() const;  // (cell area - sum L t) / sum L t
   double coordination() const { return coordination_; }
   double max_overlap_m() const { return max_overlap_m_; }
+  // FIRE's state (checkpointed): its step over dt0, mixing factor, steps since the last reset,
+  // and the resets so far.
+  struct FireState {
+    double dt_factor = 1.0, alpha = 0.25;
+    long positive_steps = 0, resets = 0;
+  };
+  const FireState& fire_state() const { return fire_; }
+  // Restarts FIRE from rest at dt0 (a new stage; the state and forces are kept).
+  void reset_fire();
   // Mean unbalanced force per platelet over the mean contact normal force (0 without contacts).
   double unbalanced_force_ratio() const;
   long contact_count() const { return contacts_; }
@@ -174,16 +206,23 @@ class World {
   // The pair laws and the double layer: of every source when `evaluate_double_layer`, else of
   // the sources whose hold is over, the others' held.
   void compute_forces(bool evaluate_double_layer = true);
-  void update_double_layer(bool all);  // into ddl_force_, ddl_torque_ and the ddl sums
-  // factor x 2 / omega for a double-layer stiffness over mass (HUGE_VAL for none).
-  double double_layer_step_s(double stiffness_over_mass) const;
+  // Adds sign x the held double layer to the forces, torques and virial.
+  void add_double_layer_to_forces(double sign);
+  // The double layer's view of the current step, and its rule for holds.
+  DoubleLayerScene double_layer_scene() const { return {p_, cell_, axes_, thickness_m_}; }
+  DoubleLayerHoldRule double_layer_hold_rule() const;
   template <class Archive>
-  void serialize_state(Archive& ar, int version = 5);  // everything a checkpoint holds
+  void serialize_state(Archive& ar, int version = 6);  // everything a checkpoint holds
   void update_time_step();
-  void add_double_layer(long a, int panels, DoubleLayer::Quadrature quadrature,
-                        std::vector<Vec2>& force, std::vector<double>& torque, double& vxx,
-                        double& vyy, double& vxy, double& k_over_m, double* energy = nullptr) const;
   void kick_one(long i, double half_dt);
+  void step_dynamics();
+  void step_fire();
+  // x += dt v, theta += dt omega, the cell's affine stretch and the wrap; then the neighbour
+  // list's rebuild if due.
+  void drift(double dt, double stretch, bool kick_first);
+  // The masses FIRE moves the platelets with: each platelet as heavy as keeps its own stiffness
+  // (contact, as the lightest platelet's, plus its double layer) stable at dt0.
+  void relaxation_masses(std::vector<double>& mass, std::vector<double>& inertia) const;
   std::array<double, 3> kinetic_part(long lo, long hi) const;  // sum m v v over [lo, hi)
   void observe();
   void finish_stress(const std::vector<std::array<double, 3>>& kinetic);
@@ -199,35 +238,13 @@ class World {
   HeightControl control_ = HeightControl::fixed;
   StressServo servo_;
   ContactLaw contact_;
-  std::optional<DoubleLayer> ddl_;
+  std::optional<DoubleLayerField> ddl_;
   double dt_contact_ = 0.0, min_mass_ = 0.0, min_inertia_ = 0.0, max_length_ = 0.0;
-  double contact_virial_yy_ = 0.0, ddl_virial_yy_ = 0.0, ddl_stiffness_over_mass_ = 0.0;
-  // The double layer per source platelet a (the samples on a's faces) as last evaluated, held
-  // for its interval (multiple time steps): its shares of force and torque on a and on the
-  // platelets its rays hit, its virial and its stiffness. Plain records (checkpointed).
-  struct DoubleLayerShare {
-    Vec2 force;
-    double torque;
-    std::uint64_t target;
-  };
-  struct DoubleLayerSource {
-    double vxx = 0.0, vyy = 0.0, vxy = 0.0, stiffness_over_mass = 0.0;
-    int interval = 1, age = 0;  // age: steps since the evaluation
-  };
-  std::vector<std::vector<DoubleLayerShare>> ddl_shares_;
-  std::vector<DoubleLayerSource> ddl_sources_;
-  std::vector<std::uint32_t> ddl_due_;
-  std::vector<Vec2> ddl_force_;  // the shares summed per platelet
-  std::vector<double> ddl_torque_;
-  double ddl_virial_xx_ = 0.0, ddl_virial_xy_ = 0.0;
-  int ddl_interval_ = 1;      // the longest hold of any source now
-  long ddl_evaluations_ = 0;  // source evaluations so far
-  std::vector<std::uint32_t> adjacency_offset_, adjacency_;  // neighbours of each platelet
+  double contact_virial_yy_ = 0.0;
   std::vector<std::uint32_t> contact_candidates_;  // indices into the neighbour list's pairs
   long candidates_build_ = -1;
   double pair_law_range_m() const;  // the largest range of the pair laws (contact and added)
   void build_candidates();
-  void build_adjacency();
   std::mt19937_64 rng_;
   double dt_ = 0.0;
   long step_ = 0;
@@ -236,12 +253,12 @@ class World {
   double virial_xx_ = 0, virial_yy_ = 0, virial_xy_ = 0;
   double coordination_ = 0.0, max_overlap_m_ = 0.0, sum_normal_force_ = 0.0;
   long contacts_ = 0;
+  FireState fire_;
+  std::vector<double> fire_mass_, fire_inertia_;  // scratch of step_fire
   std::vector<Vec2> axes_;  // unit axis of each platelet at the current step
   // Per-thread force buffers, reduced in thread order (deterministic for a fixed count).
   std::vector<std::vector<Vec2>> thread_force_;
   std::vector<std::vector<double>> thread_torque_;
-  std::vector<std::vector<Vec2>> thread_ddl_force_;
-  std::vector<std::vector<double>> thread_ddl_torque_;
 };
 
 }  // namespace claydem::dem

@@ -31,6 +31,14 @@ check "--quadrature with the double layer off exits 2" test $? -eq 2
 check "--quadrature with the double layer off says why" grep -q -- "--quadrature applies with --double-layer on only" <<< "$err"
 "$exe" bench ddl --double-layer off --max-interval 8 --steps 1 >/dev/null 2>&1
 check "--max-interval with the double layer off exits 2" test $? -eq 2
+# bench stage: its flags (a converged stage takes minutes; bench/RESULTS.md has its runs).
+"$exe" bench stage --solver maybe >/dev/null 2>&1
+check "stage bad solver exits 2" test $? -eq 2
+err=$("$exe" bench stage --platelets 64 2>&1 >/dev/null)
+check "stage too few platelets exits 2" test $? -eq 2
+check "stage too few platelets names the key and the least count" grep -q "sample.platelets: 64 platelets are too few.*Use at least" <<< "$err"
+"$exe" bench stage --stage-kpa 0 >/dev/null 2>&1
+check "stage zero stress exits 2" test $? -eq 2
 "$exe" bench nosuchscene >/dev/null 2>&1
 check "unknown scene exits 2" test $? -eq 2
 summary

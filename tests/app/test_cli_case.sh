@@ -56,6 +56,7 @@ max_kinetic_energy_ratio = 1e-9
 min_steps_per_stage = 500
 check_every = 250
 max_steps_per_stage = 40000
+solver = "dynamics"
 [output]
 pictures = "none"
 plots = false

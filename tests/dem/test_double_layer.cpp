@@ -33,7 +33,8 @@ struct StackCase {
 // rows of three platelets of length L = 2 um end to end (1.1 t gaps: the uncovered share of a
 // row, 0.06 %, is the geometric error of the check), alternate rows offset by L/2,
 // rows 2 d0 + t apart.
-World parallel_stack(int rows, double d0, std::shared_ptr<const pb::PressureLaw> law) {
+World parallel_stack(int rows, double d0, std::shared_ptr<const pb::PressureLaw> law,
+                     Solver solver = Solver::dynamics) {
   PeriodicCell cell;
   Platelets p = dem::parallel_stack(rows, 3, kL, kT, d0, 1.1 * kT, cell);
   ContactLaw contact;
@@ -46,6 +47,7 @@ World parallel_stack(int rows, double d0, std::shared_ptr<const pb::PressureLaw>
   Numerics num;
   num.damping = Damping::local;
   num.damping_coefficient = 0.7;
+  num.solver = solver;
   World w(p, cell, kT, kRho, contact, num);
   DoubleLayer ddl;
   ddl.law = std::move(law);
@@ -81,17 +83,28 @@ StageControl stack_control() {
 
 class ParallelStack : public ::testing::TestWithParam<StackCase> {};
 
-TEST_P(ParallelStack, ReproducesGouyChapmanVoidRatio) {
-  pb::Fluid fluid;
-  fluid.eps_r = GetParam().eps_r;
-  fluid.ions = pb::parse_electrolyte(GetParam().electrolyte, 0.0);
-  const pb::Surface surface = pb::Surface::from_cec(1.0, 800.0);
-  auto table =
-      std::make_shared<pb::TabulatedPressureLaw>(pb::TabulatedPressureLaw::exact(fluid, surface));
-  auto theory_d = [&](double sigma) {
+namespace {
+// The exact PB law of montmorillonite (1 meq/g over 800 m^2/g) in a fluid, and the theory's
+// half-gap at a stress: Pi(d) = sigma.
+struct StackTheory {
+  std::shared_ptr<const pb::TabulatedPressureLaw> table;
+  double operator()(double sigma) const {
     return pb::half_gap_for_pressure(*table, sigma, table->min_half_gap_m(),
                                      table->max_half_gap_m());
-  };
+  }
+};
+StackTheory stack_theory(const char* electrolyte, double eps_r) {
+  pb::Fluid fluid;
+  fluid.eps_r = eps_r;
+  fluid.ions = pb::parse_electrolyte(electrolyte, 0.0);
+  const pb::Surface surface = pb::Surface::from_cec(1.0, 800.0);
+  return {std::make_shared<pb::TabulatedPressureLaw>(pb::TabulatedPressureLaw::exact(fluid, surface))};
+}
+}  // namespace
+
+TEST_P(ParallelStack, ReproducesGouyChapmanVoidRatio) {
+  const StackTheory theory_d = stack_theory(GetParam().electrolyte, GetParam().eps_r);
+  const auto& table = theory_d.table;
   std::vector<double> stages;
   for (double sigma = 1e4; sigma < 1.1e7; sigma *= 2) stages.push_back(sigma);
   const int rows = stack_rows(stages, theory_d);
@@ -125,6 +138,29 @@ TEST_P(ParallelStack, ReproducesGouyChapmanVoidRatio) {
   }
   EXPECT_EQ(cutoff_measured, static_cast<int>(stages.size()));
   RecordProperty("worst_relative_void_ratio_error", std::to_string(worst));
+}
+
+// The same oracle with the relaxation solver (FIRE on per-platelet masses) and the balance
+// criterion: the equilibria it finds are those of the physics, to the same 0.5 %, and every
+// stage is certified balanced (forces, torques, no drift).
+TEST(ParallelStackFire, ReproducesGouyChapmanVoidRatio) {
+  const StackTheory theory_d = stack_theory("NaCl:1e-3", 78.54);
+  const std::vector<double> stages{1e4, 1e5, 1e6, 1e7};
+  World w = parallel_stack(stack_rows(stages, theory_d), theory_d(stages.front()),
+                           theory_d.table, Solver::fire);
+  StageControl control = stack_control();
+  control.criterion = StageControl::Criterion::balance;
+  control.max_unbalanced_force_ratio = 1e-3;
+  control.drift_window = 500;
+  for (size_t k = 0; k < stages.size(); ++k) {
+    const double sigma = stages[k];
+    const StageRecord r = run_stage(w, static_cast<int>(k), sigma, control);
+    EXPECT_TRUE(r.converged) << sigma << " Pa after " << r.steps;
+    EXPECT_LT(r.unbalanced_force_ratio, 1e-3);
+    EXPECT_LT(r.max_force_ratio, 1e-2);
+    EXPECT_LT(r.void_ratio_drift, control.max_void_ratio_drift);
+    EXPECT_NEAR(r.void_ratio / (2 * theory_d(sigma) / kT), 1.0, 0.005) << "at " << sigma << " Pa";
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Fluids, ParallelStack,

@@ -253,7 +253,9 @@ TEST(World, ServoCompressesParallelStackToTarget) {
 
 // 2N steps equal N steps, checkpoint, restart in a fresh world, N steps: bit for bit.
 TEST(World, RestartIsBitIdentical) {
-  for (int threads : {1, 2}) {
+  for (int run = 0; run < 4; ++run) {
+    const int threads = 1 + run % 2;
+    const Solver solver = run < 2 ? Solver::dynamics : Solver::fire;
     std::mt19937_64 rng(5);
     PeriodicCell cell{120e-9, 120e-9};
     LengthDistribution lengths;
@@ -269,6 +271,7 @@ TEST(World, RestartIsBitIdentical) {
     num.threads = threads;
     num.damping = Damping::local;
     num.damping_coefficient = 0.1;
+    num.solver = solver;
     auto make = [&] {
       World w(p, cell, kT, kRho, law, num);
       w.set_height_control(HeightControl::stress_servo);
@@ -298,7 +301,8 @@ TEST(World, RestartIsBitIdentical) {
       return s;
     };
     EXPECT_TRUE(bytes_of(straight) == bytes_of(resumed));
-    EXPECT_GT(straight.neighbors().builds, 2);
+    // (FIRE moves the platelets less far in the same steps: one rebuild.)
+    EXPECT_GT(straight.neighbors().builds, solver == Solver::fire ? 0 : 2);
     EXPECT_EQ(resumed.step_count(), straight.step_count());
     const auto& a = straight.platelets();
     const auto& b = resumed.platelets();
@@ -310,7 +314,40 @@ TEST(World, RestartIsBitIdentical) {
     EXPECT_EQ(std::memcmp(a.angle_rad.data(), b.angle_rad.data(), a.size() * sizeof(double)), 0);
     EXPECT_EQ(straight.cell().height_m, resumed.cell().height_m);
     EXPECT_EQ(straight.stress().yy, resumed.stress().yy);
+    if (solver == Solver::fire) {  // FIRE's own state travels too
+      EXPECT_EQ(straight.fire_state().dt_factor, resumed.fire_state().dt_factor);
+      EXPECT_EQ(straight.fire_state().resets, resumed.fire_state().resets);
+      EXPECT_GT(straight.fire_state().resets, 0);
+    }
   }
+}
+
+// A near-parallel pair carried by two points stays so up to twice parallel_sine, and a pair
+// that comes into contact between the two is carried by one: the choice cannot flip at every
+// step for a pair resting at the threshold (it did, and FIRE never settled).
+TEST(Contact, TwoPointChoiceHasHysteresis) {
+  ContactLaw law = frictionless();
+  const double sine = 1.5 * law.parallel_sine, angle = std::asin(sine);
+  PairState s;
+  s.a = {Vec2(0.0, 0.0), axis_of(0.0), 0.5 * kL};
+  s.b = {Vec2(0.0, 0.7 * kT), axis_of(angle), 0.5 * kL};
+  s.mass_a = s.mass_b = 1.0;
+  auto points = [&](ContactHistory& h) {
+    PairForce f;
+    contact_force(law, kT, 1e-12, s, h, f);
+    return f.contact_points;
+  };
+  ContactHistory fresh;
+  EXPECT_EQ(points(fresh), 1);
+  EXPECT_EQ(fresh.two_points, 0);
+  ContactHistory carried;
+  carried.two_points = 1;
+  EXPECT_EQ(points(carried), 2);
+  EXPECT_EQ(carried.two_points, 1);
+  // Beyond twice the threshold it lets go.
+  s.b.axis = axis_of(std::asin(2.5 * law.parallel_sine));
+  EXPECT_EQ(points(carried), 1);
+  EXPECT_EQ(carried.two_points, 0);
 }
 
 TEST(World, DivergenceStopsWithADiagnostic) {
