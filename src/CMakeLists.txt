@@ -8,11 +8,13 @@ add_library(claydem_pb
   pb/semi_empirical.cpp
   pb/pressure_law.cpp
   pb/fit_check.cpp
+  pb/delaunay.cpp
+  pb/finite_pair.cpp
 )
 target_include_directories(claydem_pb PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(claydem_pb
   PUBLIC fmt::fmt OpenMP::OpenMP_CXX
-  PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+  PRIVATE Eigen3::Eigen SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunnonlinsolfixedpoint_shared GSL::gsl PkgConfig::MUPARSER)
 
 # src/io: CSV reading and atomic result files.
@@ -34,6 +36,7 @@ add_library(claydem_dem
   dem/oedometer.cpp
   dem/double_layer.cpp
   dem/double_layer_field.cpp
+  dem/double_layer_pair.cpp
 )
 target_include_directories(claydem_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(claydem_dem PUBLIC Eigen3::Eigen fmt::fmt OpenMP::OpenMP_CXX claydem_io claydem_pb

@@ -8,6 +8,7 @@ add_executable(test_pb
   pb/test_plate_pair.cpp
   pb/test_pressure_law.cpp
   pb/test_semi_empirical.cpp
+  pb/test_finite_pair.cpp
 )
 target_link_libraries(test_pb PRIVATE claydem_pb GSL::gsl GTest::gtest_main)
 gtest_discover_tests(test_pb PROPERTIES LABELS pb DISCOVERY_TIMEOUT 60)

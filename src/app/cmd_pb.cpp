@@ -3,6 +3,8 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -19,6 +21,8 @@
 #include "io/csv.hpp"
 #include "pb/constants.hpp"
 #include "pb/error.hpp"
+#include "dem/double_layer_pair.hpp"
+#include "pb/finite_pair.hpp"
 #include "pb/fit_check.hpp"
 #include "pb/plate_pair.hpp"
 #include "pb/pressure_law.hpp"
@@ -159,11 +163,74 @@ void for_rows(size_t n, Body body) {
     if (e) std::rethrow_exception(e);
 }
 
+// The fluid and surface columns a batch row shares with `pb pair --input` (docs/pb.md).
+struct FluidColumns {
+  int electrolyte, conc, eps, temperature, bc, value;
+  explicit FluidColumns(const io::CsvTable& t)
+      : electrolyte(t.column("electrolyte")),
+        conc(t.column("conc_molL")),
+        eps(t.column("epsr")),
+        temperature(t.column("T_K")),
+        bc(t.column("bc")),
+        value(t.column("bc_value")) {}
+};
+
+std::pair<pb::Fluid, pb::Surface> read_fluid_row(const io::CsvTable& table,
+                                                 const io::CsvTable::Row& row,
+                                                 const FluidColumns& c) {
+  pb::Fluid fluid;
+  pb::Surface surface;
+  const auto& conc_text = table.text(row, c.conc);
+  const std::string& el = table.text(row, c.electrolyte);
+  const bool single = el.find(':') == std::string::npos;
+  double conc = 0.0;
+  if (single) {
+    if (conc_text.empty())
+      table.fail(row, c.conc, fmt::format("salt '{}' needs a concentration (mol/L)", el));
+    conc = table.number(row, c.conc);
+    if (!(conc > 0.0))
+      table.fail(row, c.conc, fmt::format("'{}' is not a positive concentration (mol/L)", conc_text));
+  } else if (!conc_text.empty()) {
+    table.fail(row, c.conc, "must be empty when 'electrolyte' gives concentrations");
+  }
+  try {
+    fluid.ions = pb::parse_electrolyte(el, conc);
+  } catch (const InputError& e) {
+    table.fail(row, c.electrolyte, e.what());
+  }
+  fluid.eps_r = table.number(row, c.eps);
+  fluid.temperature_k = table.number(row, c.temperature);
+  try {
+    pb::validate(fluid);
+  } catch (const InputError& e) {
+    const std::string m = e.what();
+    const int col = m.find("permittivity") != std::string::npos  ? c.eps
+                    : m.find("temperature") != std::string::npos ? c.temperature
+                                                                 : c.electrolyte;
+    table.fail(row, col, m);
+  }
+  const std::string& bc = table.text(row, c.bc);
+  const double value = table.number(row, c.value);
+  if (bc == "charge") {
+    surface = pb::Surface::charge(value);
+  } else if (bc == "potential") {
+    surface = pb::Surface::potential(value);
+  } else {
+    table.fail(row, c.bc,
+               fmt::format("'{}' is not allowed; use 'charge' (C/m^2) or 'potential' (V)", bc));
+  }
+  try {
+    pb::validate(surface);
+  } catch (const InputError& e) {
+    table.fail(row, c.value, e.what());
+  }
+  return {fluid, surface};
+}
+
 void run_batch(const std::string& input, const std::string& output) {
   const auto table = io::read_csv(input);
-  const int c_el = table.column("electrolyte"), c_conc = table.column("conc_molL"),
-            c_eps = table.column("epsr"), c_t = table.column("T_K"), c_bc = table.column("bc"),
-            c_val = table.column("bc_value"), c_h = table.column("half_spacing_nm");
+  const FluidColumns columns(table);
+  const int c_h = table.column("half_spacing_nm");
   struct Point {
     pb::Fluid fluid;
     pb::Surface surface;
@@ -173,51 +240,7 @@ void run_batch(const std::string& input, const std::string& output) {
   std::vector<Point> points;
   for (const auto& row : table.rows) {
     Point p;
-    const auto& conc_text = table.text(row, c_conc);
-    const std::string& el = table.text(row, c_el);
-    const bool single = el.find(':') == std::string::npos;
-    double conc = 0.0;
-    if (single) {
-      if (conc_text.empty())
-        table.fail(row, c_conc, fmt::format("salt '{}' needs a concentration (mol/L)", el));
-      conc = table.number(row, c_conc);
-      if (!(conc > 0.0))
-        table.fail(row, c_conc,
-                   fmt::format("'{}' is not a positive concentration (mol/L)", conc_text));
-    } else if (!conc_text.empty()) {
-      table.fail(row, c_conc, "must be empty when 'electrolyte' gives concentrations");
-    }
-    try {
-      p.fluid.ions = pb::parse_electrolyte(el, conc);
-    } catch (const InputError& e) {
-      table.fail(row, c_el, e.what());
-    }
-    p.fluid.eps_r = table.number(row, c_eps);
-    p.fluid.temperature_k = table.number(row, c_t);
-    try {
-      pb::validate(p.fluid);
-    } catch (const InputError& e) {
-      const std::string m = e.what();
-      const int col = m.find("permittivity") != std::string::npos  ? c_eps
-                      : m.find("temperature") != std::string::npos ? c_t
-                                                                   : c_el;
-      table.fail(row, col, m);
-    }
-    const std::string& bc = table.text(row, c_bc);
-    const double value = table.number(row, c_val);
-    if (bc == "charge") {
-      p.surface = pb::Surface::charge(value);
-    } else if (bc == "potential") {
-      p.surface = pb::Surface::potential(value);
-    } else {
-      table.fail(row, c_bc,
-                 fmt::format("'{}' is not allowed; use 'charge' (C/m^2) or 'potential' (V)", bc));
-    }
-    try {
-      pb::validate(p.surface);
-    } catch (const InputError& e) {
-      table.fail(row, c_val, e.what());
-    }
+    std::tie(p.fluid, p.surface) = read_fluid_row(table, row, columns);
     p.half_gap_m = table.number(row, c_h) * 1e-9;
     try {
       pb::check_half_gap(p.fluid, p.half_gap_m);
@@ -398,6 +421,180 @@ void run_profile(const FluidArgs& args, double half_gap_nm, int points, const st
              half_gap_nm, output);
 }
 
+struct PairPoint {
+  pb::Fluid fluid;
+  pb::Surface surface;
+  pb::PairGeometry geometry;
+  pb::PairSolution result;
+  dem::DoubleLayerPairForces dem;
+};
+
+void solve_pair_point(PairPoint& p, const pb::PairSolveOptions& options) {
+  const pb::FinitePairProblem problem(p.fluid, p.surface, p.geometry);
+  p.result = pb::solve_pair(problem, options);
+  p.dem = dem::double_layer_pair(p.fluid, p.surface, p.geometry);
+}
+
+const char* kPairColumns =
+    "normal_force_N_per_m,lateral_force_N_per_m,torque_N,error_estimate,"
+    "dem_normal_force_N_per_m,dem_lateral_force_N_per_m,dem_torque_N,converged,levels,nodes";
+
+std::string pair_values(const PairPoint& p) {
+  const auto& r = p.result;
+  return fmt::format("{},{},{},{},{},{},{},{},{},{}", r.on_b.fy_n_per_m, r.on_b.fx_n_per_m,
+                     r.on_b.torque_n, r.error_estimate, p.dem.fy_n_per_m, p.dem.fx_n_per_m,
+                     p.dem.torque_n, r.converged ? "true" : "false", r.levels, r.nodes);
+}
+
+void print_pair(const std::string& format, const PairPoint& p, double seconds) {
+  const auto& r = p.result;
+  if (format == "csv") {
+    fmt::print("{}\n{}\n", kPairColumns, pair_values(p));
+    return;
+  }
+  if (format == "json") {
+    fmt::print(
+        "{{\"normal_force_N_per_m\": {}, \"lateral_force_N_per_m\": {}, \"torque_N\": {}, "
+        "\"error_estimate\": {}, \"mesh_error\": {}, \"contour_error\": {}, \"converged\": {}, "
+        "\"dem_normal_force_N_per_m\": {}, \"dem_lateral_force_N_per_m\": {}, "
+        "\"dem_torque_N\": {}, \"on_a\": {{\"normal_force_N_per_m\": {}, "
+        "\"lateral_force_N_per_m\": {}, \"torque_N\": {}}}, \"levels\": {}, \"nodes\": {}, "
+        "\"newton_iterations\": {}, \"seconds\": {}}}\n",
+        r.on_b.fy_n_per_m, r.on_b.fx_n_per_m, r.on_b.torque_n, r.error_estimate, r.mesh_error,
+        r.contour_error, r.converged, p.dem.fy_n_per_m, p.dem.fx_n_per_m, p.dem.torque_n,
+        r.on_a.fy_n_per_m, r.on_a.fx_n_per_m, r.on_a.torque_n, r.levels, r.nodes,
+        r.newton_iterations, seconds);
+    return;
+  }
+  const auto& g = p.geometry;
+  const double debye = p.fluid.debye_length_m();
+  fmt::print("fluid               {}\n", describe_fluid(p.fluid));
+  fmt::print("surface             {}\n", p.surface.describe());
+  fmt::print("Debye length        {:.6g} nm\n", debye * 1e9);
+  fmt::print(
+      "platelets           length {:.6g} nm ({:.4g} Debye lengths), thickness {:.6g} nm; B at "
+      "({:.6g}, {:.6g}) nm, turned {:.6g} deg\n",
+      g.length_m * 1e9, g.length_m / debye, g.thickness_m * 1e9, g.offset_m * 1e9,
+      g.center_distance_m * 1e9, g.angle_rad * 180.0 / constants::pi);
+  auto ratio = [](double dem, double pb) {
+    return pb != 0.0 ? fmt::format("{:>10.4f}", dem / pb) : fmt::format("{:>10}", "-");
+  };
+  fmt::print("on platelet B       {:>16} {:>16} {:>10}\n", "2D PB", "DEM model", "DEM/PB");
+  fmt::print("normal force (y)    {:>16.6e} {:>16.6e} {}  N/m\n", r.on_b.fy_n_per_m,
+             p.dem.fy_n_per_m, ratio(p.dem.fy_n_per_m, r.on_b.fy_n_per_m));
+  fmt::print("lateral force (x)   {:>16.6e} {:>16.6e} {}  N/m\n", r.on_b.fx_n_per_m,
+             p.dem.fx_n_per_m, ratio(p.dem.fx_n_per_m, r.on_b.fx_n_per_m));
+  fmt::print("torque              {:>16.6e} {:>16.6e} {}  N (anticlockwise, about B's centre)\n",
+             r.on_b.torque_n, p.dem.torque_n, ratio(p.dem.torque_n, r.on_b.torque_n));
+  fmt::print("on platelet A       fx {:.6e}  fy {:.6e} N/m, torque {:.6e} N (2D PB)\n",
+             r.on_a.fx_n_per_m, r.on_a.fy_n_per_m, r.on_a.torque_n);
+  fmt::print("error estimate      {:.3g} % (mesh {:.3g} %, contours {:.3g} %){}\n",
+             100 * r.error_estimate, 100 * r.mesh_error, 100 * r.contour_error,
+             r.converged ? "" : "  NOT within the tolerance: raise --max-levels");
+  fmt::print("solve               {} levels, finest {} nodes, {} Newton iterations, {:.3g} s\n",
+             r.levels, r.nodes, r.newton_iterations, seconds);
+}
+
+void run_pair_batch(const std::string& input, const std::string& output,
+                    const pb::PairSolveOptions& options) {
+  const auto table = io::read_csv(input);
+  const FluidColumns columns(table);
+  const int c_len = table.column("length_nm"), c_t = table.column("thickness_nm"),
+            c_off = table.column("offset_nm"), c_cd = table.column("center_distance_nm"),
+            c_ang = table.column("angle_deg");
+  std::vector<PairPoint> points;
+  for (const auto& row : table.rows) {
+    PairPoint p;
+    std::tie(p.fluid, p.surface) = read_fluid_row(table, row, columns);
+    p.geometry.length_m = table.number(row, c_len) * 1e-9;
+    p.geometry.thickness_m = table.number(row, c_t) * 1e-9;
+    p.geometry.offset_m = table.number(row, c_off) * 1e-9;
+    p.geometry.center_distance_m = table.number(row, c_cd) * 1e-9;
+    p.geometry.angle_rad = table.number(row, c_ang) * constants::pi / 180.0;
+    try {
+      const pb::FinitePairProblem check(p.fluid, p.surface, p.geometry);
+    } catch (const InputError& e) {
+      table.fail(row, c_cd, e.what());
+    }
+    points.push_back(std::move(p));
+  }
+  for_rows(points.size(), [&](size_t i) {
+    try {
+      solve_pair_point(points[i], options);
+    } catch (const SolverError& e) {
+      throw SolverError(fmt::format("{}:{}: {}", input, table.rows[i].line, e.what()));
+    }
+  });
+  io::AtomicFile out(output);
+  auto& os = out.stream();
+  for (const auto& h : table.header) os << io::csv_field(h) << ',';
+  os << kPairColumns << '\n';
+  for (size_t i = 0; i < points.size(); ++i) {
+    for (const auto& f : table.rows[i].fields) os << io::csv_field(f) << ',';
+    os << pair_values(points[i]) << '\n';
+  }
+  out.commit();
+  fmt::print("claydem pb pair: {} pair{} from {} written to {}\n", points.size(),
+             points.size() == 1 ? "" : "s", input, output);
+}
+
+void add_pair_command(CLI::App* pb) {
+  auto* pair = pb->add_subcommand(
+      "pair", "2D Poisson-Boltzmann: force and torque between two finite platelets");
+  auto args = std::make_shared<FluidArgs>();
+  args->add_to(pair);
+  auto geometry = std::make_shared<std::array<double, 5>>(std::array<double, 5>{0, 1.0, 0, 0, 0});
+  auto* len = pair->add_option("--length-nm", (*geometry)[0], "platelet length, nm");
+  pair->add_option("--thickness-nm", (*geometry)[1], "platelet thickness, nm")->capture_default_str();
+  pair->add_option("--offset-nm", (*geometry)[2], "x of B's centre (A is at the origin, along x), nm")
+      ->capture_default_str();
+  auto* cd = pair->add_option("--center-distance-nm", (*geometry)[3], "y of B's centre, nm");
+  pair->add_option("--angle-deg", (*geometry)[4], "B turned anticlockwise about its centre, degrees")
+      ->capture_default_str();
+  auto options = std::make_shared<pb::PairSolveOptions>();
+  pair->add_option("--tolerance", options->tolerance,
+                   "relative error estimate to reach (mesh refinement and contours), 1e-4..0.5")
+      ->check(CLI::Range(1e-4, 0.5))
+      ->capture_default_str();
+  pair->add_option("--max-levels", options->max_levels,
+                   "meshes to try, each sqrt(2) finer than the last, 2..10")
+      ->check(CLI::Range(2, 10))
+      ->capture_default_str();
+  auto format = std::make_shared<std::string>("text");
+  auto* fmt_opt = pair->add_option("--format", *format, "output format for one pair")
+                      ->check(CLI::IsMember({"text", "json", "csv"}))
+                      ->capture_default_str();
+  auto input = std::make_shared<std::string>(), output = std::make_shared<std::string>();
+  auto* in = pair->add_option("--input", *input, "CSV of pairs (docs/pb.md, \"Finite platelets\")");
+  auto* out = pair->add_option("--output", *output, "CSV to write the results of --input to");
+  len->excludes(in);
+  cd->excludes(in);
+  pair->callback([=] {
+    if (!input->empty()) {
+      if (fmt_opt->count()) throw InputError("--format applies to one pair; --input writes CSV to --output");
+      if (const std::string flag = args->given(); !flag.empty())
+        throw InputError(fmt::format("{}: with --input the fluid and the surface come from the file's columns; leave the flag out", flag));
+      for (const char* f : {"--thickness-nm", "--offset-nm", "--angle-deg"})
+        if (pair->get_option(f)->count())
+          throw InputError(fmt::format("{}: with --input the geometry comes from the file's columns; leave the flag out", f));
+      if (output->empty()) throw InputError("--input needs --output FILE");
+      run_pair_batch(*input, *output, *options);
+      return;
+    }
+    if (out->count()) throw InputError("--output writes the results of --input FILE.csv; for one pair use --format csv");
+    if (!len->count() || !cd->count())
+      throw InputError("give --length-nm and --center-distance-nm for one pair, or --input FILE.csv");
+    PairPoint p;
+    p.fluid = args->fluid();
+    p.surface = args->surface();
+    const auto& g = *geometry;
+    p.geometry = {g[0] * 1e-9, g[1] * 1e-9, g[2] * 1e-9, g[3] * 1e-9, g[4] * constants::pi / 180.0};
+    const auto start = std::chrono::steady_clock::now();
+    solve_pair_point(p, *options);
+    print_pair(*format, p, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  });
+}
+
 }  // namespace
 
 void add_pb_command(CLI::App& app) {
@@ -489,6 +686,8 @@ void add_pb_command(CLI::App& app) {
       ->capture_default_str();
   profile->add_option("--output", *p_out, "CSV file (standard output when absent)");
   profile->callback([=] { run_profile(*pargs, *p_h, *p_points, *p_out); });
+
+  add_pair_command(pb);
 
   auto* fit = pb->add_subcommand("check-fit", "check a u-Kd law against the exact z:z solution");
   auto f_fit = std::make_shared<std::string>();

@@ -121,4 +121,37 @@ check "check-fit grid too large" expect_rc 2 "$exe" pb check-fit --fit "u = 8*ex
 check "check-fit grid too large names the flags" grep -q -- "--nz 100000 and --nkd 100000: each must be 1..1000" err.txt
 check "check-fit bad formula" expect_rc 2 "$exe" pb check-fit --fit "u = kd +" --plot ""
 
+# The 2D pair solve: one pair in three formats; the 2D force on B is repulsive (+y), within
+# 10 % of the parallel-plate P(h) L of the 1D module for a 200 nm pair (the end spill-over
+# adds, a 2 nm half-gap is 0.2 Debye lengths), and A feels the opposite force.
+check "pair json" expect_rc 0 "$exe" pb pair --length-nm 200 --center-distance-nm 5 --format json --tolerance 0.05
+check "pair json values" python3 -c "
+import json; d=json.load(open('out.txt'))
+assert abs(d['on_a']['normal_force_N_per_m'] + d['normal_force_N_per_m']) < 1e-3 * d['normal_force_N_per_m'], d
+assert 0 < d['error_estimate'] <= 0.05 and d['converged'], d
+open('f.txt','w').write(repr(d['normal_force_N_per_m']))"
+check "pair 1D pressure" expect_rc 0 "$exe" pb --half-spacing-nm 2 --format json
+check "pair force near P L" python3 -c "
+import json; p=json.load(open('out.txt'))['pressure_Pa']; f=float(open('f.txt').read())
+assert 1.0 < f / (p * 200e-9) < 1.1, (f, p)"
+check "pair text" expect_rc 0 "$exe" pb pair --length-nm 20 --center-distance-nm 6 --angle-deg 20 --tolerance 0.05
+check "pair text rows" grep -q "^lateral force (x)" out.txt
+check "pair csv" expect_rc 0 "$exe" pb pair --length-nm 20 --center-distance-nm 6 --format csv --tolerance 0.05
+check "pair csv header" grep -q "^normal_force_N_per_m,lateral_force_N_per_m,torque_N,error_estimate,dem_normal_force_N_per_m,dem_lateral_force_N_per_m,dem_torque_N,converged,levels,nodes$" out.txt
+check "pair overlap" expect_rc 2 "$exe" pb pair --length-nm 20 --center-distance-nm 0.5
+check "pair overlap message" grep -q "the platelets overlap" err.txt
+check "pair needs geometry" expect_rc 2 "$exe" pb pair --length-nm 20
+check "pair output without input" expect_rc 2 "$exe" pb pair --length-nm 20 --center-distance-nm 5 --output x.csv
+check "pair bad tolerance" expect_rc 2 "$exe" pb pair --length-nm 20 --center-distance-nm 5 --tolerance 0
+printf 'electrolyte,conc_molL,epsr,T_K,bc,bc_value,length_nm,thickness_nm,offset_nm,center_distance_nm,angle_deg\nNaCl,1e-3,78.54,298.15,charge,-0.1,20,1,0,5,0\nNaCl,1e-1,78.54,298.15,potential,-0.05,10,1,5,3,10\n' > pairs.csv
+check "pair batch" expect_rc 0 "$exe" pb pair --input pairs.csv --output pairs_out.csv --tolerance 0.05
+check "pair batch rows" python3 -c "
+import csv; r=list(csv.DictReader(open('pairs_out.csv'))); assert len(r) == 2
+assert all(float(x['normal_force_N_per_m']) > 0 and float(x['dem_normal_force_N_per_m']) > 0 for x in r), r"
+printf 'electrolyte,conc_molL,epsr,T_K,bc,bc_value,length_nm,thickness_nm,offset_nm,center_distance_nm,angle_deg\nNaCl,1e-3,78.54,298.15,charge,-0.1,20,1,0,0.8,0\n' > bad_pairs.csv
+check "pair batch overlap" expect_rc 2 "$exe" pb pair --input bad_pairs.csv --output bad_out.csv
+check "pair batch names the line" grep -q "bad_pairs.csv:2" err.txt
+check "pair batch writes nothing" test ! -e bad_out.csv
+check "pair batch refuses a geometry flag" expect_rc 2 "$exe" pb pair --input pairs.csv --output o.csv --angle-deg 3
+
 summary

@@ -14,9 +14,11 @@
 #include <memory>
 #include <vector>
 
+#include "dem/double_layer_pair.hpp"
 #include "dem/generation.hpp"
 #include "dem/neighbor.hpp"
 #include "dem/oedometer.hpp"
+#include "pb/plate_pair.hpp"
 #include "pb/pressure_law.hpp"
 
 using namespace claydem;
@@ -989,4 +991,24 @@ TEST(DoubleLayerDirect, ADirectLawIsCalledAtEverySample) {
     std::printf("worst %.3g of the largest\n", worst / largest);
     EXPECT_LT(worst, 1e-9 * largest) << static_cast<int>(rule);
   }
+}
+
+// The DEM's model for one pair in the geometry of `claydem pb pair` (dem/double_layer_pair.hpp):
+// a long stacked pair carries the parallel-plate pressure of the PB module over the facing
+// length less the end tapers (half a thickness at each end, at half weight: L - t/2), with no
+// lateral force or torque; B turned anticlockwise feels the restoring torque of the model.
+TEST(DoubleLayerPairProbe, LongStackedPairCarriesThePlatePressure) {
+  pb::Fluid fluid;
+  fluid.ions = pb::parse_electrolyte("NaCl", 1e-3);
+  const auto surface = pb::Surface::from_cec(1.0, 800.0);
+  const double length = 200e-9, t = 1e-9, h = 2e-9;
+  const auto f = dem::double_layer_pair(fluid, surface, {length, t, 0.0, t + 2 * h, 0.0});
+  pb::PlatePairSolver exact(fluid, surface);
+  const double p = exact.solve(h).pressure_pa;
+  EXPECT_NEAR(f.fy_n_per_m / (p * (length - 0.5 * t)), 1.0, 1e-3);
+  EXPECT_NEAR(f.fx_n_per_m, 0.0, 1e-9 * f.fy_n_per_m);
+  EXPECT_NEAR(f.torque_n, 0.0, 1e-9 * f.fy_n_per_m * length);
+  const auto tilted = dem::double_layer_pair(fluid, surface, {length, t, 0.0, t + 2 * h + 2e-9, 0.01});
+  EXPECT_GT(tilted.fy_n_per_m, 0.0);
+  EXPECT_LT(tilted.torque_n, 0.0);
 }
