@@ -424,6 +424,15 @@ Element element(const std::vector<Point2>& p, const std::array<int, 3>& t) {
   e.gx[2] = (a.y - b.y) / twice, e.gy[2] = (b.x - a.x) / twice;
   return e;
 }
+// grad phi on a triangle (constant for P1).
+Point2 gradient(const Element& e, const std::array<int, 3>& t, const std::vector<double>& phi) {
+  Point2 g;
+  for (int k = 0; k < 3; ++k) {
+    g.x += phi[t[k]] * e.gx[k];
+    g.y += phi[t[k]] * e.gy[k];
+  }
+  return g;
+}
 }  // namespace
 
 double FinitePairField::energy() const {
@@ -433,13 +442,9 @@ double FinitePairField::energy() const {
   double j = 0.0;
   for (const auto& t : tris_) {
     const Element e = element(nodes_, t);
-    double px = 0.0, py = 0.0, gsum = 0.0;
-    for (int k = 0; k < 3; ++k) {
-      px += phi_[t[k]] * e.gx[k];
-      py += phi_[t[k]] * e.gy[k];
-      gsum += bulk.g(phi_[t[k]]);
-    }
-    j += e.area * (0.5 * (px * px + py * py) + gsum / 3.0);
+    const Point2 g = gradient(e, t, phi_);
+    const double gsum = bulk.g(phi_[t[0]]) + bulk.g(phi_[t[1]]) + bulk.g(phi_[t[2]]);
+    j += e.area * (0.5 * (g.x * g.x + g.y * g.y) + gsum / 3.0);
   }
   for (const auto& sg : segments_) {
     const double len = norm(sub(nodes_[sg.b], nodes_[sg.a]));
@@ -639,10 +644,9 @@ double FinitePairField::normal_stress_yy_at(const Point2& p) const {
   for (const auto& u : tris_) {
     if (std::find_first_of(u.begin(), u.end(), t.begin(), t.end()) == u.end()) continue;
     const Element e = element(nodes_, u);
-    for (int i = 0; i < 3; ++i) {
-      px += e.area * phi_[u[i]] * e.gx[i];
-      py += e.area * phi_[u[i]] * e.gy[i];
-    }
+    const Point2 g = gradient(e, u, phi_);
+    px += e.area * g.x;
+    py += e.area * g.y;
     area += e.area;
   }
   px /= area, py /= area;
