@@ -3,7 +3,7 @@
 # minutes on two cores), then a short tour of `claydem pb`. Usage: quickstart.sh path/to/claydem
 set -euo pipefail
 exe=${1:-build/claydem}
-echo "== claydem run cases/quickstart  (results in cases/quickstart/results/)"
+echo "== claydem run cases/quickstart  (results in cases/quickstart/results/, ignored by git)"
 "$exe" run cases/quickstart --fresh
 echo
 out=out/quickstart

@@ -31,23 +31,23 @@ if ((${#missing[@]})); then
 fi
 
 jobs=$(nproc)
-build() {  # build DIR [extra cmake args...]
-  local dir=$1; shift
+build() {  # build DIR TARGET [extra cmake args...]; TARGET "all" builds every test and benchmark
+  local dir=$1 target=$2; shift 2
   cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
-  cmake --build "$dir" -j "$jobs"
+  cmake --build "$dir" -j "$jobs" --target "$target"
 }
 
 mode=${1:-quickstart}
 case "$mode" in
   quickstart)
-    build build
+    build build claydem  # only the program the quickstart runs
     ./scripts/quickstart.sh build/claydem
     ;;
   test)
-    build build
+    build build all
     (cd build && ctest --output-on-failure -j "$jobs")
     echo "setup: rebuilding with AddressSanitizer and UndefinedBehaviorSanitizer"
-    build build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCLAYDEM_SANITIZE=ON
+    build build-asan all -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCLAYDEM_SANITIZE=ON
     (cd build-asan && ctest --output-on-failure -j "$jobs")
     ;;
   *)
