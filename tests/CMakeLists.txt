@@ -30,6 +30,8 @@ add_test(NAME cli_case COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_cas
 # ctest -j start it first, so the others fill the other core around it instead of leaving it
 # to run alone at the end (ctest has no timings of its own in a fresh build).
 set_tests_properties(cli_case PROPERTIES LABELS app COST 1000)
+add_test(NAME cli_reliability COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_reliability.sh $<TARGET_FILE:claydem> ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_reliability PROPERTIES LABELS app COST 500)
 add_test(NAME clean_checkout COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_clean_checkout.sh $<TARGET_FILE:claydem> ${PROJECT_SOURCE_DIR})
 set_tests_properties(clean_checkout PROPERTIES LABELS app SKIP_RETURN_CODE 77)
 add_test(NAME script_quasi_static_ensemble COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_script_ensemble.sh ${PROJECT_SOURCE_DIR}/scripts/quasi_static_ensemble.py)

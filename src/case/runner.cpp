@@ -18,11 +18,14 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <cstring>
+#include <sstream>
 #include <system_error>
 #include <thread>
 
 #include "case/model.hpp"
 #include "case/plot_case_py.hpp"
+#include "case/result_folder.hpp"
 #include "io/atomic_file.hpp"
 #include "io/binary.hpp"
 #include "io/hash.hpp"
@@ -36,9 +39,12 @@ namespace fs = std::filesystem;
 namespace {
 
 std::atomic<bool> g_stop{false};
-extern "C" void on_interrupt(int) {
+std::atomic<int> g_signal{0};  // the signal that asked to stop: SIGINT (Ctrl-C) or SIGTERM
+extern "C" void on_interrupt(int sig) {
+  g_signal = sig;
   g_stop = true;
   std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C kills at once
+  std::signal(SIGTERM, SIG_DFL);
 }
 
 using Clock = std::chrono::steady_clock;
@@ -96,9 +102,15 @@ struct Progress {
   double stage_wall_s = 0.0;
   std::vector<StageResult> stages;
   std::vector<Snapshot> snapshots;
+  // Version 5: the threads the run used (a restart on others is not bit-identical), and the
+  // world.ckpt this progress goes with: its size and FNV-1a hash, checked by a restart.
+  int threads = 0;
+  std::uint64_t world_size = 0, world_hash = 0;
 };
 
-constexpr char kProgressMagic[16] = "claydem-prog-v4";
+// Version 5 ends with the FNV-1a hash of everything before it (a damaged file is refused).
+constexpr char kProgressMagic[16] = "claydem-prog-v5";
+constexpr char kProgressMagicV4[16] = "claydem-prog-v4";
 // Versions 1 (before the quadrature-error estimate), 2 (before the cutoff's cost and the
 // mid-stage resume) and 3 (before the balance criterion) are still read: their stages have
 // none (the cutoff's cost is NaN: not measured), and an interrupted stage starts over
@@ -109,10 +121,15 @@ constexpr char kProgressMagicV2[16] = "claydem-prog-v2";
 
 // The one list of what the progress file holds, for writing and reading alike.
 template <class Archive>
-void serialize(Archive& ar, Progress& pr, int version = 4) {
+void serialize(Archive& ar, Progress& pr, int version = 5) {
   ar.value(pr.case_hash);
   ar.value(pr.next_stage);
   ar.value(pr.wall_s);
+  if (version >= 5) {
+    ar.value(pr.threads);
+    ar.value(pr.world_size);
+    ar.value(pr.world_hash);
+  }
   if (version >= 3) {
     ar.value(pr.resume.steps);
     ar.value(pr.resume.double_layer_evaluations);
@@ -174,30 +191,52 @@ void serialize(Archive& ar, Progress& pr, int version = 4) {
 }
 
 void save_progress(const Progress& pr, const std::string& path) {
-  io::AtomicFile f(path);
-  auto& o = f.stream();
+  std::ostringstream o(std::ios::binary);
   o.write(kProgressMagic, sizeof kProgressMagic);
   io::BinaryWriter writer{o};
   serialize(writer, const_cast<Progress&>(pr));  // a writer only reads
-  f.commit();
+  std::string bytes = std::move(o).str();
+  const std::uint64_t hash = io::fnv1a_64(bytes);
+  bytes.append(reinterpret_cast<const char*>(&hash), sizeof hash);
+  io::write_file_atomic(path, bytes);
 }
 
 Progress load_progress(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open the progress file", path));
-  char magic[16] = {};
-  in.read(magic, sizeof magic);
-  const std::string m(magic, 15);
-  const int version = m == std::string(kProgressMagic, 15)     ? 4
+  const std::string bytes = io::read_file(path, std::size_t(1) << 31);
+  const std::string m = bytes.substr(0, std::min<size_t>(15, bytes.size()));
+  const int version = m == std::string(kProgressMagic, 15)     ? 5
+                      : m == std::string(kProgressMagicV4, 15) ? 4
                       : m == std::string(kProgressMagicV3, 15) ? 3
                       : m == std::string(kProgressMagicV2, 15) ? 2
                       : m == std::string(kProgressMagicV1, 15) ? 1
                                                                : 0;
-  if (version == 0) throw InputError(fmt::format("{}: not a claydem progress file", path));
+  auto damaged = [&](const std::string& why) {
+    return InputError(fmt::format("{}: damaged progress file ({}); start over with --fresh", path,
+                                  why));
+  };
+  if (version == 0) throw damaged("not a claydem progress file");
+  std::string body = bytes;
+  if (version >= 5) {
+    std::uint64_t stored = 0;
+    if (bytes.size() < 16 + sizeof stored) throw damaged("truncated");
+    std::memcpy(&stored, bytes.data() + bytes.size() - sizeof stored, sizeof stored);
+    body.resize(bytes.size() - sizeof stored);
+    if (io::fnv1a_64(body) != stored) throw damaged("its checksum does not match its contents");
+  }
+  std::istringstream in(body, std::ios::binary);
+  in.seekg(16);
   Progress pr;
-  io::BinaryReader reader{in};
-  serialize(reader, pr, version);
-  if (!in) throw InputError(fmt::format("{}: truncated progress file", path));
+  try {
+    io::BinaryReader reader{in};
+    serialize(reader, pr, version);
+  } catch (const InputError& e) {
+    throw damaged(e.what());
+  }
+  if (!in) throw damaged("truncated");
+  if (pr.next_stage < 0 || pr.next_stage > static_cast<int>(pr.stages.size()) + 1 ||
+      pr.resume.steps < 0) {
+    throw damaged("bad stage index");
+  }
   return pr;
 }
 
@@ -588,6 +627,77 @@ class Log {
 
 enum class Outcome { done, interrupted, diverged, bad_input };
 
+// Whether a finished run's report is missing or older than its progress file (a run killed
+// between its last checkpoint and its report).
+bool outputs_behind(const std::string& dir) {
+  std::error_code ec;
+  const auto progress = fs::last_write_time(dir + "/checkpoint/progress.bin", ec);
+  if (ec) return false;
+  const auto report = fs::last_write_time(dir + "/report.md", ec);
+  return ec || report < progress;
+}
+
+// ---- the checkpoint pair: world.ckpt and progress.bin, bound by the world's hash ------------
+// Written in an order that a kill at any point leaves one good pair: the old world is kept as
+// world.prev.ckpt until the new progress (which names the new world's size and hash) is in
+// place; then it goes. A restart takes whichever world the progress names (bound_world_bytes).
+void save_checkpoint_pair(const std::string& dir, const std::string& world, Progress& pr) {
+  const std::string ckpt = dir + "/checkpoint/world.ckpt";
+  const std::string prev = dir + "/checkpoint/world.prev.ckpt";
+  pr.world_size = world.size();
+  pr.world_hash = io::fnv1a_64(world);
+  std::error_code ec;
+  io::fault_point();
+  if (fs::exists(ckpt, ec)) fs::rename(ckpt, prev, ec);  // the old pair's world stays
+  io::write_file_atomic(ckpt, world);
+  save_progress(pr, dir + "/checkpoint/progress.bin");
+  io::fault_point();
+  fs::remove(prev, ec);
+}
+
+// The world.ckpt bytes that the progress (its size and hash; 0 for progress files before
+// version 5, which name none) goes with: world.ckpt, or world.prev.ckpt if a kill came between
+// the renames of save_checkpoint_pair (it is then put back as world.ckpt). Neither: a damaged
+// checkpoint, an InputError that says so and advises --fresh. Only with repair (a restart, which
+// holds the folder's lock) are the files put right and a killed writer's temporaries removed.
+std::string bound_world_bytes(const std::string& dir, std::uint64_t size, std::uint64_t hash,
+                              bool repair) {
+  const std::string ckpt = dir + "/checkpoint/world.ckpt";
+  const std::string prev = dir + "/checkpoint/world.prev.ckpt";
+  std::error_code ec;
+  // What a killed writer left: temporaries of either file.
+  for (const auto& e : fs::directory_iterator(dir + "/checkpoint", ec)) {
+    if (!repair) break;
+    const std::string name = e.path().filename().string();
+    if (name.rfind("world.ckpt.tmp", 0) == 0 || name.rfind("progress.bin.tmp", 0) == 0) {
+      fs::remove(e.path(), ec);
+    }
+  }
+  auto matches = [&](const std::string& bytes) {
+    return size == 0 || (bytes.size() == size && io::fnv1a_64(bytes) == hash);
+  };
+  if (fs::exists(ckpt, ec)) {
+    std::string bytes = io::read_file(ckpt);
+    if (matches(bytes)) {
+      if (repair) fs::remove(prev, ec);
+      return bytes;
+    }
+  }
+  if (fs::exists(prev, ec)) {
+    std::string bytes = io::read_file(prev);
+    if (matches(bytes)) {
+      if (repair) fs::rename(prev, ckpt, ec);
+      if (ec) throw InputError(fmt::format("{}: cannot put it back as {} ({})", prev, ckpt,
+                                           ec.message()));
+      return bytes;
+    }
+  }
+  throw InputError(fmt::format(
+      "{}: damaged checkpoint (it is not the world that {}/checkpoint/progress.bin was written "
+      "with: its size or checksum differs); start over with --fresh",
+      ckpt, dir));
+}
+
 struct VariantRun {
   const CaseSpec& spec;
   const Model& model;  // built once by run_case
@@ -612,8 +722,10 @@ Outcome run_variant(const VariantRun& v) {
   pr.case_hash = case_hash(spec);
   if (v.restart) {
     pr = load_progress(prog);  // of this very case (run_case checked)
-    w->load_checkpoint(ckpt);
-    log.line(pr.resume.steps > 0
+    w->load_checkpoint_bytes(bound_world_bytes(v.dir, pr.world_size, pr.world_hash, true), ckpt);
+    log.line(pr.next_stage >= static_cast<int>(spec.stages_pa.size())
+                 ? std::string("restarted after the last stage: writing its results")
+             : pr.resume.steps > 0
                  ? fmt::format("restarting in stage {} of {}, at step {}", pr.next_stage + 1,
                                spec.stages_pa.size(), pr.resume.steps)
                  : fmt::format("restarting at stage {} of {}", pr.next_stage + 1,
@@ -631,8 +743,8 @@ Outcome run_variant(const VariantRun& v) {
   long checkpoint_step = -1;  // the world's step at the last checkpoint written
   auto checkpoint = [&] {
     pr.wall_s = wall_before + seconds_since(t_start);
-    w->save_checkpoint(ckpt);
-    save_progress(pr, prog);
+    pr.threads = v.threads;
+    save_checkpoint_pair(v.dir, w->checkpoint_bytes(), pr);
     checkpoint_step = w->step_count();
   };
   auto write_tables = [&] {
@@ -645,6 +757,8 @@ Outcome run_variant(const VariantRun& v) {
   // The generated sample is the first good state: a run that diverges in its first stage keeps
   // it, and --restart starts from it.
   if (!v.restart) checkpoint();
+  // A restart after the last stage (killed before its tables and report were written).
+  if (pr.next_stage >= n_stages) write_tables();
   try {
     for (int k = pr.next_stage; k < n_stages; ++k) {
       const double target = spec.stages_pa[k];
@@ -881,6 +995,12 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
   for (size_t k = 0; k < variants.size(); ++k) {
     if (selected[k]) build_world(variants[k], models[k], 1);
   }
+  // The folder must be this case's, or new (result_folder.hpp): another case's results, or
+  // files claydem did not record writing, are never replaced.
+  const bool default_folder = o.out_dir.empty() || fs::weakly_canonical(fs::absolute(out)) ==
+                                                       fs::weakly_canonical(fs::absolute(
+                                                           first.directory + "/results"));
+  check_result_folder(out, first.file, default_folder);
   // With --restart, the variants of an interrupted sweep that had not begun (no checkpoint)
   // start now; there must be a checkpoint to restart from in at least one of them.
   std::vector<char> begun(variants.size(), 0);
@@ -915,20 +1035,23 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
                       : first.numerics.threads > 0 ? first.numerics.threads
                                                    : cores;
   g_stop = false;
+  g_signal = 0;
+  // Ctrl-C and SIGTERM (a batch scheduler's time limit) both checkpoint and stop.
   std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
   if (std::error_code ec; !fs::create_directories(out, ec) && ec) {
     throw InputError(fmt::format("{}: cannot create the result folder ({}); {}", out, ec.message(),
                                  o.out_dir.empty() ? "give a writable one with --out"
                                                    : "--out must name a writable folder"));
   }
+  const ResultFolderLock lock(out);  // one claydem at a time in a result folder
+  ResultManifest manifest{fs::weakly_canonical(fs::absolute(first.file)).string(),
+                          owned_folders(out, default_folder)};
   if (!o.restart && o.variants.empty()) {
-    // A new run replaces the variant folders of an earlier one (those holding a claydem
-    // checkpoint), so no stale variant of another sweep is left beside the new ones.
-    for (const auto& entry : fs::directory_iterator(out)) {
-      if (entry.is_directory() && fs::exists(entry.path() / "checkpoint" / "progress.bin")) {
-        fs::remove_all(entry.path());
-      }
-    }
+    // A new run replaces the variant folders an earlier run of this case made (its manifest
+    // lists them), so no stale variant of an earlier sweep is left beside the new ones.
+    for (const auto& name : manifest.folders) fs::remove_all(out + "/" + name);
+    manifest.folders.clear();
     fs::remove_all(out + "/checkpoint");
     fs::remove(out + "/run.log");
   } else if (!o.restart) {  // only the chosen variants start over; the others are kept
@@ -936,6 +1059,14 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
       if (selected[k]) fs::remove_all(variant_dir(out, variants[k]));
     }
   }
+  for (const auto& v : variants) {
+    const std::string name = fs::path(variant_dir(out, v)).filename().string();
+    if (!v.variant.empty() && std::find(manifest.folders.begin(), manifest.folders.end(),
+                                        name) == manifest.folders.end()) {
+      manifest.folders.push_back(name);
+    }
+  }
+  write_manifest(out, manifest);
   std::mutex print_mutex;
   std::vector<Outcome> outcomes(variants.size(), Outcome::done);
   std::vector<std::string> errors(variants.size());
@@ -943,6 +1074,28 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
   const int chosen = static_cast<int>(std::count(selected.begin(), selected.end(), 1));
   const int workers = std::min<int>(threads, chosen);
   const int each = std::max(1, threads / workers);
+  // A restart on other threads is not bit-identical to the run it continues: refused, unless
+  // --threads asks for it, and then said.
+  for (size_t k = 0; o.restart && k < variants.size(); ++k) {
+    if (!selected[k] || !begun[k]) continue;
+    const std::string dir = variant_dir(out, variants[k]);
+    const Progress pr = load_progress(dir + "/checkpoint/progress.bin");
+    if (pr.threads == 0 || pr.threads == each ||
+        pr.next_stage >= static_cast<int>(variants[k].stages_pa.size())) {
+      continue;
+    }
+    if (o.threads <= 0) {
+      throw InputError(fmt::format(
+          "{}: the checkpoint was written by a run on {} thread(s), and this restart would use "
+          "{}; give --threads {} to go on to the same bits, or --threads {} to go on on {} "
+          "(no longer bit-identical to an uninterrupted run)",
+          dir, pr.threads, each, pr.threads * workers, threads, each));
+    }
+    fmt::print(stderr,
+               "claydem: warning: {} was run on {} thread(s) and goes on on {}: the continuation "
+               "is no longer bit-identical to an uninterrupted run\n",
+               dir, pr.threads, each);
+  }
   std::atomic<size_t> next{0};
   auto work = [&] {
     for (size_t k; (k = next++) < variants.size();) {
@@ -955,10 +1108,12 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
       const bool resume = o.restart && begun[k] &&
                           load_progress(dir + "/checkpoint/progress.bin").next_stage <
                               static_cast<int>(variants[k].stages_pa.size());
-      if (o.restart && begun[k] && !resume) continue;  // finished before
+      // Finished before: nothing to run, but a run killed after its last checkpoint may not
+      // have written its tables and report yet (they are older than its progress): again.
+      if (o.restart && begun[k] && !resume && !outputs_behind(dir)) continue;
       try {
-        outcomes[k] =
-            run_variant({variants[k], models[k], dir, each, resume, o.quiet, print_mutex});
+        outcomes[k] = run_variant({variants[k], models[k], dir, each, o.restart && begun[k],
+                                   o.quiet, print_mutex});
       } catch (const InputError& e) {
         errors[k] = e.what();
         outcomes[k] = Outcome::bad_input;
@@ -973,6 +1128,7 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
   work();
   for (auto& t : pool) t.join();
   std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
   int status = 0;
   for (size_t k = 0; k < variants.size(); ++k) {
     if (!errors[k].empty()) {
@@ -983,7 +1139,7 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
     if (outcomes[k] == Outcome::diverged) status = std::max(status, 3);
   }
   for (auto oc : outcomes) {
-    if (oc == Outcome::interrupted) status = 130;
+    if (oc == Outcome::interrupted) status = g_signal == SIGTERM ? 143 : 130;
   }
   if (variants.size() > 1) {
     // The sweep's combined table and plot, of every variant whose folder holds a run of this
@@ -1046,9 +1202,10 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
     }
     write_text(out + "/report.md", r);
   }
-  if (status == 130) {
-    fmt::print(stderr, "claydem: interrupted; continue with: claydem run {} --restart{}\n",
-               first.directory, o.out_dir.empty() ? "" : " --out " + o.out_dir);
+  if (status == 130 || status == 143) {
+    fmt::print(stderr, "claydem: {}; continue with: claydem run {} --restart{}\n",
+               status == 143 ? "stopped by SIGTERM" : "interrupted", first.directory,
+               o.out_dir.empty() ? "" : " --out " + o.out_dir);
   }
   return status;
 }
@@ -1115,12 +1272,13 @@ std::string quadrature_report(const std::vector<CaseSpec>& variants, const std::
     }
     const Model m = build_model(v);
     auto w = build_world(v, m, threads);
-    w->load_checkpoint(ckpt);
+    const Progress pr = load_progress(variant_dir(out, v) + "/checkpoint/progress.bin");
+    w->load_checkpoint_bytes(
+        bound_world_bytes(variant_dir(out, v), pr.world_size, pr.world_hash, false), ckpt);
     const dem::DoubleLayer* ddl = w->double_layer();
     if (!ddl) throw InputError(fmt::format("{}: the case has no double layer", v.file));
     // The world holds the first stage's cutoff; the checkpoint's stage had its own: the last
     // completed one, or the one it was taken in (an interrupted run).
-    const Progress pr = load_progress(variant_dir(out, v) + "/checkpoint/progress.bin");
     const bool inside = pr.resume.steps > 0;
     const int stage = std::clamp(inside ? pr.next_stage : pr.next_stage - 1, 0,
                                  static_cast<int>(v.stages_pa.size()) - 1);

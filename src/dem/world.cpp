@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "io/atomic_file.hpp"
 #include "io/binary.hpp"
 #include "pb/error.hpp"
 
@@ -662,31 +663,30 @@ void World::serialize_state(Archive& ar, int version) {
   if (version >= 6) ar.value(fire_);
 }
 
+std::string World::checkpoint_bytes() const {
+  std::ostringstream o(std::ios::binary);
+  o.write(kMagic, sizeof kMagic);
+  Writer writer{o};
+  // serialize_state only reads the world when given a Writer.
+  const_cast<World*>(this)->serialize_state(writer);
+  std::ostringstream rng_text;
+  rng_text << rng_;
+  const std::string r = rng_text.str();
+  put(o, static_cast<std::uint64_t>(r.size()));
+  o.write(r.data(), static_cast<std::streamsize>(r.size()));
+  return std::move(o).str();
+}
+
 void World::save_checkpoint(const std::string& path) const {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream o(tmp, std::ios::binary | std::ios::trunc);
-    if (!o) throw InputError(fmt::format("{}: cannot open for writing", tmp));
-    o.write(kMagic, sizeof kMagic);
-    Writer writer{o};
-    // serialize_state only reads the world when given a Writer.
-    const_cast<World*>(this)->serialize_state(writer);
-    std::ostringstream rng_text;
-    rng_text << rng_;
-    const std::string r = rng_text.str();
-    put(o, static_cast<std::uint64_t>(r.size()));
-    o.write(r.data(), static_cast<std::streamsize>(r.size()));
-    o.flush();
-    if (!o) throw InputError(fmt::format("{}: write failed", tmp));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    throw InputError(fmt::format("{}: cannot rename the checkpoint into place", path));
-  }
+  io::write_file_atomic(path, checkpoint_bytes());
 }
 
 void World::load_checkpoint(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("{}: cannot open the checkpoint", path));
+  load_checkpoint_bytes(io::read_file(path), path);
+}
+
+void World::load_checkpoint_bytes(const std::string& bytes, const std::string& name) {
+  std::istringstream in(bytes, std::ios::binary);
   char magic[16] = {};
   in.read(magic, sizeof magic);
   const std::string head(magic, 15);
@@ -696,23 +696,82 @@ void World::load_checkpoint(const std::string& path) {
                       : head == std::string(kMagicV3, 15) ? 3
                                                           : 0;
   if (version == 0) {
-    throw InputError(fmt::format("{}: not a claydem checkpoint (version 3 to 6)", path));
+    throw InputError(fmt::format("{}: not a claydem checkpoint (version 3 to 6)", name));
   }
-  Reader reader{in};
-  servo_ = StressServo{};
-  if (ddl_) ddl_->clear_held();  // versions 3 and 4: evaluated afresh at the next step
-  fire_ = FireState{};           // versions 3 to 5: FIRE starts at rest
-  fire_.alpha = numerics_.fire.alpha_start;
-  serialize_state(reader, version);
+  // Read into a copy and check it before anything of this world changes: a damaged file leaves
+  // the world as it was.
+  World loaded = *this;
+  const size_t n = p_.size();
+  try {
+    Reader reader{in};
+    loaded.servo_ = StressServo{};
+    if (loaded.ddl_) loaded.ddl_->clear_held();  // versions 3 and 4: evaluated afresh
+    loaded.fire_ = FireState{};                  // versions 3 to 5: FIRE starts at rest
+    loaded.fire_.alpha = numerics_.fire.alpha_start;
+    loaded.serialize_state(reader, version);
+    std::uint64_t count = 0;
+    get(in, count);
+    if (!in || count > io::remaining_bytes(in)) throw InputError("bad generator state");
+    std::string r(count, '\0');
+    in.read(r.data(), static_cast<std::streamsize>(count));
+    if (!in) throw InputError("truncated");
+    std::istringstream rng_text(r);
+    rng_text >> loaded.rng_;
+    if (!rng_text) throw InputError("bad generator state");
+    if (in.peek() != std::char_traits<char>::eof()) throw InputError("bytes after the end");
+    loaded.check_loaded_state(n);
+  } catch (const InputError& e) {
+    throw InputError(fmt::format("{}: damaged checkpoint ({}); start over with --fresh", name,
+                                 e.what()));
+  }
+  *this = std::move(loaded);
   candidates_build_ = -1;  // rebuilt from the loaded list's reference state
-  std::uint64_t n = 0;
-  get(in, n);
-  std::string r(n, '\0');
-  in.read(r.data(), static_cast<std::streamsize>(n));
-  if (!in) throw InputError(fmt::format("{}: truncated checkpoint", path));
-  std::istringstream rng_text(r);
-  rng_text >> rng_;
   observe();
+}
+
+void World::check_loaded_state(size_t n) const {
+  auto need = [](bool ok, const char* what) {
+    if (!ok) throw InputError(what);
+  };
+  const Platelets& p = p_;
+  need(p.position_m.size() == n && p.angle_rad.size() == n && p.length_m.size() == n &&
+           p.velocity_m_per_s.size() == n && p.angular_velocity_rad_per_s.size() == n &&
+           p.force_n_per_m.size() == n && p.torque_n.size() == n &&
+           p.external_force_n_per_m.size() == n && p.mass_kg_per_m.size() == n &&
+           p.inertia_kg_m.size() == n,
+       "its platelet count is not this case's");
+  need(std::isfinite(cell_.width_m) && cell_.width_m > 0.0 && std::isfinite(cell_.height_m) &&
+           cell_.height_m > 0.0,
+       "bad cell size");
+  need(std::isfinite(dt_) && dt_ > 0.0 && step_ >= 0, "bad step");
+  for (size_t i = 0; i < n; ++i) {
+    need(std::isfinite(p.position_m[i].x()) && std::isfinite(p.position_m[i].y()) &&
+             std::isfinite(p.angle_rad[i]) && std::isfinite(p.velocity_m_per_s[i].x()) &&
+             std::isfinite(p.velocity_m_per_s[i].y()) &&
+             std::isfinite(p.angular_velocity_rad_per_s[i]),
+         "a platelet's state is not finite");
+    need(p.length_m[i] > 0.0 && p.mass_kg_per_m[i] > 0.0 && p.inertia_kg_m[i] > 0.0,
+         "a platelet's length or mass is not positive");
+  }
+  for (const auto& pr : neighbors_.pairs) {
+    need(pr.i < n && pr.j < n && pr.i != pr.j, "a neighbour pair names no platelet");
+  }
+  need(neighbors_.reference_position_m.empty() || (neighbors_.reference_position_m.size() == n &&
+                                                   neighbors_.reference_angle_rad.size() == n),
+       "bad neighbour list");
+  need(std::isfinite(neighbors_.range_m) && neighbors_.range_m >= 0.0 &&
+           std::isfinite(neighbors_.skin_m) && neighbors_.skin_m >= 0.0,
+       "bad neighbour list reach");
+  if (ddl_) {
+    const auto& held = ddl_->held();
+    need(held.sources.empty() || (held.sources.size() == n && held.shares.size() == n &&
+                                  held.force.size() == n && held.torque.size() == n),
+         "bad double-layer holds");
+    for (const auto& list : held.shares) {
+      for (const auto& share : list) need(share.target < n, "a double-layer share names no platelet");
+    }
+  }
+  need(static_cast<int>(control_) >= 0 && static_cast<int>(control_) <= 2, "bad height control");
 }
 
 }  // namespace claydem::dem

@@ -199,8 +199,13 @@ class World {
 
   std::mt19937_64& rng() { return rng_; }
   // Everything, written to PATH.tmp and renamed: a kill at any moment leaves the last good one.
-  void save_checkpoint(const std::string& path) const;
+  void save_checkpoint(const std::string& path) const;  // atomically, with fsync
   void load_checkpoint(const std::string& path);
+  // The checkpoint as bytes, and back (name: what errors call it). A damaged checkpoint (a bad
+  // version, length, index or value) is an InputError that names it and leaves the world as
+  // it was.
+  std::string checkpoint_bytes() const;
+  void load_checkpoint_bytes(const std::string& bytes, const std::string& name);
 
  private:
   // The pair laws and the double layer: of every source when `evaluate_double_layer`, else of
@@ -213,6 +218,7 @@ class World {
   DoubleLayerHoldRule double_layer_hold_rule() const;
   template <class Archive>
   void serialize_state(Archive& ar, int version = 6);  // everything a checkpoint holds
+  void check_loaded_state(size_t platelets) const;  // a loaded checkpoint is consistent
   void update_time_step();
   void kick_one(long i, double half_dt);
   void step_dynamics();

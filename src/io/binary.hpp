@@ -23,12 +23,24 @@ void put_vec(std::ostream& o, const std::vector<T>& v) {
   o.write(reinterpret_cast<const char*>(v.data()),
           static_cast<std::streamsize>(v.size() * sizeof(T)));
 }
-// Throws InputError on an implausible length (a corrupt or foreign file).
+// The bytes left to read in a seekable stream.
+inline std::uint64_t remaining_bytes(std::istream& in) {
+  const auto here = in.tellg();
+  if (here < 0) return 0;
+  in.seekg(0, std::ios::end);
+  const auto end = in.tellg();
+  in.seekg(here);
+  return end > here ? static_cast<std::uint64_t>(end - here) : 0;
+}
+// Throws InputError on a length longer than what is left of the file (a corrupt or foreign
+// file), before allocating it.
 template <class T>
 void get_vec(std::istream& in, std::vector<T>& v) {
   std::uint64_t n = 0;
   get(in, n);
-  if (n > (1ull << 32)) throw InputError("checkpoint: corrupt array length");
+  if (!in || n > remaining_bytes(in) / sizeof(T)) {
+    throw InputError("checkpoint: corrupt array length");
+  }
   v.resize(n);
   in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
 }
@@ -67,7 +79,7 @@ struct BinaryReader {
   void sequence(std::vector<T>& v, Each&& each) {
     std::uint64_t n = 0;
     get(in, n);
-    if (!in || n > (1ull << 32)) throw InputError("checkpoint: corrupt record count");
+    if (!in || n > remaining_bytes(in)) throw InputError("checkpoint: corrupt record count");
     v.resize(n);
     for (auto& x : v) {
       each(x);

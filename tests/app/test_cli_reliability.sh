@@ -1,0 +1,184 @@
+#!/usr/bin/env bash
+# Nothing lost, nothing silently wrong (docs/user-guide.md, "Result folders and checkpoints"):
+# a run replaces only what its own manifest says it wrote; a kill -9 at any step of a checkpoint
+# leaves a pair that --restart continues to the same bits; a damaged checkpoint is exit 2 (or,
+# where the damage is in bytes no one reads, the same bits), never a crash or another result;
+# one process at a time in a result folder; a restart on other threads is refused unless asked
+# for; SIGTERM checkpoints like Ctrl-C. Usage: test_cli_reliability.sh CLAYDEM SOURCE_DIR
+set -u
+exe=$1
+src=$2
+source "$(dirname "$0")/check.sh"
+contains() { printf '%s' "$1" | grep -qF -- "$2"; }
+tmp=$(mktemp -d)
+trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
+
+# A parallel stack of three stages: about a second, with a checkpoint at each stage's end.
+small() {  # small DIR [extra numerics lines]
+  mkdir -p "$1"
+  cat > "$1/case.toml" <<TOML
+[clay]
+length_distribution = "fixed"
+length_nm = 2000
+[fluid]
+electrolyte = "NaCl"
+concentration_mol_per_l = 1e-3
+[contact]
+normal_stiffness_pa = 1e5
+friction = 0.0
+[sample]
+generation = "stack"
+[loading]
+stages_kpa = [10, 100, 1000]
+[numerics]
+inertial_number = 20
+servo_band = 0.1
+servo_tolerance = 0.002
+min_steps_per_stage = 500
+check_every = 250
+checkpoint_every_s = 1
+solver = "dynamics"
+${2:-}
+[output]
+pictures = "none"
+plots = false
+TOML
+}
+
+# ---- 1. a run removes only what it can prove it wrote, for this case -----------------------
+small "$tmp/caseA"
+small "$tmp/caseB"
+sed -i 's/stages_kpa = \[10, 100, 1000\]/stages_kpa = [10, 100]/' "$tmp/caseB/case.toml"
+"$exe" run "$tmp/caseA" --out "$tmp/out/caseA" -q --threads 1
+"$exe" run "$tmp/caseB" --out "$tmp/out/caseB" -q --threads 1
+err=$("$exe" run "$tmp/caseA" --out "$tmp/out" -q --threads 1 2>&1)
+check "a folder holding other runs is refused" test $? -eq 2
+check "... saying it is no result folder" contains "$err" "is not a claydem result folder"
+check "... and caseA's run is kept" test -s "$tmp/out/caseA/checkpoint/world.ckpt"
+check "... and caseB's run is kept" test -s "$tmp/out/caseB/checkpoint/world.ckpt"
+err=$("$exe" run "$tmp/caseA" --out "$tmp/out/caseB" -q --threads 1 2>&1)
+check "another case's result folder is refused" test $? -eq 2
+check "... naming the case that owns it" contains "$err" "holds the results of another case ($tmp/caseB/case.toml"
+check "... and left as it was" test -s "$tmp/out/caseB/checkpoint/world.ckpt"
+err=$("$exe" run "$tmp/caseA" --out "$tmp/caseA" -q --threads 1 2>&1)
+check "the case folder itself is refused as --out" test $? -eq 2
+check "... and its case.toml is kept" test -s "$tmp/caseA/case.toml"
+"$exe" run "$tmp/caseA" --out "$tmp/out/caseA" -q --threads 1
+check "a run of the same case replaces its own results" test $? -eq 0
+# A sweep replaces the variant folders its earlier run made, and nothing else: not a folder
+# that only looks like claydem's (a checkpoint inside), not another run's unfinished one.
+small "$tmp/sweep"
+sed -i 's/concentration_mol_per_l = 1e-3/concentration_mol_per_l = [1e-3, 1e-2]/' "$tmp/sweep/case.toml"
+"$exe" run "$tmp/sweep" -q --threads 2
+mkdir -p "$tmp/sweep/results/mine/checkpoint"
+echo keep > "$tmp/sweep/results/mine/checkpoint/progress.bin"
+sed -i 's/concentration_mol_per_l = \[1e-3, 1e-2\]/concentration_mol_per_l = [1e-3, 1e-1]/' "$tmp/sweep/case.toml"
+"$exe" run "$tmp/sweep" -q --threads 2
+check "a sweep reruns in its default folder" test $? -eq 0
+check "... removing its own old variant" test ! -e "$tmp/sweep/results/concentration_mol_per_l=0.01"
+check "... writing the new one" test -s "$tmp/sweep/results/concentration_mol_per_l=0.1/e_logp.csv"
+check "... and keeping a folder it did not write" test -s "$tmp/sweep/results/mine/checkpoint/progress.bin"
+
+# ---- 2. crash consistency: kill -9 at every step of every checkpoint, then --restart ---------
+small "$tmp/crash"
+"$exe" run "$tmp/crash" --out "$tmp/ref" -q --threads 1
+n=1 killed=0 same=0 other=0
+while [ "$n" -le 200 ]; do
+  rm -rf "$tmp/c"
+  CLAYDEM_FAULT_KILL_AT=$n "$exe" run "$tmp/crash" --out "$tmp/c" -q --threads 1 2>/dev/null
+  rc=$?
+  [ "$rc" -eq 0 ] && break  # past the last fault point: every one has been tried
+  [ "$rc" -eq 137 ] && killed=$((killed + 1))
+  if [ -e "$tmp/c/checkpoint/progress.bin" ]; then
+    "$exe" run "$tmp/crash" --out "$tmp/c" -q --threads 1 --restart 2>/dev/null
+  else  # killed before the first pair was complete: nothing to go on from, so a new run
+    "$exe" run "$tmp/crash" --out "$tmp/c" -q --threads 1 --fresh 2>/dev/null
+  fi
+  if [ $? -eq 0 ] && cmp -s "$tmp/ref/checkpoint/world.ckpt" "$tmp/c/checkpoint/world.ckpt" &&
+     cmp -s "$tmp/ref/e_logp.csv" "$tmp/c/e_logp.csv"; then
+    same=$((same + 1))
+  else
+    other=$((other + 1))
+    echo "kill at fault point $n: the continued run differs"
+  fi
+  n=$((n + 1))
+done
+echo "crash consistency: $killed kills, $same continued to the same bits, $other differ"
+check "every fault point was reached and killed" test "$killed" -ge 20 -a "$killed" -eq $((n - 1))
+check "every killed run continues to the same bits" test "$other" -eq 0
+check "a restart leaves no temporaries" test -z "$(ls "$tmp/c/checkpoint" | grep -v '^world.ckpt$\|^progress.bin$')"
+
+# ---- 3. a damaged checkpoint: exit 2 naming the file, or the same bits ----------------------
+# A checkpoint inside the run: killed at the first step of its third checkpoint (after the
+# first stage), so a restart must read both files.
+rm -rf "$tmp/mid"
+first3=0
+for k in $(seq 1 60); do
+  rm -rf "$tmp/probe"
+  CLAYDEM_FAULT_KILL_AT=$k "$exe" run "$tmp/crash" --out "$tmp/probe" -q --threads 1 2>/dev/null
+  if [ -s "$tmp/probe/e_logp.csv" ] && [ "$(tail -n +2 "$tmp/probe/e_logp.csv" | wc -l)" -ge 1 ] &&
+     [ -e "$tmp/probe/checkpoint/progress.bin" ]; then
+    first3=$k
+    mv "$tmp/probe" "$tmp/mid"
+    break
+  fi
+done
+check "a checkpoint after the first stage" test "$first3" -gt 0
+crashes=0 clean=0 silent=0 flips=0
+for file in world.ckpt progress.bin; do
+  size=$(stat -c %s "$tmp/mid/checkpoint/$file")
+  for i in $(seq 0 19); do
+    off=$(( (size - 1) * i / 19 ))
+    rm -rf "$tmp/bad"
+    cp -r "$tmp/mid" "$tmp/bad"
+    byte=$(od -An -tu1 -j "$off" -N1 "$tmp/bad/checkpoint/$file" | tr -d ' ')
+    printf "\\$(printf %03o $(( byte ^ (1 << (i % 8)) )))" |
+      dd of="$tmp/bad/checkpoint/$file" bs=1 seek="$off" count=1 conv=notrunc 2>/dev/null
+    flips=$((flips + 1))
+    err=$("$exe" run "$tmp/crash" --out "$tmp/bad" -q --threads 1 --restart 2>&1)
+    rc=$?
+    if [ "$rc" -eq 2 ] && contains "$err" "$file" && contains "$err" "--fresh"; then
+      clean=$((clean + 1))
+    elif [ "$rc" -eq 0 ] && cmp -s "$tmp/ref/checkpoint/world.ckpt" "$tmp/bad/checkpoint/world.ckpt"; then
+      :  # a byte no one reads
+    elif [ "$rc" -gt 128 ]; then
+      crashes=$((crashes + 1)); echo "flip in $file at $off: signal (rc $rc)"
+    else
+      silent=$((silent + 1)); echo "flip in $file at $off: rc $rc, $err"
+    fi
+  done
+done
+echo "corruption: $flips single-bit flips, $clean clear errors, $crashes crashes, $silent other results"
+check "no damaged checkpoint crashes" test "$crashes" -eq 0
+check "no damaged checkpoint restarts into other results" test "$silent" -eq 0
+check "damaged checkpoints are refused" test "$clean" -eq "$flips"
+
+# ---- 5. a restart on other threads ----------------------------------------------------------
+small "$tmp/thr" "threads = 3"
+rm -rf "$tmp/t"
+CLAYDEM_FAULT_KILL_AT=$first3 "$exe" run "$tmp/thr" --out "$tmp/t" -q --threads 1 2>/dev/null
+err=$("$exe" run "$tmp/thr" --out "$tmp/t" -q --restart 2>&1)
+check "a restart on other threads is refused" test $? -eq 2
+check "... saying how to go on" contains "$err" "give --threads 1 to go on to the same bits"
+err=$("$exe" run "$tmp/thr" --out "$tmp/t" -q --restart --threads 3 2>&1)
+check "--threads makes it go on" test $? -eq 0
+check "... with a warning" contains "$err" "no longer bit-identical"
+
+# ---- 4 and 6. one process per folder; SIGTERM checkpoints -----------------------------------
+"$exe" run "$src/cases/quickstart" --out "$tmp/long" -q --threads 1 2>"$tmp/long.err" &
+pid=$!
+for _ in $(seq 600); do [ -e "$tmp/long/checkpoint/progress.bin" ] && break; sleep 0.1; done
+err=$("$exe" run "$src/cases/quickstart" --out "$tmp/long" -q --restart --threads 1 2>&1)
+check "a second process in the folder is refused" test $? -eq 2
+check "... naming the first" contains "$err" "another claydem (pid $pid) is running in $tmp/long"
+err=$("$exe" run "$src/cases/quickstart" --out "$tmp/long" -q --fresh --threads 1 2>&1)
+check "... also with --fresh" test $? -eq 2
+check "... which deletes nothing" test -s "$tmp/long/checkpoint/world.ckpt"
+sleep 1
+kill -TERM "$pid"
+wait "$pid"
+check "SIGTERM stops the run with 143" test $? -eq 143
+check "... after a checkpoint" grep -q "checkpoint written" "$tmp/long/run.log"
+check "... and says how to go on" grep -q "stopped by SIGTERM; continue with" "$tmp/long.err"
+
+summary
