@@ -30,7 +30,13 @@ add_test(NAME cli_case COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_cas
 # ctest -j start it first, so the others fill the other core around it instead of leaving it
 # to run alone at the end (ctest has no timings of its own in a fresh build).
 set_tests_properties(cli_case PROPERTIES LABELS app COST 1000)
-add_test(NAME cli_reliability COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_reliability.sh $<TARGET_FILE:claydem> ${PROJECT_SOURCE_DIR})
+# Under the sanitizers (10x slower) the same checks on every 4th fault point and flip.
+if(CLAYDEM_SANITIZE)
+  set(RELIABILITY_STRIDE 4)
+else()
+  set(RELIABILITY_STRIDE 1)
+endif()
+add_test(NAME cli_reliability COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_reliability.sh $<TARGET_FILE:claydem> ${PROJECT_SOURCE_DIR} ${RELIABILITY_STRIDE})
 set_tests_properties(cli_reliability PROPERTIES LABELS app COST 500)
 add_test(NAME clean_checkout COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_clean_checkout.sh $<TARGET_FILE:claydem> ${PROJECT_SOURCE_DIR})
 set_tests_properties(clean_checkout PROPERTIES LABELS app SKIP_RETURN_CODE 77)

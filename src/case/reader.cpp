@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "case/spec.hpp"
+#include "io/atomic_file.hpp"
 #include "io/csv.hpp"
 #include "pb/error.hpp"
 
@@ -670,6 +671,7 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
     const double factor = r.number("loading.factor", 2.0);
     if (*last < *first) r.fail_at("loading.last_kpa", "must not be below first_kpa");
     for (double v = *first; v <= *last * (1 + 1e-9); v *= factor) {
+      if (c.stages_pa.size() >= 200) r.fail_at("loading.factor", "more than 200 stages");
       // The lowest stage is first_kpa's; any other is too high for last_kpa's sake.
       c.stage_places.push_back(
           r.place_of(c.stages_pa.empty() ? "loading.first_kpa" : "loading.last_kpa"));
@@ -784,17 +786,64 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
 
 }  // namespace
 
+// toml++ parses nested tables, arrays and dotted keys by recursion: a file of 40000 key parts
+// overflowed the stack. Before parsing, outside strings and comments: at most 64 levels of
+// [ and { and at most 64 dots in one line.
+void check_nesting(const std::string& text, const std::string& file) {
+  constexpr int kMax = 64;
+  int depth = 0, dots = 0, line = 1;
+  char quote = 0;
+  bool comment = false;
+  for (size_t k = 0; k < text.size(); ++k) {
+    const char c = text[k];
+    if (c == '\n') {
+      ++line;
+      dots = 0;
+      comment = false;
+      continue;
+    }
+    if (comment) continue;
+    if (quote) {
+      if (c == '\\' && quote == '"') {
+        ++k;
+      } else if (c == quote) {
+        quote = 0;
+      }
+      continue;
+    }
+    if (c == '"' || c == '\'') {
+      quote = c;
+    } else if (c == '#') {
+      comment = true;
+    } else if (c == '[' || c == '{') {
+      ++depth;
+    } else if (c == ']' || c == '}') {
+      depth = std::max(0, depth - 1);
+    } else if (c == '.') {
+      ++dots;
+    }
+    if (depth > kMax || dots > kMax) {
+      throw InputError(fmt::format("{}:{}: nested or dotted more than {} levels deep", file, line,
+                                   kMax));
+    }
+  }
+}
+
 std::vector<CaseSpec> load_case(const std::string& directory) {
   namespace fs = std::filesystem;
-  if (!fs::is_directory(directory)) {
-    throw InputError(fmt::format("{}: not a case folder (no such directory)", directory));
+  std::error_code ec;
+  if (!fs::is_directory(directory, ec)) {
+    throw InputError(fmt::format("{}: not a case folder ({})", directory,
+                                 ec ? ec.message() : "no such directory"));
   }
   const std::string file = (fs::path(directory) / "case.toml").string();
-  if (!fs::exists(file)) throw InputError(fmt::format("{}: no case.toml in the case folder", file));
-  std::ifstream in(file);
-  std::stringstream text;
-  text << in.rdbuf();
-  return parse_case(text.str(), file, directory);
+  if (!fs::exists(file, ec)) {
+    throw InputError(fmt::format("{}: no case.toml in the case folder{}", file,
+                                 ec ? " (" + ec.message() + ")" : ""));
+  }
+  const std::string text = io::read_file(file, std::size_t(1) << 20);
+  check_nesting(text, file);
+  return parse_case(text, file, directory);
 }
 
 std::vector<CaseSpec> parse_case(const std::string& source, const std::string& file,

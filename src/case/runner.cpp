@@ -510,7 +510,8 @@ CompressionIndices compression_indices(const Progress& pr, const Model& m) {
   return c;
 }
 
-std::string report_text(const CaseSpec& spec, const Model& m, const Progress& pr,
+std::string report_text(const std::string& dir, const CaseSpec& spec, const Model& m,
+                        const Progress& pr,
                         const dem::World* w, bool complete, const std::vector<int>& pictures) {
   int converged = 0;
   for (const auto& s : pr.stages) converged += s.record.converged;
@@ -528,7 +529,7 @@ std::string report_text(const CaseSpec& spec, const Model& m, const Progress& pr
       m.surface.describe(), m.law_description, w ? w->platelets().size() : 0,
       spec.sample.generation, spec.clay.thickness_m * 1e9, pr.stages.size(), spec.stages_pa.size(),
       converged, pr.wall_s);
-  r += "![e-log p](e_logp.png)\n\n";
+  if (fs::exists(dir + "/e_logp.png")) r += "![e-log p](e_logp.png)\n\n";
   r += "| stage | sigma_v kPa | e (DEM) | e (theory) | K0 | Z | S | contact share | converged "
        "| steps |\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& s : pr.stages) {
@@ -872,15 +873,30 @@ Outcome run_variant(const VariantRun& v) {
       if (pick) pictures.push_back(s.stage + 1);
     }
   }
+  // The figures of this run only: earlier ones go first, and the report links only those that
+  // were drawn (a failed plot leaves no link to a file that is not there).
+  std::error_code ec;
+  fs::remove(v.dir + "/e_logp.png", ec);
+  for (const auto& e : fs::directory_iterator(v.dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("config_stage_", 0) == 0 && e.path().extension() == ".png") {
+      fs::remove(e.path(), ec);
+    }
+  }
   if (spec.output.plots) {
     std::string list;
     for (int k : pictures) list += (list.empty() ? "" : ",") + std::to_string(k);
-    io::run_python_plot(kPlotCaseScript,
-                        {"variant", v.dir, spec.title, spec.output.experimental_csv, list},
-                        "matplotlib, h5py");
+    if (!io::run_python_plot(kPlotCaseScript,
+                             {"variant", v.dir, spec.title, spec.output.experimental_csv, list},
+                             "matplotlib, h5py")) {
+      log.line("the plots failed (see the message above); report.md links none of them");
+    }
   }
+  std::erase_if(pictures, [&](int k) {
+    return !fs::exists(fmt::format("{}/config_stage_{:03d}.png", v.dir, k));
+  });
   write_text(v.dir + "/report.md",
-             report_text(spec, m, pr, w.get(), outcome == Outcome::done, pictures));
+             report_text(v.dir, spec, m, pr, w.get(), outcome == Outcome::done, pictures));
   if (outcome == Outcome::done) {
     log.line(fmt::format("done in {:.1f} s: {}/report.md", pr.wall_s, v.dir));
   }
@@ -1136,7 +1152,15 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
                  variants[k].variant.empty() ? "" : "[" + variants[k].variant + "] ", errors[k]);
       status = std::max(status, 2);
     }
-    if (outcomes[k] == Outcome::diverged) status = std::max(status, 3);
+    if (outcomes[k] == Outcome::diverged) {
+      status = std::max(status, 3);
+      // Said on the terminal also with -q: run.log has the diagnostic and the advice.
+      if (errors[k].empty()) {
+        fmt::print(stderr, "claydem: {}the run diverged and was stopped; {}/run.log says why\n",
+                   variants[k].variant.empty() ? "" : "[" + variants[k].variant + "] ",
+                   variant_dir(out, variants[k]));
+      }
+    }
   }
   for (auto oc : outcomes) {
     if (oc == Outcome::interrupted) status = g_signal == SIGTERM ? 143 : 130;
@@ -1170,13 +1194,17 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& o) {
       }
     }
     write_text(out + "/sweep.csv", t);
+    std::error_code ec;
+    fs::remove(out + "/e_logp.png", ec);
     if (first.output.plots) {
       io::run_python_plot(kPlotCaseScript,
                           {"sweep", out, first.title, first.output.experimental_csv, ""},
                           "matplotlib, h5py");
     }
-    std::string r = fmt::format("# {}: sweep of {} variants\n\n![e-log p](e_logp.png)\n\n",
-                                first.title, variants.size());
+    std::string r = fmt::format("# {}: sweep of {} variants\n\n{}", first.title,
+                                variants.size(),
+                                fs::exists(out + "/e_logp.png") ? "![e-log p](e_logp.png)\n\n"
+                                                                : "");
     r += "| variant | stages converged | Cc 100-1000 kPa (DEM) | Cc (theory) | report |\n"
          "|---|---|---|---|---|\n";
     for (size_t k = 0; k < variants.size(); ++k) {

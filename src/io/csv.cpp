@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "io/atomic_file.hpp"
 #include "pb/error.hpp"
 
 namespace claydem::io {
@@ -77,14 +78,19 @@ double CsvTable::number(const Row& row, int col) const {
 }
 
 CsvTable read_csv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("{}: cannot open for reading", path));
+  // A regular file of bounded size (not /dev/zero, a FIFO or a folder), read whole.
+  constexpr std::size_t kMaxBytes = std::size_t(256) << 20, kMaxLine = std::size_t(1) << 20;
+  std::istringstream in(read_file(path, kMaxBytes));
   CsvTable t;
   t.path = path;
   std::string line;
   int number = 0;
   while (std::getline(in, line)) {
     ++number;
+    if (line.size() > kMaxLine) {
+      throw InputError(fmt::format("{}:{}: a line of {} bytes; at most {} are allowed", path,
+                                   number, line.size(), kMaxLine));
+    }
     // A UTF-8 byte-order mark (spreadsheets write one) is not part of the first column's name.
     if (number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;

@@ -5,24 +5,29 @@
 # where the damage is in bytes no one reads, the same bits), never a crash or another result;
 # one process at a time in a result folder; a restart on other threads is refused unless asked
 # for; SIGTERM checkpoints like Ctrl-C. Usage: test_cli_reliability.sh CLAYDEM SOURCE_DIR
+# [STRIDE]: with STRIDE k (the sanitizer build's pass), every k-th fault point and flip only.
 set -u
 exe=$1
 src=$2
+stride=${3:-1}
 source "$(dirname "$0")/check.sh"
 contains() { printf '%s' "$1" | grep -qF -- "$2"; }
 tmp=$(mktemp -d)
 trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
 
-# A parallel stack of three stages: about a second, with a checkpoint at each stage's end.
+# A parallel stack of 27 platelets, three stages (0.3 s; 2 s under the sanitizers), with a
+# checkpoint at each stage's end. A closed-form law: no PB table to build.
 small() {  # small DIR [extra numerics lines]
   mkdir -p "$1"
   cat > "$1/case.toml" <<TOML
 [clay]
 length_distribution = "fixed"
-length_nm = 2000
+length_nm = 100
 [fluid]
 electrolyte = "NaCl"
-concentration_mol_per_l = 1e-3
+concentration_mol_per_l = 1e-1
+[double_layer]
+law = "weak-overlap"
 [contact]
 normal_stiffness_pa = 1e5
 friction = 0.0
@@ -34,8 +39,8 @@ stages_kpa = [10, 100, 1000]
 inertial_number = 20
 servo_band = 0.1
 servo_tolerance = 0.002
-min_steps_per_stage = 500
-check_every = 250
+min_steps_per_stage = 200
+check_every = 100
 checkpoint_every_s = 1
 solver = "dynamics"
 ${2:-}
@@ -68,26 +73,51 @@ check "a run of the same case replaces its own results" test $? -eq 0
 # A sweep replaces the variant folders its earlier run made, and nothing else: not a folder
 # that only looks like claydem's (a checkpoint inside), not another run's unfinished one.
 small "$tmp/sweep"
-sed -i 's/concentration_mol_per_l = 1e-3/concentration_mol_per_l = [1e-3, 1e-2]/' "$tmp/sweep/case.toml"
+sed -i 's/concentration_mol_per_l = 1e-1/concentration_mol_per_l = [1e-1, 2e-1]/' "$tmp/sweep/case.toml"
 "$exe" run "$tmp/sweep" -q --threads 2
 mkdir -p "$tmp/sweep/results/mine/checkpoint"
 echo keep > "$tmp/sweep/results/mine/checkpoint/progress.bin"
-sed -i 's/concentration_mol_per_l = \[1e-3, 1e-2\]/concentration_mol_per_l = [1e-3, 1e-1]/' "$tmp/sweep/case.toml"
+sed -i 's/concentration_mol_per_l = \[1e-1, 2e-1\]/concentration_mol_per_l = [1e-1, 3e-1]/' "$tmp/sweep/case.toml"
 "$exe" run "$tmp/sweep" -q --threads 2
 check "a sweep reruns in its default folder" test $? -eq 0
-check "... removing its own old variant" test ! -e "$tmp/sweep/results/concentration_mol_per_l=0.01"
-check "... writing the new one" test -s "$tmp/sweep/results/concentration_mol_per_l=0.1/e_logp.csv"
+check "... removing its own old variant" test ! -e "$tmp/sweep/results/concentration_mol_per_l=0.2"
+check "... writing the new one" test -s "$tmp/sweep/results/concentration_mol_per_l=0.3/e_logp.csv"
 check "... and keeping a folder it did not write" test -s "$tmp/sweep/results/mine/checkpoint/progress.bin"
+
+# ---- hostile inputs: exit 2 with the file or key named, no crash, no hang --------------------
+hostile() {  # hostile NAME DIR TEXT: validate DIR exits 2 within 20 s, saying TEXT
+  local err
+  err=$(timeout 20 "$exe" validate "$2" 2>&1)
+  local rc=$?
+  check "$1 exits 2" test "$rc" -eq 2
+  check "$1 says why" contains "$err" "$3"
+}
+mkdir -p "$tmp/deep"
+{ printf '[a'; for _ in $(seq 40000); do printf '.a'; done; printf ']\n'; } > "$tmp/deep/case.toml"
+hostile "40000 key parts" "$tmp/deep" "nested or dotted more than 64 levels deep"
+small "$tmp/stages"
+sed -i 's/^stages_kpa = .*/first_kpa = 1e-300\nlast_kpa = 1e6\nfactor = 1.0000001/' "$tmp/stages/case.toml"
+hostile "a million stages" "$tmp/stages" "more than 200 stages"
+for f in /dev/zero fifo; do
+  small "$tmp/sample_$f"
+  [ "$f" = fifo ] && mkfifo "$tmp/sample_fifo/fifo"
+  sed -i "s|^generation = \"stack\"|generation = \"csv\"\nfile = \"$f\"\nwidth_nm = 300\nheight_nm = 300|" "$tmp/sample_$f/case.toml"
+  hostile "sample.file $f" "$tmp/sample_$f" "not a regular file"
+done
+mkdir -p "$tmp/loop"
+ln -s "$tmp/loop/case.toml" "$tmp/loop/case.toml"
+hostile "a symlink loop" "$tmp/loop" "$tmp/loop/case.toml"
 
 # ---- 2. crash consistency: kill -9 at every step of every checkpoint, then --restart ---------
 small "$tmp/crash"
 "$exe" run "$tmp/crash" --out "$tmp/ref" -q --threads 1
-n=1 killed=0 same=0 other=0
-while [ "$n" -le 200 ]; do
+n=1 tried=0 killed=0 same=0 other=0
+while [ "$n" -le 400 ]; do
   rm -rf "$tmp/c"
   CLAYDEM_FAULT_KILL_AT=$n "$exe" run "$tmp/crash" --out "$tmp/c" -q --threads 1 2>/dev/null
   rc=$?
   [ "$rc" -eq 0 ] && break  # past the last fault point: every one has been tried
+  tried=$((tried + 1))
   [ "$rc" -eq 137 ] && killed=$((killed + 1))
   if [ -e "$tmp/c/checkpoint/progress.bin" ]; then
     "$exe" run "$tmp/crash" --out "$tmp/c" -q --threads 1 --restart 2>/dev/null
@@ -101,11 +131,11 @@ while [ "$n" -le 200 ]; do
     other=$((other + 1))
     echo "kill at fault point $n: the continued run differs"
   fi
-  n=$((n + 1))
+  n=$((n + stride))
 done
-echo "crash consistency: $killed kills, $same continued to the same bits, $other differ"
-check "every fault point was reached and killed" test "$killed" -ge 20 -a "$killed" -eq $((n - 1))
-check "every killed run continues to the same bits" test "$other" -eq 0
+echo "crash consistency: $tried fault points tried (every ${stride}), $killed kills, $same continued to the same bits, $other differ"
+check "every fault point tried was reached and killed" test "$killed" -ge $((20 / stride)) -a "$killed" -eq "$tried"
+check "every killed run continues to the same bits" test "$other" -eq 0 -a "$same" -eq "$tried"
 check "a restart leaves no temporaries" test -z "$(ls "$tmp/c/checkpoint" | grep -v '^world.ckpt$\|^progress.bin$')"
 
 # ---- 3. a damaged checkpoint: exit 2 naming the file, or the same bits ----------------------
@@ -127,7 +157,7 @@ check "a checkpoint after the first stage" test "$first3" -gt 0
 crashes=0 clean=0 silent=0 flips=0
 for file in world.ckpt progress.bin; do
   size=$(stat -c %s "$tmp/mid/checkpoint/$file")
-  for i in $(seq 0 19); do
+  for i in $(seq 0 "$stride" 19); do
     off=$(( (size - 1) * i / 19 ))
     rm -rf "$tmp/bad"
     cp -r "$tmp/mid" "$tmp/bad"
