@@ -3,12 +3,14 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <mutex>
@@ -163,6 +165,34 @@ void for_rows(size_t n, Body body) {
     if (e) std::rethrow_exception(e);
 }
 
+// A batch may not write over its own input; and a column it does not read (a misspelt one,
+// say) is named on stderr, since it only passes through to the output.
+void check_batch(const io::CsvTable& table, const std::string& output,
+                 const std::vector<std::string>& read) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::weakly_canonical(fs::absolute(table.path), ec) ==
+      fs::weakly_canonical(fs::absolute(output), ec)) {
+    throw InputError(fmt::format("--output {} is the --input file; give another file", output));
+  }
+  std::string names;
+  for (const auto& r : read) names += (names.empty() ? "" : ", ") + r;
+  for (const auto& h : table.header) {
+    if (std::find(read.begin(), read.end(), h) == read.end()) {
+      fmt::print(stderr,
+                 "claydem pb: warning: {}: column '{}' is not one claydem reads (it reads {}); it "
+                 "is copied to the output as it is\n",
+                 table.path, h, names);
+    }
+  }
+}
+
+// The fluid and surface columns and those of one kind of batch.
+std::vector<std::string> with_fluid_columns(std::vector<std::string> more) {
+  more.insert(more.begin(), {"electrolyte", "conc_molL", "epsr", "T_K", "bc", "bc_value"});
+  return more;
+}
+
 // The fluid and surface columns a batch row shares with `pb pair --input` (docs/pb.md).
 struct FluidColumns {
   int electrolyte, conc, eps, temperature, bc, value;
@@ -229,6 +259,7 @@ std::pair<pb::Fluid, pb::Surface> read_fluid_row(const io::CsvTable& table,
 
 void run_batch(const std::string& input, const std::string& output) {
   const auto table = io::read_csv(input);
+  check_batch(table, output, with_fluid_columns({"half_spacing_nm"}));
   const FluidColumns columns(table);
   const int c_h = table.column("half_spacing_nm");
   struct Point {
@@ -276,6 +307,11 @@ void run_dimensionless(const std::string& input, const std::string& output,
                        const std::string& solver) {
   const auto table = io::read_csv(input);
   const bool charge = table.has_column("s");
+  if (charge) {
+    check_batch(table, output, {"s", "kd"});
+  } else {
+    check_batch(table, output, {"z", "kd"});
+  }
   if (!charge && !table.has_column("z")) {
     throw InputError(
         fmt::format("{}: a dimensionless grid needs columns 'z,kd' (constant potential) "
@@ -498,6 +534,9 @@ void print_pair(const std::string& format, const PairPoint& p, double seconds) {
 void run_pair_batch(const std::string& input, const std::string& output,
                     const pb::PairSolveOptions& options) {
   const auto table = io::read_csv(input);
+  check_batch(table, output,
+              with_fluid_columns({"length_nm", "thickness_nm", "offset_nm",
+                                  "center_distance_nm", "angle_deg"}));
   const FluidColumns columns(table);
   const int c_len = table.column("length_nm"), c_t = table.column("thickness_nm"),
             c_off = table.column("offset_nm"), c_cd = table.column("center_distance_nm"),

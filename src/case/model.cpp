@@ -75,8 +75,18 @@ Model build_model(const CaseSpec& s) {
       return std::make_unique<pb::SemiEmpiricalPressureLaw>(pb::make_ukd_law(spec), m.fluid,
                                                             m.surface);
     };
-    m.law = std::make_shared<pb::TabulatedPressureLaw>(pb::TabulatedPressureLaw::build(
-        make, m.exact->min_half_gap_m(), m.exact->max_half_gap_m()));
+    try {
+      m.law = std::make_shared<pb::TabulatedPressureLaw>(pb::TabulatedPressureLaw::build(
+          make, m.exact->min_half_gap_m(), m.exact->max_half_gap_m()));
+    } catch (const SolverError& e) {
+      // A law that evaluates, but not to a positive, finite pressure everywhere (u = sqrt(-1),
+      // u = 1/(kd - kd)): the user's expression, so bad input naming it.
+      throw InputError(fmt::format(
+          "{}: '{}' does not give a positive, finite pressure at every half-gap of the table "
+          "({:.3g} to {:.3g} nm): {}",
+          s.at(name == "fit" ? "double_layer.fit" : "double_layer.law"), spec,
+          m.exact->min_half_gap_m() * 1e9, m.exact->max_half_gap_m() * 1e9, e.what()));
+    }
   }
   m.law_description = m.law ? m.law->describe() : "none";
   const double lo = m.exact->min_half_gap_m(), hi = m.exact->max_half_gap_m();
@@ -196,6 +206,11 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
   } else if (gen == "csv") {
     cell = {s.sample.width_m, s.sample.height_m};
     p = read_configuration_csv(s.sample.file, cell, t);
+    if (p.size() < 2) {
+      throw InputError(fmt::format("{}: {}: {} platelet(s); a sample needs at least 2 to carry a "
+                                   "load between them",
+                                   s.at("sample.file"), s.sample.file, p.size()));
+    }
   } else {
     const int n = s.sample.platelets;
     std::vector<double> drawn(n);

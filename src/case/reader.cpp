@@ -642,6 +642,12 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
     s.width_m = *w * 1e-9;
     s.height_m = *h * 1e-9;
     reject_unused(r, "sample.platelets", "with generation = 'csv' (the file sets the count)");
+    reject_unused(r, "sample.seed", "with generation = 'csv' (the file places the platelets)");
+    for (auto k : {"clay.length_distribution", "clay.length_nm", "clay.length_min_nm",
+                   "clay.length_max_nm", "clay.length_mean_nm", "clay.length_sd_nm",
+                   "clay.length_median_nm", "clay.length_log_sd"}) {
+      reject_unused(r, k, "with generation = 'csv' (the file sets the lengths)");
+    }
   } else {
     for (auto k : {"sample.file", "sample.width_nm", "sample.height_nm"})
       reject_unused(r, k, gen_why);

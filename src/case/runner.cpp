@@ -854,8 +854,11 @@ Outcome run_variant(const VariantRun& v) {
                     overlap ? "in the case file: raise contact.stiffness_to_stress (or "
                               "contact.normal_stiffness_pa), or lower "
                               "numerics.time_step_factor"
-                            : "in the case file: lower numerics.time_step_factor or raise "
-                              "numerics.damping_coefficient",
+                    : e.cause == dem::DivergenceError::Cause::cell_runaway
+                        ? "in the case file: lower numerics.mass_scale or "
+                          "numerics.inertial_number (the servo's rate)"
+                        : "in the case file: lower numerics.time_step_factor or raise "
+                          "numerics.damping_coefficient",
                     checkpoint_step, pr.next_stage + 1, v.dir + "/checkpoint"));
     outcome = Outcome::diverged;
   }

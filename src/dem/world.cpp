@@ -177,6 +177,16 @@ void World::step() {
 
 void World::drift(double dt, double stretch, bool kick_first) {
   const int threads = std::max(1, numerics_.threads);
+  // The servo strains the cell by a small fraction a step (about 1e-5 at the default rates, a
+  // fifth at the largest the parallel stack's tests use); half the height in one step is a
+  // servo that outruns the step, and it would fold the cell next.
+  if (!(std::abs(stretch - 1.0) < 0.5)) {
+    throw DivergenceError(
+        DivergenceError::Cause::cell_runaway,
+        fmt::format("step {}: the servo would strain the cell by {:.3g} in one step (the stress "
+                    "is {:.4g} Pa against its target {:.4g} Pa)",
+                    step_, stretch - 1.0, stress_.yy, servo_.target_sigma_yy_pa));
+  }
   cell_.height_m *= stretch;
   const long n = static_cast<long>(p_.size());
   const bool listed = neighbors_.reference_position_m.size() == p_.size();

@@ -105,7 +105,7 @@ struct StressTensor {
 class DivergenceError : public std::runtime_error {
  public:
   // What went wrong, so that a caller can say which settings act on it.
-  enum class Cause { non_finite_state, runaway_overlap };
+  enum class Cause { non_finite_state, runaway_overlap, cell_runaway };
   DivergenceError(Cause cause, const std::string& what) : std::runtime_error(what), cause(cause) {}
   Cause cause;
 };

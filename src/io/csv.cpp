@@ -68,12 +68,30 @@ void CsvTable::fail(const Row& row, int col, const std::string& message) const {
   throw InputError(fmt::format("{}:{}: column '{}': {}", path, row.line, header[col], message));
 }
 
+namespace {
+std::string quoted_excerpt(const std::string& text) {
+  // Printable, and at most 40 characters of it: a 5 MB field is not echoed whole.
+  std::string out;
+  for (size_t i = 0; i < text.size() && out.size() < 40; ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    out += c >= 0x20 && c < 0x7f ? static_cast<char>(c) : '?';
+  }
+  return text.size() > 40 ? fmt::format("'{}...' ({} bytes)", out, text.size())
+                          : "'" + out + "'";
+}
+}  // namespace
+
 double CsvTable::number(const Row& row, int col) const {
   const std::string& t = row.fields[col];
+  // A decimal number: digits, sign, point and exponent only (strtod would also take hex,
+  // and stop silently at an embedded NUL byte).
+  const bool decimal =
+      !t.empty() && t.find_first_not_of("0123456789+-.eE") == std::string::npos;
   char* end = nullptr;
-  const double v = std::strtod(t.c_str(), &end);
-  if (t.empty() || *end != '\0' || !std::isfinite(v))
-    fail(row, col, fmt::format("'{}' is not a number", t));
+  const double v = decimal ? std::strtod(t.c_str(), &end) : 0.0;
+  if (!decimal || end != t.c_str() + t.size() || !std::isfinite(v)) {
+    fail(row, col, fmt::format("{} is not a number", quoted_excerpt(t)));
+  }
   return v;
 }
 

@@ -35,6 +35,14 @@ void validate(const Surface& surface) {
                       "|sigma| <= 0.5 C/m^2",
                       surface.charge_c_per_m2));
     }
+    // Below 1e-6 C/m^2 (1e-5 of a clay's charge) the double layer is nil at every gap the
+    // solver covers, and its root searches only lose time (-1e-300 took 10 s to fail).
+    if (surface.charge_c_per_m2 != 0.0 && std::abs(surface.charge_c_per_m2) < 1e-6) {
+      throw InputError(fmt::format(
+          "surface charge {} C/m^2 is below the supported range: 1e-6 <= |sigma| <= 0.5 "
+          "C/m^2 (or 0, uncharged)",
+          surface.charge_c_per_m2));
+    }
   } else if (!(std::abs(surface.potential_v) <= 1.0)) {
     throw InputError(
         fmt::format("surface potential {} V is outside the supported range "

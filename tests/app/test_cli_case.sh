@@ -147,8 +147,16 @@ bad_with_file() {
 # A csv sample's cell too small for the double layer's reach (though not for the platelets
 # themselves): the error names the case file's width key.
 bad_with_file csv_cell s.csv 'x_m,y_m,angle_rad,length_m\n1e-6,2e-7,0,2e-6\n3e-6,6e-7,0,2e-6\n' \
-  's/^generation = "stack"/generation = "csv"\nfile = "s.csv"\nwidth_nm = 4100\nheight_nm = 1000/' \
-  "case.toml:13:12: sample.width_nm: the periodic cell"
+  '/^length_distribution/d; /^length_nm/d; s/^generation = "stack"/generation = "csv"\nfile = "s.csv"\nwidth_nm = 4100\nheight_nm = 1000/' \
+  "case.toml:11:12: sample.width_nm: the periodic cell"
+# The file sets the lengths and places the platelets: length and seed keys do nothing there.
+bad_with_file csv_lengths s.csv 'x_m,y_m,angle_rad,length_m\n1e-6,2e-7,0,2e-6\n3e-6,6e-7,0,2e-6\n' \
+  's/^generation = "stack"/generation = "csv"\nfile = "s.csv"\nwidth_nm = 40000\nheight_nm = 40000/' \
+  "clay.length_distribution: not used with generation = 'csv'"
+# One platelet carries no load: refused, not a run that reports K0 = nan.
+bad_with_file csv_one s.csv 'x_m,y_m,angle_rad,length_m\n1e-5,2e-5,0,2e-6\n' \
+  '/^length_distribution/d; /^length_nm/d; s/^generation = "stack"/generation = "csv"\nfile = "s.csv"\nwidth_nm = 40000\nheight_nm = 40000/' \
+  "1 platelet(s); a sample needs at least 2"
 bad stiffness 's/friction = 0.0/friction = 0.0\nstiffness_to_stress = 100/' "not both"
 bad pictures 's/^pictures = "none"/picture_stages = [2, 9]/' "output.picture_stages: 9 is not a stage number (1 to 4)"
 bad threads 's/^check_every = 250/check_every = 250\nthreads = [1, 2]/' \

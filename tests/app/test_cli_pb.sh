@@ -89,6 +89,27 @@ printf 'electrolyte,conc_molL,epsr,T_K,bc,bc_value,half_spacing_nm\nNaCl,-1e-3,7
 check "negative conc" expect_rc 2 "$exe" pb --input bad3.csv --output bad_out.csv
 check "negative conc message" grep -q "bad3.csv:2: column 'conc_molL': '-1e-3' is not a positive concentration" err.txt
 check "no output after negative conc" test ! -e bad_out.csv
+# Hostile cells: hex and an embedded NUL are not numbers; a huge bad field is not echoed whole.
+printf 'electrolyte,conc_molL,epsr,T_K,bc,bc_value,half_spacing_nm\nNaCl,1e-3,0x4e,298.15,charge,-0.1206,5\n' > hex.csv
+check "hex number" expect_rc 2 "$exe" pb --input hex.csv --output bad_out.csv
+check "hex number message" grep -q "hex.csv:2: column 'epsr': '0x4e' is not a number" err.txt
+printf 'electrolyte,conc_molL,epsr,T_K,bc,bc_value,half_spacing_nm\nNaCl,1e-3,78.54\0abc,298.15,charge,-0.1206,5\n' > nul.csv
+check "NUL in a number" expect_rc 2 "$exe" pb --input nul.csv --output bad_out.csv
+check "NUL in a number message" grep -q "nul.csv:2: column 'epsr': '78.54?abc' is not a number" err.txt
+{ printf 'electrolyte,conc_molL,epsr,T_K,bc,bc_value,half_spacing_nm\nNaCl,1e-3,'; head -c 500000 /dev/zero | tr '\0' 'x'; printf ',298.15,charge,-0.1206,5\n'; } > huge.csv
+check "a 500 kB field" expect_rc 2 "$exe" pb --input huge.csv --output bad_out.csv
+check "... is not echoed whole" test "$(wc -c < err.txt)" -lt 400
+check "... and says how long it is" grep -q "(500000 bytes) is not a number" err.txt
+{ printf 'electrolyte,conc_molL,epsr,T_K,bc,bc_value,half_spacing_nm\nNaCl,1e-3,'; head -c 5000000 /dev/zero | tr '\0' 'x'; printf ',298.15,charge,-0.1206,5\n'; } > huge.csv
+check "a 5 MB line" expect_rc 2 "$exe" pb --input huge.csv --output bad_out.csv
+check "... is refused by its length" grep -q "huge.csv:2: a line of 5000034 bytes; at most 1048576" err.txt
+check "--output equal to --input" expect_rc 2 "$exe" pb --input points.csv --output ./points.csv
+check "... says so" grep -q "is the --input file" err.txt
+check "... and keeps the input" grep -q "^electrolyte" points.csv
+cp points.csv extra.csv
+sed -i '1s/$/,stern_thicknes_nm/; 2,$s/$/,0.5/' extra.csv
+check "an unread column runs" expect_rc 0 "$exe" pb --input extra.csv --output extra_out.csv
+check "... with a warning naming it" grep -q "column 'stern_thicknes_nm' is not one claydem reads" err.txt
 check "negative --conc" expect_rc 2 "$exe" pb --salt NaCl --conc=-1e-3 --half-spacing-nm 5
 check "negative --conc names the flag" grep -q -- "--conc: -0.001 is not a positive concentration" err.txt
 

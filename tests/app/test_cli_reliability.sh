@@ -101,9 +101,23 @@ hostile "a million stages" "$tmp/stages" "more than 200 stages"
 for f in /dev/zero fifo; do
   small "$tmp/sample_$f"
   [ "$f" = fifo ] && mkfifo "$tmp/sample_fifo/fifo"
-  sed -i "s|^generation = \"stack\"|generation = \"csv\"\nfile = \"$f\"\nwidth_nm = 300\nheight_nm = 300|" "$tmp/sample_$f/case.toml"
+  sed -i -e '/^length_distribution/d; /^length_nm/d' \
+    -e "s|^generation = \"stack\"|generation = \"csv\"\nfile = \"$f\"\nwidth_nm = 300\nheight_nm = 300|" "$tmp/sample_$f/case.toml"
   hostile "sample.file $f" "$tmp/sample_$f" "not a regular file"
 done
+for expr in "u = sqrt(-1)" "u = 1/(kd-kd)"; do
+  small "$tmp/fit"
+  sed -i "s|^law = \"weak-overlap\"|law = \"fit\"\nfit = \"$expr\"|" "$tmp/fit/case.toml"
+  hostile "fit '$expr'" "$tmp/fit" "case.toml:9:7: double_layer.fit: '$expr' does not give a positive, finite pressure"
+done
+small "$tmp/tiny_charge"
+sed -i 's/^\[fluid\]/surface_charge_c_per_m2 = -1e-300\n[fluid]/' "$tmp/tiny_charge/case.toml"
+hostile "a charge of -1e-300 C/m^2" "$tmp/tiny_charge" "below the supported range: 1e-6 <= |sigma|"
+small "$tmp/heavy" "mass_scale = 1e10"
+err=$(timeout 60 "$exe" run "$tmp/heavy" -q --threads 1 2>&1)
+check "mass_scale 1e10 diverges (exit 3)" test $? -eq 3
+check "... and -q still says so" contains "$err" "the run diverged and was stopped"
+check "... naming mass_scale" grep -q "lower numerics.mass_scale" "$tmp/heavy/results/run.log"
 mkdir -p "$tmp/loop"
 ln -s "$tmp/loop/case.toml" "$tmp/loop/case.toml"
 hostile "a symlink loop" "$tmp/loop" "$tmp/loop/case.toml"
