@@ -46,6 +46,7 @@ add_test(NAME script_check_trends COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/t
 set_tests_properties(script_check_trends PROPERTIES LABELS app)
 
 # The case library's arithmetic (file handling is covered by cli_case).
-add_executable(test_case case/test_case.cpp)
+add_executable(test_case case/test_case.cpp case/test_fuzz.cpp)
 target_link_libraries(test_case PRIVATE claydem_case GTest::gtest_main)
+target_compile_definitions(test_case PRIVATE CLAYDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(test_case PROPERTIES LABELS case DISCOVERY_TIMEOUT 60)

@@ -847,13 +847,12 @@ std::vector<CaseSpec> load_case(const std::string& directory) {
     throw InputError(fmt::format("{}: no case.toml in the case folder{}", file,
                                  ec ? " (" + ec.message() + ")" : ""));
   }
-  const std::string text = io::read_file(file, std::size_t(1) << 20);
-  check_nesting(text, file);
-  return parse_case(text, file, directory);
+  return parse_case(io::read_file(file, std::size_t(1) << 20), file, directory);
 }
 
 std::vector<CaseSpec> parse_case(const std::string& source, const std::string& file,
                                  const std::string& directory) {
+  check_nesting(source, file);
   std::stringstream text(source);
   toml::table root;
   try {
