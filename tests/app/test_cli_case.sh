@@ -356,6 +356,7 @@ check "no plotting Python still exits 0" test $? -eq 0
 check "no plotting Python warns" contains "$(cat "$tmp/err")" "warning: no Python with matplotlib"
 check "no plotting Python keeps the data" test -s "$tmp/plots/results/e_logp.csv"
 check "no plotting Python draws nothing" test ! -e "$tmp/plots/results/e_logp.png"
+check "... and its report links no figure" test -z "$(grep -F '.png)' "$tmp/plots/results/report.md")"
 if /usr/bin/python3 -c 'import matplotlib, h5py' 2>/dev/null; then
   "$exe" run "$tmp/plots" -q --fresh 2>"$tmp/err"
   check "plots drawn" test -s "$tmp/plots/results/e_logp.png"

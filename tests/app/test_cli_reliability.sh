@@ -118,6 +118,13 @@ err=$(timeout 60 "$exe" run "$tmp/heavy" -q --threads 1 2>&1)
 check "mass_scale 1e10 diverges (exit 3)" test $? -eq 3
 check "... and -q still says so" contains "$err" "the run diverged and was stopped"
 check "... naming mass_scale" grep -q "lower numerics.mass_scale" "$tmp/heavy/results/run.log"
+# A write that fails (a full disk; here a file-size limit, which fails it with EFBIG): the
+# error names the file and the reason, and no partial temporary is left.
+small "$tmp/full"
+err=$( (trap '' XFSZ; ulimit -f 8; "$exe" run "$tmp/full" -q --threads 1) 2>&1)
+check "a failed checkpoint write is an error" test $? -ne 0
+check "... naming the file and why" contains "$err" "checkpoint/world.ckpt: cannot write (File too large)"
+check "... leaving no temporary" test -z "$(ls "$tmp/full/results/checkpoint")"
 mkdir -p "$tmp/loop"
 ln -s "$tmp/loop/case.toml" "$tmp/loop/case.toml"
 hostile "a symlink loop" "$tmp/loop" "$tmp/loop/case.toml"
