@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -170,7 +171,15 @@ INSTANTIATE_TEST_SUITE_P(Fluids, ParallelStack,
                                            StackCase{"NaCl:1e-3", 78.54},
                                            StackCase{"NaCl:1e-2", 78.54},
                                            StackCase{"CaCl2:1e-3", 78.54},
-                                           StackCase{"NaCl:1e-3", 40.0}));
+                                           StackCase{"NaCl:1e-3", 40.0}),
+                         [](const ::testing::TestParamInfo<StackCase>& info) {
+                           // NaCl_1e_3_eps78: letters, digits and '_' only (gtest's rule)
+                           std::string name = std::string(info.param.electrolyte) + "_eps" +
+                                              std::to_string(static_cast<int>(info.param.eps_r));
+                           for (char& c : name)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return name;
+                         });
 
 namespace {
 // Platelets of thickness 1 nm given as (x, y, angle, length) in nm, in a 1 um cell, with

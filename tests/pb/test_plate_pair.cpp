@@ -6,6 +6,7 @@
 #include <gsl/gsl_roots.h>
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 
 #include "pb/constants.hpp"
@@ -202,7 +203,14 @@ TEST_P(Mixtures, AgreeWithFirstIntegralQuadrature) {
 INSTANTIATE_TEST_SUITE_P(Electrolytes, Mixtures,
                          ::testing::Values("CaCl2:1e-3", "Na2SO4:1e-3", "NaCl:1e-3+CaCl2:1e-4",
                                            "Na+:1e-2,Ca2+:1e-3,Cl-:9e-3,SO4^2-:1.5e-3",
-                                           "La3+:1e-4,Cl-:3e-4"));
+                                           "La3+:1e-4,Cl-:3e-4"),
+                         [](const ::testing::TestParamInfo<const char*>& info) {
+                           // CaCl2_1e_3, Na_1e_2_Ca2_1e_3_...: gtest allows [A-Za-z0-9_] only
+                           std::string name = info.param;
+                           for (char& c : name)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return name + "_" + std::to_string(info.index);
+                         });
 
 // Isolated plates: as Kd grows, the constant-charge surface potential tends to the Grahame
 // value, sigma^2 = 2 eps kT sum n_i (exp(-z_i y_s) - 1).
