@@ -1,3 +1,8 @@
+# src/core: what every module shares: the error types (bad input: exit 2; a solver failure:
+# exit 3).
+add_library(claydem_core INTERFACE)
+target_include_directories(claydem_core INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+
 # src/pb: the Poisson-Boltzmann module. It knows nothing of the DEM.
 add_library(claydem_pb
   pb/electrolyte.cpp
@@ -13,14 +18,14 @@ add_library(claydem_pb
 )
 target_include_directories(claydem_pb PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(claydem_pb
-  PUBLIC fmt::fmt OpenMP::OpenMP_CXX
+  PUBLIC claydem_core fmt::fmt OpenMP::OpenMP_CXX
   PRIVATE Eigen3::Eigen SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunnonlinsolfixedpoint_shared GSL::gsl PkgConfig::MUPARSER)
 
 # src/io: CSV reading and atomic result files.
 add_library(claydem_io io/csv.cpp io/atomic_file.cpp io/hdf5.cpp io/python.cpp)
 target_include_directories(claydem_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(claydem_io PUBLIC fmt::fmt claydem_pb PRIVATE PkgConfig::HDF5)
+target_link_libraries(claydem_io PUBLIC claydem_core fmt::fmt PRIVATE PkgConfig::HDF5)
 
 # src/dem: the discrete-element model. It sees the double layer only through pair laws.
 add_library(claydem_dem

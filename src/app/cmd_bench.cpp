@@ -12,7 +12,7 @@
 #include "case/model.hpp"
 #include "case/spec.hpp"
 #include "dem/scenes.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace claydem::app {
 

@@ -11,7 +11,7 @@
 #include "case/runner.hpp"
 #include "case/spec.hpp"
 #include "io/atomic_file.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace claydem::app {
 

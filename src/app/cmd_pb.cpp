@@ -22,7 +22,7 @@
 #include "io/atomic_file.hpp"
 #include "io/csv.hpp"
 #include "pb/constants.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 #include "dem/double_layer_pair.hpp"
 #include "pb/finite_pair.hpp"
 #include "pb/fit_check.hpp"

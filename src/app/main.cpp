@@ -6,7 +6,7 @@
 
 #include "app/commands.hpp"
 #include "dem/world.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"claydem: double-layer pressures and DEM of montmorillonite platelets"};

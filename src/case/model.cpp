@@ -8,7 +8,7 @@
 #include <random>
 
 #include "dem/generation.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 #include "pb/semi_empirical.hpp"
 
 namespace claydem::cases {

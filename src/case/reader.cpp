@@ -13,7 +13,7 @@
 #include "case/spec.hpp"
 #include "io/atomic_file.hpp"
 #include "io/csv.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace claydem::cases {
 namespace {

@@ -12,7 +12,7 @@
 #include <system_error>
 
 #include "io/atomic_file.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace claydem::cases {
 namespace fs = std::filesystem;

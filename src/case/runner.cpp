@@ -31,7 +31,7 @@
 #include "io/hash.hpp"
 #include "io/hdf5.hpp"
 #include "io/python.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace claydem::cases {
 namespace fs = std::filesystem;
@@ -203,13 +203,11 @@ void save_progress(const Progress& pr, const std::string& path) {
 
 Progress load_progress(const std::string& path) {
   const std::string bytes = io::read_file(path, std::size_t(1) << 31);
-  const std::string m = bytes.substr(0, std::min<size_t>(15, bytes.size()));
-  const int version = m == std::string(kProgressMagic, 15)     ? 5
-                      : m == std::string(kProgressMagicV4, 15) ? 4
-                      : m == std::string(kProgressMagicV3, 15) ? 3
-                      : m == std::string(kProgressMagicV2, 15) ? 2
-                      : m == std::string(kProgressMagicV1, 15) ? 1
-                                                               : 0;
+  const int version = io::magic_version(bytes, {{kProgressMagic, 5},
+                                                {kProgressMagicV4, 4},
+                                                {kProgressMagicV3, 3},
+                                                {kProgressMagicV2, 2},
+                                                {kProgressMagicV1, 1}});
   auto damaged = [&](const std::string& why) {
     return InputError(fmt::format("{}: damaged progress file ({}); start over with --fresh", path,
                                   why));

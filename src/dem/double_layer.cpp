@@ -5,7 +5,8 @@
 #include <cmath>
 #include <cstdint>
 
-#include "pb/error.hpp"
+#include "dem/gauss.hpp"
+#include "core/error.hpp"
 
 namespace claydem::dem {
 
@@ -14,10 +15,6 @@ GapEnergy::GapEnergy(const pb::PressureLaw& law, double floor, double cutoff, in
   if (!(floor > 0.0 && cutoff > floor) || nodes < 2) {
     throw InputError("double layer: need 0 < floor half-gap < cutoff half-gap");
   }
-  static constexpr double kNode[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
-                                      0.8611363115940526};
-  static constexpr double kWeight[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
-                                        0.3478548451374538};
   const double log_floor = std::log(floor);
   const double step = (std::log(cutoff) - log_floor) / (nodes - 1);
   h_.resize(nodes);
@@ -32,7 +29,9 @@ GapEnergy::GapEnergy(const pb::PressureLaw& law, double floor, double cutoff, in
   for (int k = nodes - 2; k >= 0; --k) {
     const double a = h_[k], b = h_[k + 1], half = 0.5 * (b - a), mid = 0.5 * (a + b);
     double sum = 0.0;
-    for (int g = 0; g < 4; ++g) sum += kWeight[g] * law.pressure_pa(mid + half * kNode[g]);
+    for (int g = 0; g < 4; ++g) {
+      sum += gauss::kWeight4[g] * law.pressure_pa(mid + half * gauss::kNode4[g]);
+    }
     v[k] = v[k + 1] + 2.0 * half * sum;
   }
   // The interval search starts from a bucket of the bits of h: 2^kBucketBits buckets per

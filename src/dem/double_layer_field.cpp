@@ -6,7 +6,8 @@
 #include <array>
 #include <cmath>
 
-#include "pb/error.hpp"
+#include "dem/gauss.hpp"
+#include "core/error.hpp"
 
 namespace claydem::dem {
 
@@ -217,10 +218,6 @@ double DoubleLayerField::evaluate_source(const DoubleLayerScene& scene, long a, 
   const PeriodicCell& cell = scene.cell;
   const std::vector<Vec2>& axes = scene.axes;
   const double thickness_m = scene.thickness_m;
-  static constexpr double kNode[4] = {-0.8611363115940526, -0.3399810435848563, 0.3399810435848563,
-                                      0.8611363115940526};
-  static constexpr double kWeight[4] = {0.3478548451374538, 0.6521451548625461, 0.6521451548625461,
-                                        0.3478548451374538};
   const DoubleLayer& ddl = model_;
   const GapEnergy& gap_energy = *ddl.energy;
   const double taper = ddl.end_taper_m > 0.0 ? ddl.end_taper_m : 0.5 * thickness_m;
@@ -428,7 +425,8 @@ double DoubleLayerField::evaluate_source(const DoubleLayerScene& scene, long a, 
     if (quadrature == DoubleLayer::Quadrature::panels) {
       for (int q = 0; q < panels; ++q) {
         for (int g = 0; g < 4; ++g) {
-          sample(-0.5 * la + panel * (q + 0.5 + 0.5 * kNode[g]), 0.5 * 0.5 * panel * kWeight[g]);
+          sample(-0.5 * la + panel * (q + 0.5 + 0.5 * gauss::kNode4[g]),
+                 0.5 * 0.5 * panel * gauss::kWeight4[g]);
         }
       }
       continue;
@@ -532,12 +530,6 @@ double DoubleLayerField::evaluate_source(const DoubleLayerScene& scene, long a, 
         // hits are the same along the piece, each with its lambda and mu linear in s: no
         // search per sample, and mostly no table lookup either (the gaps stay within the
         // interpolant's interval at the middle).
-        static constexpr double kNode6[6] = {-0.9324695142031521, -0.6612093864662645,
-                                             -0.2386191860831969, 0.2386191860831969,
-                                             0.6612093864662645,  0.9324695142031521};
-        static constexpr double kWeight6[6] = {0.1713244923791704, 0.3607615730481386,
-                                               0.4679139345726910, 0.4679139345726910,
-                                               0.3607615730481386, 0.1713244923791704};
         RayHit at_s[kMaxHits];
         GapEnergy::Local local[kMaxHits];
         Share sum[kMaxHits];
@@ -548,14 +540,14 @@ double DoubleLayerField::evaluate_source(const DoubleLayerScene& scene, long a, 
             local[k] = gap_energy.local(0.5 * (hits[k].lambda - thickness_m));
         }
         for (int g = 0; g < 6; ++g) {
-          const double sigma = 0.5 * len * kNode6[g];
+          const double sigma = 0.5 * len * gauss::kNode6[g];
           for (int k = 0; k < n; ++k) {
             at_s[k] = hits[k];
             at_s[k].lambda += hits[k].l1 * sigma;
             at_s[k].mu += hits[k].m1 * sigma;
             set_window(at_s[k]);
           }
-          sample_hits(at_s, n, sm + sigma, 0.5 * 0.5 * len * kWeight6[g], expansions, sum);
+          sample_hits(at_s, n, sm + sigma, 0.5 * 0.5 * len * gauss::kWeight6[g], expansions, sum);
         }
         for (int k = 0; k < n; ++k) apply(hits[k], sum[k]);
         continue;
@@ -596,7 +588,7 @@ double DoubleLayerField::evaluate_source(const DoubleLayerScene& scene, long a, 
         const GapEnergy::Point e0 = gap_energy.at(h0), e1 = gap_energy.at(h1);
         if (!(std::abs(e0.v - e1.v) > 0.05 * std::max(std::abs(e0.v), std::abs(e1.v)))) {
           for (int g = 0; g < 4; ++g) {
-            const double sigma = 0.5 * len * kNode[g], wg = 0.5 * len * kWeight[g];
+            const double sigma = 0.5 * len * gauss::kNode4[g], wg = 0.5 * len * gauss::kWeight4[g];
             const GapEnergy::Point e = pressure_at(hm + kh * sigma);
             q.iv += wg * e.v;
             q.j0 += wg * e.pressure_pa;

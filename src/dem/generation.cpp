@@ -9,7 +9,7 @@
 #include "dem/geometry.hpp"
 #include "dem/neighbor.hpp"
 #include "io/csv.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace claydem::dem {
 

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace claydem::dem {
 namespace {

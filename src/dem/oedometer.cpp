@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <limits>
 
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace claydem::dem {
 

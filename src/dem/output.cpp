@@ -7,7 +7,7 @@
 #include <fstream>
 
 #include "io/hdf5.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace claydem::dem {
 namespace {

@@ -4,7 +4,7 @@
 #include <functional>
 
 #include "dem/generation.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 #include "pb/pressure_law.hpp"
 
 namespace claydem::dem {

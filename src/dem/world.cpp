@@ -12,7 +12,7 @@
 
 #include "io/atomic_file.hpp"
 #include "io/binary.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace claydem::dem {
 
@@ -697,14 +697,9 @@ void World::load_checkpoint(const std::string& path) {
 
 void World::load_checkpoint_bytes(const std::string& bytes, const std::string& name) {
   std::istringstream in(bytes, std::ios::binary);
-  char magic[16] = {};
-  in.read(magic, sizeof magic);
-  const std::string head(magic, 15);
-  const int version = head == std::string(kMagic, 15)     ? 6
-                      : head == std::string(kMagicV5, 15) ? 5
-                      : head == std::string(kMagicV4, 15) ? 4
-                      : head == std::string(kMagicV3, 15) ? 3
-                                                          : 0;
+  in.seekg(16);
+  const int version = io::magic_version(
+      bytes, {{kMagic, 6}, {kMagicV5, 5}, {kMagicV4, 4}, {kMagicV3, 3}});
   if (version == 0) {
     throw InputError(fmt::format("{}: not a claydem checkpoint (version 3 to 6)", name));
   }

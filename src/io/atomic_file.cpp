@@ -14,7 +14,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace claydem::io {
 

@@ -1,11 +1,14 @@
 #pragma once
 // Raw binary values and arrays for checkpoints (same machine and build: no byte-order care).
 #include <cstdint>
+#include <initializer_list>
 #include <istream>
 #include <ostream>
+#include <string_view>
+#include <utility>
 #include <vector>
 
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace claydem::io {
 
@@ -23,6 +26,18 @@ void put_vec(std::ostream& o, const std::vector<T>& v) {
   o.write(reinterpret_cast<const char*>(v.data()),
           static_cast<std::streamsize>(v.size() * sizeof(T)));
 }
+// The version of a file by the magic it opens with: the version paired with the first of
+// `magics` (16-byte strings, the 16th a NUL) whose first 15 characters open `bytes`; 0 if none.
+inline int magic_version(std::string_view bytes,
+                         std::initializer_list<std::pair<const char*, int>> magics) {
+  for (const auto& [magic, version] : magics) {
+    if (bytes.size() >= 15 && bytes.compare(0, 15, std::string_view(magic, 15)) == 0) {
+      return version;
+    }
+  }
+  return 0;
+}
+
 // The bytes left to read in a seekable stream.
 inline std::uint64_t remaining_bytes(std::istream& in) {
   const auto here = in.tellg();

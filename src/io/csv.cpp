@@ -8,7 +8,7 @@
 #include <sstream>
 
 #include "io/atomic_file.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace claydem::io {
 namespace {

@@ -3,7 +3,7 @@
 #include <fmt/format.h>
 #include <hdf5.h>
 
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace claydem::io::h5 {
 

@@ -9,7 +9,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace claydem::pb {
 namespace {

@@ -7,7 +7,7 @@
 #include <cstdint>
 #include <numeric>
 
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace claydem::pb {
 namespace {

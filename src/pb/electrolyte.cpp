@@ -10,7 +10,7 @@
 #include <map>
 
 #include "pb/constants.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace claydem::pb {
 namespace {

@@ -12,7 +12,7 @@
 #include <unordered_set>
 
 #include "pb/constants.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace claydem::pb {
 namespace {

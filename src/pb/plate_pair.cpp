@@ -8,7 +8,7 @@
 #include <limits>
 
 #include "pb/constants.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 #include "pb/zz_exact.hpp"
 
 namespace claydem::pb {
@@ -241,16 +241,20 @@ ReducedPlatePair::ReducedPlatePair(ReducedProblem problem, SolverOptions options
 
 ReducedPlatePair::~ReducedPlatePair() = default;
 
-std::optional<Trajectory> ReducedPlatePair::integrate(double log_abs_y_mid, double xi_limit) {
+void ReducedPlatePair::start_at_midplane(double abs_y_mid, bool surface_root) {
   auto& c = *callbacks_;
-  const double y_mid = std::exp(log_abs_y_mid);
-  c.q0 = log_tanh(0.25 * c.zc * y_mid);
-  c.a0 = 0.5 * c.zc * y_mid / std::sinh(0.5 * c.zc * y_mid);  // dQ/dl at the midplane
+  c.q0 = log_tanh(0.25 * c.zc * abs_y_mid);
+  c.a0 = 0.5 * c.zc * abs_y_mid / std::sinh(0.5 * c.zc * abs_y_mid);  // dQ/dl at the midplane
   c.last_xi = 0.0;
   c.last_log_cosh = 0.0;
   const std::array<double, 4> start{0.0, 0.0, c.a0, 0.0};
   cvode_->restart(0.0, start);
-  cvode_->enable_roots(true);
+  cvode_->enable_roots(surface_root);
+}
+
+std::optional<Trajectory> ReducedPlatePair::integrate(double log_abs_y_mid, double xi_limit) {
+  auto& c = *callbacks_;
+  start_at_midplane(std::exp(log_abs_y_mid), true);
   std::array<double, 4> s{};
   double xi = 0.0;
   const auto stop = cvode_->advance(xi_limit, xi, s);
@@ -403,14 +407,7 @@ std::vector<ProfilePoint> ReducedPlatePair::profile(const ReducedSolution& solut
     return out;
   }
   auto& c = *callbacks_;
-  const double y_mid = std::abs(solution.y_mid);
-  c.q0 = log_tanh(0.25 * c.zc * y_mid);
-  c.a0 = 0.5 * c.zc * y_mid / std::sinh(0.5 * c.zc * y_mid);
-  c.last_xi = 0.0;
-  c.last_log_cosh = 0.0;
-  const std::array<double, 4> start{0.0, 0.0, c.a0, 0.0};
-  cvode_->restart(0.0, start);
-  cvode_->enable_roots(false);
+  start_at_midplane(std::abs(solution.y_mid), false);
   std::array<double, 4> s{};
   for (int i = 1; i < points; ++i) {
     const double target = solution.kd * i / (points - 1);

@@ -82,6 +82,9 @@ class ReducedPlatePair {
 
  private:
   double guess_abs_y_mid(double kd) const;
+  // Sets CVODE at the midplane for |y_mid| (the state there: Q0, dQ/dl and zero deviations),
+  // with the surface root on or off.
+  void start_at_midplane(double abs_y_mid, bool surface_root);
   ReducedProblem problem_;
   SolverOptions options_;
   struct Callbacks;

@@ -11,7 +11,7 @@
 #include <unordered_map>
 
 #include "pb/constants.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 #include "pb/zz_exact.hpp"
 
 namespace claydem::pb {

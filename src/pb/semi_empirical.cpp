@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "pb/constants.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace claydem::pb {
 namespace {

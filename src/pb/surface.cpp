@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "pb/constants.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace claydem::pb {
 

@@ -9,7 +9,7 @@
 #include <functional>
 #include <memory>
 
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace claydem::pb::exact_zz {
 namespace {

@@ -16,7 +16,7 @@
 #include "case/spec.hpp"
 #include "dem/generation.hpp"
 #include "io/csv.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 namespace {
 

@@ -8,7 +8,7 @@
 #include <random>
 
 #include "dem/generation.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 
 using namespace claydem::dem;
 

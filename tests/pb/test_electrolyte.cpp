@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "pb/electrolyte.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 #include "pb/surface.hpp"
 
 using namespace claydem;

@@ -7,7 +7,7 @@
 #include <random>
 
 #include "pb/delaunay.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 #include "pb/finite_pair.hpp"
 #include "pb/plate_pair.hpp"
 

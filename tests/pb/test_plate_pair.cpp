@@ -10,7 +10,7 @@
 #include <cmath>
 
 #include "pb/constants.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 #include "pb/plate_pair.hpp"
 #include "pb/zz_exact.hpp"
 

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "pb/error.hpp"
+#include "core/error.hpp"
 #include "pb/pressure_law.hpp"
 #include "pb/zz_exact.hpp"
 

@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "pb/constants.hpp"
-#include "pb/error.hpp"
+#include "core/error.hpp"
 #include "pb/fit_check.hpp"
 #include "pb/semi_empirical.hpp"
 #include "pb/zz_exact.hpp"
