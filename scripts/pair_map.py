@@ -55,11 +55,23 @@ def map_pairs():
             if length < 2 * T_NM:  # shorter than twice the thickness: not a platelet
                 continue
             for h_debye in MAP_H:
+                if h_debye * debye < 0.06:  # the 2D solve needs a gap of 0.1 nm at least
+                    continue
                 for kind, offset, angle in MAP_KINDS:
                     if length_debye == 50 and kind not in ("stacked", "tilted 10"):
                         continue  # the longest: the two that show the limit, to bound the cost
                     yield pair(salt, conc, length, h_debye * debye, kind, offset * length, angle,
                                h_debye=h_debye, L_debye=length_debye)
+
+
+def stacked_long_pairs():
+    """Stacked pairs of 5-30 Debye lengths at four half-gaps: where the normal force comes
+    within 5 % (the length `claydem validate` warns below)."""
+    for salt, conc, debye in FLUIDS:
+        for length_debye in (5, 10, 20, 30):
+            for h_debye in (0.1, 0.3, 1.0, 3.0):
+                yield pair(salt, conc, length_debye * debye, h_debye * debye, "stacked", 0.0, 0,
+                           h_debye=h_debye, L_debye=length_debye)
 
 
 def solve(exe, out, rows, name):
@@ -79,7 +91,7 @@ def read(res):
 
 def ratio(r, dem, pb, scale):
     d, p = float(r[dem]), float(r[pb])
-    return None if abs(p) < 1e-6 * scale else d / p
+    return None if abs(p) < 1e-3 * scale else d / p  # below: zero by symmetry, but for the mesh
 
 
 def ratios(r):
@@ -107,7 +119,7 @@ def sample_table(res):
 def map_summary(rows):
     """Per fluid and pair kind: the range of the normal-force ratio at each L, and the sign
     agreement of the lateral force and torque, for L >= 2 Debye lengths and for all."""
-    print("| fluid | pair | Fy DEM/PB, L = 0.5-1 / 2-5 / 10-20 / 50 Debye | Fx same sign (L >= 2) | torque same sign (L >= 2) |")
+    print("| fluid | pair | Fy DEM/PB, L = 0.5-1 / 2-5 / 10-20 / 50 Debye | Fx, same sign as the 2D PB | torque, same sign |")
     print("|---|---|---|---|---|")
     for fluid in dict.fromkeys(fluid_name(r) for r in rows):
         for kind, _, _ in MAP_KINDS:
@@ -119,11 +131,17 @@ def map_summary(rows):
                 v = [ratios(r)[0] for r in sel if lo <= float(r["L_debye"]) <= hi]
                 v = [x for x in v if x is not None]
                 bands.append(f"{min(v):.2f}-{max(v):.2f}" if v else "-")
-            long = [r for r in sel if float(r["L_debye"]) >= 2]
             def agree(k):
-                v = [ratios(r)[k] for r in long]
-                v = [x for x in v if x is not None]
-                return f"{sum(1 for x in v if x > 0)} of {len(v)}" if v else "(zero by symmetry)"
+                if kind == "stacked":
+                    return "zero by symmetry (2D: below 1e-3 of Fy at h < 3 Debye)"
+                parts = []
+                for name, test in (("L < 2", lambda L: L < 2), ("L >= 2", lambda L: L >= 2)):
+                    sub = [r for r in sel if test(float(r["L_debye"]))]
+                    v = [x for x in (ratios(r)[k] for r in sub) if x is not None]
+                    if sub:
+                        parts.append(f"{name}: {sum(1 for x in v if x > 0)} of {len(v)}" if v
+                                     else f"{name}: zero by symmetry")
+                return "; ".join(parts) if parts else "-"
             print(f"| {fluid} | {kind} | {' / '.join(bands)} | {agree(1)} | {agree(2)} |")
 
 
@@ -170,6 +188,9 @@ def figures(rows, img_dir):
             for i in range(3):
                 ax = axes[i][j]
                 ax.set_xscale("log")
+                ax.set_xticks(MAP_L)
+                ax.set_xticklabels([f"{v:g}" for v in MAP_L], fontsize=8)
+                ax.minorticks_off()
                 ax.axhline(1.0, color="k", lw=0.8)
                 ax.axhline(0.0, color="0.6", lw=0.6)
                 if i == 0:
@@ -202,10 +223,21 @@ def main():
     if "--full" not in flags:
         sample_table(solve(exe, out, list(sample_pairs()), "pairs"))
         return
-    res = os.path.join(out, "map_out.csv")
-    if "--no-run" not in flags:
-        res = solve(exe, out, list(map_pairs()), "map")
-    rows = read(res)
+    # In chunks of one fluid and one length, each written as it is done: the longest pairs
+    # take minutes each, and a stopped map keeps what it has (--no-run draws from it).
+    chunks = {}
+    for p in map_pairs():
+        chunks.setdefault((p["electrolyte"], p["conc_molL"], p["L_debye"]), []).append(p)
+    rows = []
+    work = [(f"map_{salt}_{conc}_L{length}", chunk)
+            for (salt, conc, length), chunk in sorted(chunks.items(), key=lambda kv: kv[0][2])]
+    work.insert(0, ("map_stacked_long", list(stacked_long_pairs())))
+    for name, chunk in work:
+        res = os.path.join(out, name + "_out.csv")
+        if "--no-run" not in flags and not os.path.exists(res):
+            res = solve(exe, out, chunk, name)
+        if os.path.exists(res):
+            rows += read(res)
     root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
     names = figures(rows, os.path.join(root, "docs", "img"))
     print(f"{len(rows)} pairs; largest error estimate "

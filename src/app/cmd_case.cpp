@@ -103,7 +103,11 @@ void add_case_commands(CLI::App& app) {
       }
       if (dir->empty()) throw InputError("validate: give CASE_DIR (or --keys)");
       const auto variants = cases::load_case(*dir);
-      fmt::print("{}", cases::describe_case(variants));
+      std::vector<std::string> warnings;
+      fmt::print("{}", cases::describe_case(variants, &warnings));
+      for (const auto& w : warnings) {
+        fmt::print(stderr, "claydem: warning: {}\n", w);
+      }
       fmt::print("{}: valid ({} variant{})\n", variants.front().file, variants.size(),
                  variants.size() == 1 ? "" : "s");
     });

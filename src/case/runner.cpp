@@ -1269,12 +1269,44 @@ std::string theory_csv(const std::vector<CaseSpec>& variants) {
   return t;
 }
 
-std::string describe_case(const std::vector<CaseSpec>& variants) {
+namespace {
+// From the map of the DEM pair force against the 2D PB (docs/validation.md, "The DEM pair
+// force against the 2D PB solve", scripts/pair_map.py): the length, in Debye lengths, from which
+// on the normal force of every stacked pair measured is within 5 % of the 2D PB's, in all three
+// fluids (1 mM and 100 mM NaCl, 1 mM CaCl2) at half-gaps of 0.1-3 Debye lengths: at 20 and 30
+// (worst 0.958), not at 10 (0.927).
+constexpr double kFivePercentLengthDebye = 20.0;
+
+// The warning for one variant, or "".
+std::string short_platelet_warning(const CaseSpec& v, const Model& m, const dem::World& w) {
+  if (v.double_layer.law == "none") return "";
+  const auto& lengths = w.platelets().length_m;
+  const double shortest = *std::min_element(lengths.begin(), lengths.end());
+  const double debye = m.fluid.debye_length_m();
+  if (shortest >= kFivePercentLengthDebye * debye) return "";
+  return fmt::format(
+      "{}{}: platelets as short as {:.3g} nm are {:.2g} Debye lengths ({:.3g} nm) long; below "
+      "{:g} Debye lengths ({:.3g} nm here) the DEM's double-layer force between two platelets "
+      "is more than 5 % off the 2D Poisson-Boltzmann force, and in tilted pairs its lateral "
+      "force and torque can point the wrong way (docs/validation.md, \"The DEM pair force "
+      "against the 2D PB solve\")",
+      v.file, v.variant.empty() ? "" : " [" + v.variant + "]", shortest * 1e9, shortest / debye,
+      debye * 1e9, kFivePercentLengthDebye, kFivePercentLengthDebye * debye * 1e9);
+}
+}  // namespace
+
+std::string describe_case(const std::vector<CaseSpec>& variants,
+                          std::vector<std::string>* warnings) {
   check_distinct_folders(variants);
   std::string out;
   for (const auto& v : variants) {
     const Model m = build_model(v);
     auto w = build_world(v, m, 1);
+    if (warnings) {
+      if (std::string text = short_platelet_warning(v, m, *w); !text.empty()) {
+        warnings->push_back(std::move(text));
+      }
+    }
     out += fmt::format(
         "{}{}: {} platelets ({}), t = {:.4g} nm, cell {:.4g} x {:.4g} nm, {} stage{} "
         "from {:g} kPa (peak {:g}, last {:g}), law {}, Debye length {:.4g} nm\n",

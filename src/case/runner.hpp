@@ -26,7 +26,11 @@ int run_case(const std::vector<CaseSpec>& variants, const RunOptions& options);
 std::string theory_csv(const std::vector<CaseSpec>& variants);
 
 // A short account of what a case will run (for `claydem validate`).
-std::string describe_case(const std::vector<CaseSpec>& variants);
+// With warnings: for each variant with a double layer whose shortest platelet is shorter than
+// the length below which the DEM's pair force is more than 5 % off the 2D PB's (the map of
+// docs/validation.md, "The DEM pair force against the 2D PB solve"), a line that says so.
+std::string describe_case(const std::vector<CaseSpec>& variants,
+                          std::vector<std::string>* warnings = nullptr);
 
 // `claydem quadrature`: at each variant's last checkpoint under out_dir ("": CASE_DIR/results),
 // the double layer's quadrature error with each number of panels against `reference_panels`,

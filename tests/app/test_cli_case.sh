@@ -17,6 +17,13 @@ for c in "$src"/cases/*/; do
   check "shipped case $(basename "$c") validates" test $? -eq 0
 done
 
+# Platelets shorter than the map's 5 % length are warned of (exit 0), long ones are not.
+err=$("$exe" validate "$src/cases/quickstart" 2>&1 >/dev/null)
+check "short platelets: validate still passes" test $? -eq 0
+check "short platelets are warned of" contains "$err" "warning: $src/cases/quickstart/case.toml: platelets as short as"
+err=$("$exe" validate "$src/cases/parallel-stack" 2>&1 >/dev/null)
+check "2 um platelets are not" test -z "$err"
+
 # Every key of the schema is documented in docs/cases.md.
 keys=$("$exe" validate --keys | sed -n 's/^| `\([a-z_0-9]*\)`.*/\1/p')
 check "keys listed" test "$(printf '%s\n' "$keys" | wc -l)" -gt 50
