@@ -18,10 +18,22 @@ cd "$tmp/clone" || exit 1
 check "the clone starts clean" test -z "$(git status --porcelain)"
 check "the quickstart ships a reference result" test -s cases/quickstart/reference/e_logp.csv
 check "... and no checkpoints or HDF5 in git" test -z "$(git ls-files | grep -E 'checkpoint/|\.h5$|\.ckpt$')"
-timeout -s INT 8 "$exe" run cases/quickstart --threads 1 -q 2>/dev/null
+# Ctrl-C two seconds after a checkpoint is there (longer under the sanitizers).
+interrupt() {  # interrupt ARGS...: claydem run ARGS in the background, then SIGINT
+  "$exe" run "$@" 2>/dev/null &
+  local pid=$!
+  for _ in $(seq 1200); do
+    [ -e cases/quickstart/results/checkpoint/progress.bin ] && break
+    sleep 0.1
+  done
+  sleep 2
+  kill -INT "$pid"
+  wait "$pid"
+}
+interrupt cases/quickstart --threads 1 -q
 check "the quickstart ran (and was interrupted)" test -s cases/quickstart/results/checkpoint/progress.bin
 check "an interrupted run leaves the checkout clean" test -z "$(git status --porcelain)"
-timeout -s INT 5 "$exe" run cases/quickstart --threads 1 -q --restart 2>/dev/null
+interrupt cases/quickstart --threads 1 -q --restart
 check "a continued run leaves the checkout clean" test -z "$(git status --porcelain)"
 git status --porcelain
 summary
