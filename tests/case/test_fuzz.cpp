@@ -5,6 +5,7 @@
 // exception, a crash under the sanitizers, a hang past ctest's timeout) fails, with the input.
 #include <gtest/gtest.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -72,6 +73,32 @@ std::string mutate(const std::string& base, std::mt19937_64& rng) {
   return t;
 }
 
+struct FuzzCount {
+  int read = 0, refused = 0;
+};
+
+// Feeds `inputs` mutations of base to read(text): each must return or throw InputError; any
+// other exception fails the test with the input, and ends the pass.
+template <class Read>
+FuzzCount drive(const std::string& base, std::uint64_t seed, int inputs, Read&& read) {
+  std::mt19937_64 rng(seed);
+  FuzzCount count;
+  for (int k = 0; k < inputs; ++k) {
+    const std::string text = mutate(base, rng);
+    try {
+      read(text);
+      ++count.read;
+    } catch (const claydem::InputError&) {
+      ++count.refused;
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << "input " << k << " threw " << e.what() << " instead of an InputError:\n"
+                    << text;
+      break;
+    }
+  }
+  return count;
+}
+
 }  // namespace
 
 // 20000 mutations of the quickstart's case.toml through the reader; every 400th that reads as
@@ -80,25 +107,15 @@ TEST(Fuzz, TheCaseReaderGivesACaseOrAClearError) {
   const std::string base = read_text(std::string(CLAYDEM_SOURCE_DIR) + "/cases/quickstart/case.toml");
   ASSERT_FALSE(base.empty());
   const std::string dir = ::testing::TempDir();
-  std::mt19937_64 rng(20261218);
-  int read = 0, refused = 0, built = 0;
-  for (int k = 0; k < 20000; ++k) {
-    const std::string text = mutate(base, rng);
-    try {
-      const auto variants = claydem::cases::parse_case(text, dir + "/case.toml", dir);
-      ++read;
-      if (read % 400 == 1) {
-        for (const auto& v : variants) claydem::cases::build_model(v);
-        ++built;
-      }
-    } catch (const claydem::InputError&) {
-      ++refused;
-    } catch (const std::exception& e) {
-      ADD_FAILURE() << "input " << k << " threw " << e.what() << " instead of an InputError:\n"
-                    << text;
-      break;
+  int accepted = 0, built = 0;
+  const FuzzCount c = drive(base, 20261218, 20000, [&](const std::string& text) {
+    const auto variants = claydem::cases::parse_case(text, dir + "/case.toml", dir);
+    if (accepted++ % 400 == 0) {
+      for (const auto& v : variants) claydem::cases::build_model(v);
+      ++built;
     }
-  }
+  });
+  const int read = c.read, refused = c.refused;
   RecordProperty("read", read);
   RecordProperty("refused", refused);
   std::printf("case reader: 20000 inputs, %d read, %d clear errors, %d models built\n", read,
@@ -115,22 +132,11 @@ TEST(Fuzz, TheSampleReaderGivesASampleOrAClearError) {
       "\"5e-6\",1e-6,-0.2,1.5e-6\n# a comment\n2e-6,3e-6,1.5,1e-6\n";
   const std::string path = ::testing::TempDir() + "/fuzz_sample.csv";
   const claydem::dem::PeriodicCell cell{1e-5, 1e-5};
-  std::mt19937_64 rng(18122026);
-  int read = 0, refused = 0;
-  for (int k = 0; k < 4000; ++k) {
-    const std::string text = mutate(base, rng);
+  const FuzzCount c = drive(base, 18122026, 4000, [&](const std::string& text) {
     std::ofstream(path, std::ios::binary | std::ios::trunc) << text;
-    try {
-      claydem::dem::read_configuration_csv(path, cell, 1e-9);
-      ++read;
-    } catch (const claydem::InputError&) {
-      ++refused;
-    } catch (const std::exception& e) {
-      ADD_FAILURE() << "input " << k << " threw " << e.what() << " instead of an InputError:\n"
-                    << text;
-      break;
-    }
-  }
+    claydem::dem::read_configuration_csv(path, cell, 1e-9);
+  });
+  const int read = c.read, refused = c.refused;
   std::filesystem::remove(path);
   std::printf("sample reader: 4000 inputs, %d read, %d clear errors\n", read, refused);
   EXPECT_EQ(read + refused, 4000);
