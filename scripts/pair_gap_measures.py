@@ -1,19 +1,26 @@
 #!/usr/bin/env python3
-"""Other gap measures for the DEM's pair energy, scored on the map (docs/validation.md, "The map").
+"""Other pair energies for the DEM, scored on the map (docs/validation.md, "The map").
 
     /usr/bin/python3 scripts/pair_gap_measures.py CLAYDEM MAP_DIR
 
 MAP_DIR holds the 1 mM NaCl outputs of `scripts/pair_map.py CLAYDEM MAP_DIR --full`
-(map_NaCl_1e-3_L*_out.csv). An isolated pair's energy is modelled as the DEM's (both faces
-sample the gap at half weight, the hit platelet's end taper t/2, no cutoff, the exact PB gap
-energy V(h)), with three measures of the local gap: along the source's normal (the DEM's own; it
-reproduces the DEM's columns of the map), the perpendicular distance to the other platelet's
-line, and the chord across the bisector of the two axes; each also with an outward fringe beyond
-the source's ends. Forces and torque are central differences of that energy. For the pairs at
-least 2 Debye lengths long it prints how often the lateral force and the torque have the 2D PB's
-sign, and the relative errors.
+(map_NaCl_1e-3_L*_out.csv). Two families of isolated-pair energies are scored:
+
+- local gaps, modelled as the DEM does (both faces sample the gap at half weight, the hit
+  platelet's end taper t/2, no cutoff, the exact PB gap energy V(h)), with three measures of the
+  gap: along the source's normal (the DEM's own; it reproduces the DEM's columns of the map), the
+  perpendicular distance to the other platelet's line, and the chord across the bisector of the
+  two axes; each also with an outward fringe beyond the source's ends;
+- a pair kernel k(r) between points of the two facing faces, the Abel inversion of the PB
+  pressure, so that an infinite plate pair has exactly the PB energy; raw, and scaled by the
+  stacked pairs' 2D / kernel force ratio at the same kernel energy.
+
+Forces and torque are central differences of the energy. For the pairs at least 2 Debye lengths
+long it prints how often the lateral force and the torque have the 2D PB's sign, and how often
+each component meets the targets of the issue (5 % normal, 20 % lateral and torque).
 """
 import csv
+import functools
 import glob
 import math
 import os
@@ -27,8 +34,8 @@ T = 1e-9
 DEBYE = 9.622e-9  # 1 mM NaCl
 
 
-def gap_energy(claydem):
-    """V(h) = int_h^inf 2 Pi dh' of the exact PB law (montmorillonite, 1 mM NaCl)."""
+def pressure_law(claydem):
+    """Half-gaps h (m) and the exact PB pressure Pi(h) (Pa), montmorillonite in 1 mM NaCl."""
     with tempfile.TemporaryDirectory() as d:
         src, out = os.path.join(d, "h.csv"), os.path.join(d, "out.csv")
         with open(src, "w") as f:
@@ -39,12 +46,41 @@ def gap_energy(claydem):
                        capture_output=True)
         rows = list(csv.DictReader(open(out)))
     h = np.array([float(r["half_spacing_nm"]) for r in rows]) * 1e-9
-    p = np.array([float(r["pressure_Pa"]) for r in rows])
+    return h, np.array([float(r["pressure_Pa"]) for r in rows])
+
+
+def gap_energy(h, p):
+    """V(h) = int_h^inf 2 Pi dh' of the exact PB law."""
     lh = np.log(h)
     seg = 0.5 * (p[1:] * h[1:] + p[:-1] * h[:-1]) * np.diff(lh) * 2.0
     v = np.concatenate([np.cumsum(seg[::-1])[::-1], [0.0]]) + p[-1] * DEBYE  # + the far tail
     return lambda x: np.exp(np.interp(np.log(np.clip(x, h[0], None)), lh, np.log(v),
                                       right=-np.inf))
+
+
+def pair_kernel(h, p):
+    """The pair kernel k(r) whose line integral over an infinite plate is the PB energy.
+
+    With D = 2h the separation, W(D) = int k(sqrt(D^2 + s^2)) ds holds for every D when
+    k(r) = (1/pi) int_0^inf Pi(r cosh u) du (the Abel inversion of W' = -Pi).
+    """
+    ld, lp = np.log(2 * h), np.log(p)
+    u = np.linspace(0.0, 12.0, 4000)
+    r = np.geomspace(0.01e-9, 250e-9, 800)
+    pi_of = lambda x: np.exp(np.interp(np.log(np.clip(x, 2 * h[0], None)), ld, lp, right=-np.inf))
+    lk = np.log(np.maximum([np.trapz(pi_of(ri * np.cosh(u)), u) / math.pi for ri in r], 1e-300))
+    lr = np.log(r)
+    return lambda x: np.exp(np.interp(np.log(np.clip(x, r[0], None)), lr, lk, right=-np.inf))
+
+
+def kernel_energy(k, xb, yb, th, L, n=300):
+    """Double integral of k over the two facing faces (Gauss-Legendre, n points each)."""
+    g, w = np.polynomial.legendre.leggauss(n)
+    s, w = g * 0.5 * L, w * 0.5 * L
+    ub, nb = np.array([math.cos(th), math.sin(th)]), np.array([-math.sin(th), math.cos(th)])
+    pa = np.stack([s, np.full(n, 0.5 * T)], axis=1)
+    pb = (np.array([xb, yb]) - 0.5 * T * nb)[None, :] + s[:, None] * ub[None, :]
+    return w @ k(np.linalg.norm(pa[:, None, :] - pb[None, :, :], axis=2)) @ w
 
 
 def smooth(z):
@@ -79,12 +115,16 @@ def face_energy(V, ca, ua, la, cb, ub, lb, measure, fringe, n=3000):
     return e.sum() * span / n
 
 
-def forces(V, xb, yb, th, L, measure, fringe):
-    def energy(x, y, t):
-        ca, ua = np.zeros(2), np.array([1.0, 0.0])
-        cb, ub = np.array([x, y]), np.array([math.cos(t), math.sin(t)])
-        return 0.5 * (face_energy(V, ca, ua, L, cb, ub, L, measure, fringe) +
-                      face_energy(V, cb, ub, L, ca, ua, L, measure, fringe))
+def local_energy(V, measure, fringe, x, y, t, L):
+    ca, ua = np.zeros(2), np.array([1.0, 0.0])
+    cb, ub = np.array([x, y]), np.array([math.cos(t), math.sin(t)])
+    return 0.5 * (face_energy(V, ca, ua, L, cb, ub, L, measure, fringe) +
+                  face_energy(V, cb, ub, L, ca, ua, L, measure, fringe))
+
+
+def forces(energy, xb, yb, th, L):
+    """Normal and lateral force and torque on B: central differences of energy(x, y, t, L)."""
+    energy = functools.partial(energy, L=L)
     d, dt = 1e-12, 1e-4
     fy = -(energy(xb, yb + d, th) - energy(xb, yb - d, th)) / (2 * d)
     fx = -(energy(xb + d, yb, th) - energy(xb - d, yb, th)) / (2 * d)
@@ -92,37 +132,74 @@ def forces(V, xb, yb, th, L, measure, fringe):
     return fy, fx, tq
 
 
+def values(r, *keys):
+    return [float(r[k]) for k in keys]
+
+
+def score(pairs, model):
+    """Sign and accuracy counts of model(r) = (Fy, Fx, torque) against the 2D PB of each pair."""
+    lat_bad = lat_n = lat_ok = tq_bad = tq_n = tq_ok = 0
+    normal = []
+    for r in pairs:
+        fn, fl, tq, L = values(r, "normal_force_N_per_m", "lateral_force_N_per_m", "torque_N",
+                               "length_nm")
+        n_, l_, t_ = model(r)
+        normal.append(abs(n_ / fn - 1))
+        if abs(fl) > 1e-3 * abs(fn):
+            lat_n += 1
+            lat_bad += l_ * fl <= 0
+            lat_ok += abs(l_ / fl - 1) <= 0.2
+        if abs(tq) > 1e-3 * abs(fn) * L * 1e-9:
+            tq_n += 1
+            tq_bad += t_ * tq <= 0
+            tq_ok += abs(t_ / tq - 1) <= 0.2
+    normal = np.array(normal)
+    return (f"{lat_bad} of {lat_n} | {tq_bad} of {tq_n} | {np.median(normal):.3f} | "
+            f"{np.sum(normal <= 0.05)} of {len(normal)} | {lat_ok} of {lat_n} | {tq_ok} of {tq_n}")
+
+
+def pose(r):
+    x, y, t = values(r, "offset_nm", "center_distance_nm", "angle_deg")
+    return x * 1e-9, y * 1e-9, math.radians(t), float(r["length_nm"]) * 1e-9
+
+
 def main():
     if len(sys.argv) != 3:
         sys.exit(__doc__)
-    V = gap_energy(sys.argv[1])
+    h, p = pressure_law(sys.argv[1])
+    V, k = gap_energy(h, p), pair_kernel(h, p)
     pairs = []
     for f in sorted(glob.glob(os.path.join(sys.argv[2], "map_NaCl_1e-3_L*_out.csv"))):
         pairs += [r for r in csv.DictReader(open(f)) if float(r["L_debye"]) >= 2]
     if not pairs:
         sys.exit(f"no map_NaCl_1e-3_L*_out.csv with L >= 2 Debye lengths in {sys.argv[2]}")
     print(f"{len(pairs)} pairs, 1 mM NaCl, L >= 2 Debye lengths\n")
-    print("| gap measure | fringe (nm) | lateral sign wrong | torque sign wrong | median normal error |")
-    print("|---|---|---|---|---|")
+    print("| pair energy | lateral sign wrong | torque sign wrong | median normal error | "
+          "normal within 5 % | lateral within 20 % | torque within 20 % |")
+    print("|---|---|---|---|---|---|---|")
     for measure, fringe in [("normal", 0), ("perpendicular", 0), ("chord", 0),
                             ("normal", 3e-9), ("perpendicular", 1e-9), ("perpendicular", 3e-9),
                             ("perpendicular", 6e-9)]:
-        lat_bad = lat_n = tq_bad = tq_n = 0
-        normal = []
-        for r in pairs:
-            L = float(r["length_nm"]) * 1e-9
-            fn, fl, tq = (float(r[k]) for k in ("normal_force_N_per_m", "lateral_force_N_per_m", "torque_N"))
-            n_, l_, t_ = forces(V, float(r["offset_nm"]) * 1e-9, float(r["center_distance_nm"]) * 1e-9,
-                                math.radians(float(r["angle_deg"])), L, measure, fringe)
-            normal.append(abs(n_ / fn - 1))
-            if abs(fl) > 1e-3 * abs(fn):
-                lat_n += 1
-                lat_bad += l_ * fl <= 0
-            if abs(tq) > 1e-3 * abs(fn) * L:
-                tq_n += 1
-                tq_bad += t_ * tq <= 0
-        print(f"| {measure} | {fringe * 1e9:g} | {lat_bad} of {lat_n} | {tq_bad} of {tq_n} | "
-              f"{np.median(normal):.2f} |")
+        energy = functools.partial(local_energy, V, measure, fringe)
+        print(f"| local gap, {measure}, fringe {fringe * 1e9:g} nm | "
+              f"{score(pairs, lambda r: forces(energy, *pose(r)))} |")
+    energy = functools.partial(kernel_energy, k)
+    print(f"| pair kernel | {score(pairs, lambda r: forces(energy, *pose(r)))} |")
+    # The kernel scaled by the stacked pairs' 2D / kernel force ratio at the same kernel energy
+    # (one curve per length): the stacked pairs calibrate, the other pairs are scored.
+    ratio = {}
+    for r in (r for r in pairs if r["kind"] == "stacked"):
+        e = kernel_energy(k, *pose(r))
+        ratio.setdefault(r["L_debye"], []).append(
+            (math.log(e), float(r["normal_force_N_per_m"]) / forces(energy, *pose(r))[0]))
+
+    def scaled(r):
+        x, c = zip(*sorted(ratio[r["L_debye"]]))
+        return [np.interp(math.log(kernel_energy(k, *pose(r))), x, c) * f
+                for f in forces(energy, *pose(r))]
+    others = [r for r in pairs if r["kind"] != "stacked"]
+    print(f"| pair kernel, scaled on the stacked pairs (the {len(others)} others scored) | "
+          f"{score(others, scaled)} |")
 
 
 if __name__ == "__main__":
