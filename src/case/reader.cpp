@@ -26,7 +26,10 @@ struct Key {
   const char* default_text;
   double lo, hi;  // allowed range (numbers), inclusive unless open
   bool lo_open, hi_open;
-  const char* choices;  // text keys: allowed values separated by '|', or "" for free text
+  std::string choices;  // text keys: allowed values separated by '|' (choice_names), or "" for
+                       // free text
+  // default_text is the default itself where it is a literal (a number, a choice, true or
+  // false): the reader takes it from here (Reader::value, choice, flag), so it is written once.
   const char* doc;
 };
 
@@ -50,10 +53,10 @@ const std::vector<Key>& schema() {
       {"clay.thickness_nm", Kind::number, "2 / (rho_s S)", 0.1, 20, false, false, "",
        "platelet thickness t"},
       {"clay.consistency", Kind::text, "check", 0, 0, false, false,
-       "check|thickness|specific_surface",
+       choice_names<Consistency>(),
        "when t and 2/(rho_s S) differ by more than 5 %: error (check), or which one wins"},
       {"clay.length_distribution", Kind::text, "uniform", 0, 0, false, false,
-       "fixed|uniform|normal|lognormal", "platelet length distribution"},
+       choice_names<LengthShape>(), "platelet length distribution"},
       {"clay.length_nm", Kind::number, "-", 1, 1e5, false, false, "", "fixed: the length"},
       {"clay.length_min_nm", Kind::number, "20 t (uniform)", 1, 1e5, false, false, "",
        "uniform: lower bound; normal, lognormal: truncation"},
@@ -77,14 +80,14 @@ const std::vector<Key>& schema() {
       {"fluid.temperature_k", Kind::number, "298.15", 273, 373, false, false, "", "temperature"},
       // double layer
       {"double_layer.law", Kind::text, "pb", 0, 0, false, false,
-       "pb|pb-direct|weak-overlap|strong-overlap|fit|none",
+       choice_names<Law>(),
        "pressure law: exact PB (tabulated), a CVODE solve per gap, a u-Kd law, or none"},
       {"double_layer.fit", Kind::text, "-", 0, 0, false, false, "",
        "law = fit: 'u = EXPR' or 'log10u = EXPR' pieces, 'for kd in [a, b]' (docs/pb.md)"},
       {"double_layer.panels", Kind::integer, "4", 1, 64, false, false, "",
        "with `quadrature = \"panels\"`: panels per face, 4 Gauss points each; every stage "
        "reports the error this leaves (docs/numerics.md, \"Quadrature error\")"},
-      {"double_layer.quadrature", Kind::text, "pieces", 0, 0, false, false, "pieces|panels",
+      {"double_layer.quadrature", Kind::text, "pieces", 0, 0, false, false, choice_names<dem::DoubleLayer::Quadrature>(),
        "pieces: the facing region cut where the integrand is not smooth and each smooth piece "
        "integrated exactly from V and its antiderivative (errors below 6e-8 of the stress); "
        "panels: `panels` fixed Gauss panels per face, about 3.5x faster at 2 panels but with "
@@ -122,7 +125,7 @@ const std::vector<Key>& schema() {
       {"contact.damping_ratio", Kind::number, "0.1", 0, 1, false, true, "",
        "normal dashpot, fraction of critical"},
       // sample
-      {"sample.generation", Kind::text, "random", 0, 0, false, false, "random|stack|csv",
+      {"sample.generation", Kind::text, "random", 0, 0, false, false, choice_names<Generation>(),
        "random placement, an ordered parallel stack, or a CSV file"},
       {"sample.platelets", Kind::integer, "1000", 2, 1e6, false, false, "",
        "number of platelets (stack: rounded up to full rows)"},
@@ -131,7 +134,7 @@ const std::vector<Key>& schema() {
        false, false, "", "random: void ratio of the placed sample"},
       {"sample.clearance_nm", Kind::number, "d(stage 1) / 2", 0, 1e4, false, false, "",
        "random: least surface gap between placed platelets (default half the theory half-gap)"},
-      {"sample.orientation", Kind::text, "isotropic", 0, 0, false, false, "isotropic|aligned",
+      {"sample.orientation", Kind::text, "isotropic", 0, 0, false, false, choice_names<Orientation>(),
        "random: orientation of placed platelets"},
       {"sample.mean_angle_deg", Kind::number, "0", -90, 90, false, false, "",
        "aligned: mean angle from the horizontal"},
@@ -156,14 +159,14 @@ const std::vector<Key>& schema() {
       // numerics
       {"numerics.threads", Kind::integer, "all cores", 0, 1024, false, false, "",
        "OpenMP threads (--threads overrides)"},
-      {"numerics.solver", Kind::text, "fire", 0, 0, false, false, "fire|dynamics",
+      {"numerics.solver", Kind::text, "fire", 0, 0, false, false, choice_names<dem::Solver>(),
        "fire: FIRE 2.0 relaxation to each stage's equilibrium on per-platelet masses; "
        "dynamics: damped velocity Verlet at the true (scaled) masses, a physical path"},
       {"numerics.time_step_factor", Kind::number, "0.5", 0, 1, true, false, "",
        "dt over the stability limit of the stiffest mode"},
       {"numerics.mass_scale", Kind::number, "1", 0, 1e12, true, false, "",
        "multiplies every mass and inertia"},
-      {"numerics.damping", Kind::text, "local", 0, 0, false, false, "local|viscous|none",
+      {"numerics.damping", Kind::text, "local", 0, 0, false, false, choice_names<dem::Damping>(),
        "Cundall local damping, viscous, or none"},
       {"numerics.damping_coefficient", Kind::number, "0.7", 0, 1e12, false, false, "",
        "local: alpha in [0, 1); viscous: 1/s"},
@@ -193,9 +196,9 @@ const std::vector<Key>& schema() {
       {"numerics.checkpoint_every_s", Kind::number, "300", 1, 1e7, false, false, "",
        "wall seconds between checkpoints (also after each stage and on Ctrl-C)"},
       // output
-      {"output.snapshots", Kind::text, "all", 0, 0, false, false, "all|none",
+      {"output.snapshots", Kind::text, "all", 0, 0, false, false, choice_names<Snapshots>(),
        "configuration at the end of every stage into results.h5 (and results.xdmf)"},
-      {"output.pictures", Kind::text, "ends", 0, 0, false, false, "ends|all|none",
+      {"output.pictures", Kind::text, "ends", 0, 0, false, false, choice_names<Pictures>(),
        "PNG pictures of the configuration: first and last stage, every stage, none"},
       {"output.picture_stages", Kind::numbers, "-", 1, 1e6, false, false, "",
        "stage numbers (from 1) to picture, instead of output.pictures"},
@@ -295,7 +298,7 @@ std::string unknown_name_hint(std::string_view path, bool section) {
 
 std::string range_text(const Key& k) {
   if (k.kind == Kind::text) {
-    if (!*k.choices) return "text";
+    if (k.choices.empty()) return "text";
     std::string c = k.choices;
     for (size_t p; (p = c.find('|')) != std::string::npos;) c.replace(p, 1, ", ");
     return "one of " + c;
@@ -340,13 +343,42 @@ class Reader {
   double number(const std::string& path, double fallback) {
     return number(path).value_or(fallback);
   }
+  // The number the file gives, or the schema's default.
+  double value(const std::string& path) {
+    if (auto v = number(path)) return *v;
+    const Key& k = key(path);
+    char* end = nullptr;
+    const double d = std::strtod(k.default_text, &end);
+    if (end == k.default_text || *end != '\0') {
+      throw std::logic_error("case reader: the schema's default of " + path + " is not a number");
+    }
+    return d;
+  }
+  // The choice the file gives, or the schema's default, as its enum (spec.hpp).
+  template <class E>
+  E choice(const std::string& path) {
+    const std::string s = text(path).value_or(key(path).default_text);
+    for (const auto& c : Choices<E>::list) {
+      if (s == c.name) return c.value;
+    }
+    throw std::logic_error("case reader: " + path + ": no choice named " + s);
+  }
+  const char* default_text(const std::string& path) const { return key(path).default_text; }
+  // The boolean the file gives, or the schema's default.
+  bool flag(const std::string& path) {
+    const std::string d = key(path).default_text;
+    if (d != "true" && d != "false") {
+      throw std::logic_error("case reader: the schema's default of " + path + " is not a boolean");
+    }
+    return boolean(path, d == "true");
+  }
   std::optional<std::string> text(const std::string& path) {
     const toml::node* n = resolve(path);
     if (!n) return std::nullopt;
     const Key& k = key(path);
     auto s = n->value_exact<std::string>();
     if (!s) fail(*n, path, fmt::format("expected a string, got {}", type_name(*n)));
-    if (*k.choices) {
+    if (!k.choices.empty()) {
       bool ok = false;
       std::stringstream list(k.choices);
       for (std::string c; std::getline(list, c, '|');) ok = ok || c == *s;
@@ -497,17 +529,14 @@ std::string value_text(const toml::node& n) {
 void reject_unused(Reader& r, const std::string& path, const std::string& why) {
   if (r.has(path)) r.fail_at(path, fmt::format("not used {}", why));
 }
+void reject_unused(Reader& r, std::initializer_list<const char*> paths, const std::string& why) {
+  for (const char* p : paths) reject_unused(r, p, why);
+}
 
-CaseSpec read_variant(Reader& r, const std::string& dir) {
-  CaseSpec c;
-  c.directory = dir;
-  c.file = r.file();
-  c.title = r.text("title", std::filesystem::path(dir).filename().string());
-  if (c.title.empty()) c.title = std::filesystem::absolute(dir).parent_path().filename().string();
-  // clay
-  ClaySpec& clay = c.clay;
-  clay.specific_surface_m2_per_g = r.number("clay.specific_surface_m2_per_g", 800.0);
-  clay.cec_meq_per_g = r.number("clay.cec_meq_per_g", 1.0);
+// The surface: a charge (given, or from the CEC) or a potential.
+void read_surface(Reader& r, ClaySpec& clay) {
+  clay.specific_surface_m2_per_g = r.value("clay.specific_surface_m2_per_g");
+  clay.cec_meq_per_g = r.value("clay.cec_meq_per_g");
   const auto sigma = r.number("clay.surface_charge_c_per_m2");
   const auto psi = r.number("clay.surface_potential_mv");
   if (sigma && r.has("clay.cec_meq_per_g")) {
@@ -523,102 +552,121 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
     if (*psi == 0.0) r.fail_at("clay.surface_potential_mv", "must be nonzero");
     clay.surface_potential_mv = *psi;
   }
-  clay.solid_density_kg_per_m3 = r.number("clay.solid_density_kg_per_m3", 2750.0);
+}
+
+// The thickness: given (and checked against 2 / (rho_s S)), or 2 / (rho_s S).
+void read_thickness(Reader& r, ClaySpec& clay) {
+  clay.solid_density_kg_per_m3 = r.value("clay.solid_density_kg_per_m3");
   const double t_bolt = 2.0 / (clay.solid_density_kg_per_m3 * clay.specific_surface_m2_per_g * 1e3);
-  const std::string consistency = r.text("clay.consistency", "check");
+  const Consistency consistency = r.choice<Consistency>("clay.consistency");
+  clay.thickness_m = t_bolt;
   if (auto t_nm = r.number("clay.thickness_nm")) {
     clay.thickness_m = *t_nm * 1e-9;
     const double mismatch = std::abs(clay.thickness_m / t_bolt - 1.0);
-    if (consistency == "check" && mismatch > 0.05) {
+    if (consistency == Consistency::check && mismatch > 0.05) {
       r.fail_at("clay.thickness_nm",
                 fmt::format("{:g} nm disagrees with 2 / (rho_s S) = {:.4g} nm by {:.0f} % "
                             "(allowed 5 %); set clay.consistency = \"thickness\" or "
                             "\"specific_surface\" to say which one wins",
                             *t_nm, t_bolt * 1e9, 100 * mismatch));
     }
-    if (consistency == "specific_surface") clay.thickness_m = t_bolt;
-  } else {
-    clay.thickness_m = t_bolt;
+    if (consistency == Consistency::specific_surface) clay.thickness_m = t_bolt;
   }
+}
+
+// The platelet lengths: each distribution's parameters, and none of the others'.
+void read_lengths(Reader& r, ClaySpec& clay) {
   const double t = clay.thickness_m;
-  clay.length_distribution = r.text("clay.length_distribution", "uniform");
-  const std::string& ld = clay.length_distribution;
+  clay.length_distribution = r.choice<LengthShape>("clay.length_distribution");
+  const std::string ld(name(clay.length_distribution));
   auto need = [&](const std::string& path) {
     auto v = r.number(path);
     if (!v) r.fail_at("clay.length_distribution", fmt::format("'{}' needs {}", ld, path));
     return *v * 1e-9;
   };
   const std::string why = fmt::format("with length_distribution = '{}'", ld);
-  if (ld == "fixed") {
-    clay.length_a_m = need("clay.length_nm");
-    for (auto k : {"clay.length_min_nm", "clay.length_max_nm", "clay.length_mean_nm",
-                   "clay.length_sd_nm", "clay.length_median_nm", "clay.length_log_sd"})
-      reject_unused(r, k, why);
-  } else if (ld == "uniform") {
-    clay.length_a_m = r.number("clay.length_min_nm", 20.0 * t * 1e9) * 1e-9;
-    clay.length_b_m = r.number("clay.length_max_nm", 50.0 * t * 1e9) * 1e-9;
-    if (clay.length_b_m < clay.length_a_m) {
-      r.fail_at("clay.length_max_nm", "must not be below clay.length_min_nm");
-    }
-    for (auto k : {"clay.length_nm", "clay.length_mean_nm", "clay.length_sd_nm",
-                   "clay.length_median_nm", "clay.length_log_sd"})
-      reject_unused(r, k, why);
-  } else {
-    if (ld == "normal") {
+  switch (clay.length_distribution) {
+    case LengthShape::fixed:
+      clay.length_a_m = need("clay.length_nm");
+      reject_unused(r, {"clay.length_min_nm", "clay.length_max_nm", "clay.length_mean_nm",
+                        "clay.length_sd_nm", "clay.length_median_nm", "clay.length_log_sd"},
+                    why);
+      return;
+    case LengthShape::uniform:
+      clay.length_a_m = r.number("clay.length_min_nm", 20.0 * t * 1e9) * 1e-9;
+      clay.length_b_m = r.number("clay.length_max_nm", 50.0 * t * 1e9) * 1e-9;
+      if (clay.length_b_m < clay.length_a_m) {
+        r.fail_at("clay.length_max_nm", "must not be below clay.length_min_nm");
+      }
+      reject_unused(r, {"clay.length_nm", "clay.length_mean_nm", "clay.length_sd_nm",
+                        "clay.length_median_nm", "clay.length_log_sd"},
+                    why);
+      return;
+    case LengthShape::normal:
       clay.length_a_m = need("clay.length_mean_nm");
       clay.length_b_m = need("clay.length_sd_nm");
-      for (auto k : {"clay.length_nm", "clay.length_median_nm", "clay.length_log_sd"})
-        reject_unused(r, k, why);
-    } else {
+      reject_unused(r, {"clay.length_nm", "clay.length_median_nm", "clay.length_log_sd"}, why);
+      break;
+    case LengthShape::lognormal: {
       clay.length_a_m = need("clay.length_median_nm");
       auto s = r.number("clay.length_log_sd");
       if (!s) r.fail_at("clay.length_distribution", "'lognormal' needs clay.length_log_sd");
       clay.length_b_m = *s;
-      for (auto k : {"clay.length_nm", "clay.length_mean_nm", "clay.length_sd_nm"})
-        reject_unused(r, k, why);
+      reject_unused(r, {"clay.length_nm", "clay.length_mean_nm", "clay.length_sd_nm"}, why);
+      break;
     }
-    clay.length_min_m = r.number("clay.length_min_nm", t * 1e9) * 1e-9;
-    clay.length_max_m = r.number("clay.length_max_nm", 1e5) * 1e-9;
   }
-  // fluid
-  c.fluid.electrolyte = r.text("fluid.electrolyte", "NaCl");
-  c.fluid.concentration_mol_per_l = r.number("fluid.concentration_mol_per_l", 1e-3);
-  c.fluid.eps_r = r.number("fluid.eps_r", 78.54);
-  c.fluid.temperature_k = r.number("fluid.temperature_k", 298.15);
-  if (c.fluid.electrolyte.find(':') != std::string::npos &&
-      r.has("fluid.concentration_mol_per_l")) {
+  // normal, lognormal: truncated to [length_min, length_max]
+  clay.length_min_m = r.number("clay.length_min_nm", t * 1e9) * 1e-9;
+  clay.length_max_m = r.number("clay.length_max_nm", 1e5) * 1e-9;
+}
+
+void read_fluid(Reader& r, FluidSpec& f) {
+  f.electrolyte = r.text("fluid.electrolyte", r.default_text("fluid.electrolyte"));
+  f.concentration_mol_per_l = r.value("fluid.concentration_mol_per_l");
+  f.eps_r = r.value("fluid.eps_r");
+  f.temperature_k = r.value("fluid.temperature_k");
+  if (f.electrolyte.find(':') != std::string::npos && r.has("fluid.concentration_mol_per_l")) {
     r.fail_at("fluid.concentration_mol_per_l",
               "not used: the electrolyte lists its own concentrations");
   }
-  // double layer
-  DoubleLayerSpec& dl = c.double_layer;
-  dl.law = r.text("double_layer.law", "pb");
-  if (dl.law == "fit") {
+}
+
+// The law and its quadrature, and the settings that would do nothing with them (unless the key
+// that makes them act is swept).
+void read_double_layer(Reader& r, DoubleLayerSpec& dl) {
+  dl.law = r.choice<Law>("double_layer.law");
+  if (dl.law == Law::fit) {
     auto f = r.text("double_layer.fit");
     if (!f) r.fail_at("double_layer.law", "law = \"fit\" needs double_layer.fit = \"u = ...\"");
     dl.fit = *f;
   } else if (!r.swept("double_layer.law")) {
     reject_unused(r, "double_layer.fit", "unless law = \"fit\"");
   }
-  dl.panels = static_cast<int>(r.number("double_layer.panels", 4));
-  dl.quadrature = r.text("double_layer.quadrature", "pieces");
-  // Settings that would do nothing (unless the key that makes them act is swept).
-  if (dl.law == "none" && !r.swept("double_layer.law")) {
-    for (auto k :
-         {"double_layer.panels", "double_layer.quadrature", "double_layer.cutoff_pressure_fraction",
-          "double_layer.floor_half_gap_nm", "numerics.double_layer_max_interval"})
-      reject_unused(r, k, "with double_layer.law = \"none\"");
-  } else if (dl.quadrature == "pieces" && !r.swept("double_layer.quadrature")) {
+  dl.panels = static_cast<int>(r.value("double_layer.panels"));
+  dl.quadrature = r.choice<dem::DoubleLayer::Quadrature>("double_layer.quadrature");
+  if (dl.law == Law::none && !r.swept("double_layer.law")) {
+    reject_unused(r,
+                  {"double_layer.panels", "double_layer.quadrature",
+                   "double_layer.cutoff_pressure_fraction", "double_layer.floor_half_gap_nm",
+                   "numerics.double_layer_max_interval"},
+                  "with double_layer.law = \"none\"");
+  } else if (dl.quadrature == dem::DoubleLayer::Quadrature::pieces &&
+             !r.swept("double_layer.quadrature")) {
     reject_unused(r, "double_layer.panels", "with quadrature = \"pieces\" (the exact rule)");
   }
-  dl.cutoff_pressure_fraction = r.number("double_layer.cutoff_pressure_fraction", 1e-3);
-  // Stern layer and adsorption: off unless given; each setting needs the one that makes it act
-  // (adsorption needs no layer: without one the ions sit at the surface).
-  SternSpec& st = c.stern;
+  dl.cutoff_pressure_fraction = r.value("double_layer.cutoff_pressure_fraction");
+}
+
+// Stern layer and adsorption: off unless given; each setting needs the one that makes it act
+// (adsorption needs no layer: without one the ions sit at the surface).
+void read_stern(Reader& r, SternSpec& st) {
   st.thickness_m = r.number("stern.thickness_nm", 0.0) * 1e-9;
   if (st.thickness_m > 0.0) {
     const auto eps = r.number("stern.eps_r");
-    if (!eps) r.fail_at("stern.thickness_nm", "a Stern layer needs stern.eps_r (its permittivity, 1..100)");
+    if (!eps) {
+      r.fail_at("stern.thickness_nm", "a Stern layer needs stern.eps_r (its permittivity, 1..100)");
+    }
     st.eps_r = *eps;
   } else if (!r.swept("stern.thickness_nm")) {
     reject_unused(r, "stern.eps_r", "without a Stern layer (stern.thickness_nm > 0)");
@@ -632,61 +680,69 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
     st.adsorption_kt = *phi;
     st.ion = r.text("stern.ion", "");
   } else if (!r.swept("stern.sites_per_nm2")) {
-    for (auto k : {"stern.adsorption_kt", "stern.ion"})
-      reject_unused(r, k, "without adsorption (stern.sites_per_nm2 > 0)");
+    reject_unused(r, {"stern.adsorption_kt", "stern.ion"},
+                  "without adsorption (stern.sites_per_nm2 > 0)");
   } else {
     st.adsorption_kt = r.number("stern.adsorption_kt", 0.0);
     st.ion = r.text("stern.ion", "");
   }
-  // The diffuse layer needs 0.05 nm at least beyond the Stern layer. With van der Waals the
-  // floor is half the minimum separation: 0.15 nm by default, one water layer between faces.
+}
+
+// The floor below which the pressure is held: 0.05 nm of diffuse layer at least beyond the
+// Stern layer; with van der Waals half the minimum separation, 0.15 nm by default (one water
+// layer between the faces).
+void read_floor(Reader& r, DoubleLayerSpec& dl, const SternSpec& st) {
   dl.hamaker_j = r.number("double_layer.hamaker_j", 0.0);
   const double floor_min_nm = 0.05 + st.thickness_m * 1e9;
-  dl.floor_half_gap_m =
-      r.number("double_layer.floor_half_gap_nm",
-               (dl.hamaker_j > 0.0 ? 0.15 : 0.05) + st.thickness_m * 1e9) *
-      1e-9;
+  dl.floor_half_gap_m = r.number("double_layer.floor_half_gap_nm",
+                                 (dl.hamaker_j > 0.0 ? 0.15 : 0.05) + st.thickness_m * 1e9) *
+                        1e-9;
   if (dl.floor_half_gap_m < floor_min_nm * 1e-9 * (1 - 1e-12)) {
     r.fail_at("double_layer.floor_half_gap_nm",
               fmt::format("must be at least {:.6g} nm: 0.05 nm of diffuse layer beyond the Stern "
                           "layer",
                           floor_min_nm));
   }
-  // contact
-  c.contact.normal_stiffness_pa = r.number("contact.normal_stiffness_pa", 1e9);
+}
+
+void read_contact(Reader& r, ContactSpec& c) {
+  c.normal_stiffness_pa = r.value("contact.normal_stiffness_pa");
   // A fixed kn given alone switches the stress-proportional stiffness off; both is a conflict.
-  c.contact.stiffness_to_stress =
-      r.number("contact.stiffness_to_stress", r.has("contact.normal_stiffness_pa") ? 0.0 : 1000.0);
-  if (r.has("contact.normal_stiffness_pa") && c.contact.stiffness_to_stress > 0.0) {
+  c.stiffness_to_stress = r.has("contact.normal_stiffness_pa")
+                              ? r.number("contact.stiffness_to_stress", 0.0)
+                              : r.value("contact.stiffness_to_stress");
+  if (r.has("contact.normal_stiffness_pa") && c.stiffness_to_stress > 0.0) {
     r.fail_at("contact.stiffness_to_stress",
               "give a fixed contact.normal_stiffness_pa or a stiffness_to_stress, not both");
   }
-  c.contact.tangential_to_normal = r.number("contact.tangential_to_normal", 0.5);
-  c.contact.friction = r.number("contact.friction", 0.3);
-  c.contact.damping_ratio = r.number("contact.damping_ratio", 0.1);
-  // sample
-  SampleSpec& s = c.sample;
-  s.generation = r.text("sample.generation", "random");
-  s.platelets = static_cast<int>(r.number("sample.platelets", 1000));
+  c.tangential_to_normal = r.value("contact.tangential_to_normal");
+  c.friction = r.value("contact.friction");
+  c.damping_ratio = r.value("contact.damping_ratio");
+}
+
+// The sample: each generation's settings, and none of the others'.
+void read_sample(Reader& r, SampleSpec& s, const ClaySpec& clay, const std::string& dir) {
+  s.generation = r.choice<Generation>("sample.generation");
+  s.platelets = static_cast<int>(r.value("sample.platelets"));
   s.platelets_given = r.has("sample.platelets");
-  s.seed = static_cast<unsigned>(r.number("sample.seed", 1));
-  const std::string gen_why = fmt::format("with generation = '{}'", s.generation);
-  if (s.generation == "random") {
+  s.seed = static_cast<unsigned>(r.value("sample.seed"));
+  const std::string gen_why = fmt::format("with generation = '{}'", name(s.generation));
+  if (s.generation == Generation::random) {
     s.initial_void_ratio = r.number("sample.initial_void_ratio", 0.0);
     s.clearance_m = r.number("sample.clearance_nm", 0.0) * 1e-9;
-    s.orientation = r.text("sample.orientation", "isotropic");
-    s.mean_angle_rad = r.number("sample.mean_angle_deg", 0.0) * M_PI / 180.0;
-    s.spread_rad = r.number("sample.spread_deg", 0.0) * M_PI / 180.0;
-    if (s.orientation == "isotropic") {
-      reject_unused(r, "sample.mean_angle_deg", "with orientation = 'isotropic'");
-      reject_unused(r, "sample.spread_deg", "with orientation = 'isotropic'");
+    s.orientation = r.choice<Orientation>("sample.orientation");
+    s.mean_angle_rad = r.value("sample.mean_angle_deg") * M_PI / 180.0;
+    s.spread_rad = r.value("sample.spread_deg") * M_PI / 180.0;
+    if (s.orientation == Orientation::isotropic) {
+      reject_unused(r, {"sample.mean_angle_deg", "sample.spread_deg"},
+                    "with orientation = 'isotropic'");
     }
   } else {
-    for (auto k : {"sample.initial_void_ratio", "sample.clearance_nm", "sample.orientation",
-                   "sample.mean_angle_deg", "sample.spread_deg"})
-      reject_unused(r, k, gen_why);
+    reject_unused(r, {"sample.initial_void_ratio", "sample.clearance_nm", "sample.orientation",
+                      "sample.mean_angle_deg", "sample.spread_deg"},
+                  gen_why);
   }
-  if (s.generation == "csv") {
+  if (s.generation == Generation::csv) {
     auto f = r.text("sample.file");
     if (!f) r.fail_at("sample.generation", "generation = 'csv' needs sample.file");
     s.file = (std::filesystem::path(dir) / *f).string();
@@ -699,29 +755,29 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
     s.height_m = *h * 1e-9;
     reject_unused(r, "sample.platelets", "with generation = 'csv' (the file sets the count)");
     reject_unused(r, "sample.seed", "with generation = 'csv' (the file places the platelets)");
-    for (auto k : {"clay.length_distribution", "clay.length_nm", "clay.length_min_nm",
-                   "clay.length_max_nm", "clay.length_mean_nm", "clay.length_sd_nm",
-                   "clay.length_median_nm", "clay.length_log_sd"}) {
-      reject_unused(r, k, "with generation = 'csv' (the file sets the lengths)");
-    }
+    reject_unused(r, {"clay.length_distribution", "clay.length_nm", "clay.length_min_nm",
+                      "clay.length_max_nm", "clay.length_mean_nm", "clay.length_sd_nm",
+                      "clay.length_median_nm", "clay.length_log_sd"},
+                  "with generation = 'csv' (the file sets the lengths)");
   } else {
-    for (auto k : {"sample.file", "sample.width_nm", "sample.height_nm"})
-      reject_unused(r, k, gen_why);
+    reject_unused(r, {"sample.file", "sample.width_nm", "sample.height_nm"}, gen_why);
   }
-  if (s.generation == "stack") {
-    s.stack_columns = static_cast<int>(r.number("sample.stack_columns", 3));
-    if (ld != "fixed") {
+  if (s.generation == Generation::stack) {
+    s.stack_columns = static_cast<int>(r.value("sample.stack_columns"));
+    if (clay.length_distribution != LengthShape::fixed) {
       r.fail_at("clay.length_distribution",
-                "a parallel stack needs length_distribution = "
-                "\"fixed\"");
+                "a parallel stack needs length_distribution = \"fixed\"");
     }
   } else {
     reject_unused(r, "sample.stack_columns", gen_why);
   }
-  // loading
+}
+
+// The stages: a list, or a geometric series; then any unloading stages.
+void read_loading(Reader& r, CaseSpec& c) {
   if (auto list = r.numbers("loading.stages_kpa", &c.stage_places)) {
-    for (auto k : {"loading.first_kpa", "loading.last_kpa", "loading.factor"})
-      reject_unused(r, k, "with loading.stages_kpa (give the list or the series)");
+    reject_unused(r, {"loading.first_kpa", "loading.last_kpa", "loading.factor"},
+                  "with loading.stages_kpa (give the list or the series)");
     if (list->empty()) r.fail_at("loading.stages_kpa", "needs at least one stage");
     for (double v : *list) c.stages_pa.push_back(v * 1e3);
   } else {
@@ -730,7 +786,7 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
       throw InputError(fmt::format(
           "{}: [loading] needs stages_kpa = [...] or first_kpa, last_kpa (and factor)", r.file()));
     }
-    const double factor = r.number("loading.factor", 2.0);
+    const double factor = r.value("loading.factor");
     if (*last < *first) r.fail_at("loading.last_kpa", "must not be below first_kpa");
     for (double v = *first; v <= *last * (1 + 1e-9); v *= factor) {
       if (c.stages_pa.size() >= 200) r.fail_at("loading.factor", "more than 200 stages");
@@ -756,65 +812,66 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
       c.stages_pa.push_back(v * 1e3);
     }
   }
-  // numerics
-  NumericsSpec& n = c.numerics;
+}
+
+void read_numerics(Reader& r, NumericsSpec& n) {
   n.threads = static_cast<int>(r.number("numerics.threads", 0));
-  n.solver = r.text("numerics.solver", "fire");
+  n.solver = r.choice<dem::Solver>("numerics.solver");
   // Settings of the other solver would do nothing (unless the solver is swept).
   if (!r.swept("numerics.solver")) {
-    if (n.solver == "fire") {
-      for (const char* k : {"numerics.mass_scale", "numerics.damping", "numerics.damping_coefficient",
-                            "numerics.double_layer_max_interval",
-                            "numerics.max_kinetic_energy_ratio"}) {
-        reject_unused(r, k, "with solver = \"fire\" (it scales each platelet's mass itself, "
-                            "has no damping, evaluates the double layer every step and checks "
-                            "balance, not kinetic energy)");
-      }
+    if (n.solver == dem::Solver::fire) {
+      reject_unused(r,
+                    {"numerics.mass_scale", "numerics.damping", "numerics.damping_coefficient",
+                     "numerics.double_layer_max_interval", "numerics.max_kinetic_energy_ratio"},
+                    "with solver = \"fire\" (it scales each platelet's mass itself, has no "
+                    "damping, evaluates the double layer every step and checks balance, not "
+                    "kinetic energy)");
     } else {
-      for (const char* k : {"numerics.max_void_ratio_drift", "numerics.drift_window"}) {
-        reject_unused(r, k, "with solver = \"dynamics\" (a fire setting)");
-      }
+      reject_unused(r, {"numerics.max_void_ratio_drift", "numerics.drift_window"},
+                    "with solver = \"dynamics\" (a fire setting)");
     }
   }
-  n.time_step_factor = r.number("numerics.time_step_factor", 0.5);
-  n.mass_scale = r.number("numerics.mass_scale", 1.0);
-  n.damping = r.text("numerics.damping", "local");
-  n.damping_coefficient =
-      r.number("numerics.damping_coefficient", n.damping == "local" ? 0.7 : 0.0);
-  if (n.damping == "none" && !r.swept("numerics.damping")) {
+  n.time_step_factor = r.value("numerics.time_step_factor");
+  n.mass_scale = r.value("numerics.mass_scale");
+  n.damping = r.choice<dem::Damping>("numerics.damping");
+  n.damping_coefficient = n.damping == dem::Damping::local
+                              ? r.value("numerics.damping_coefficient")
+                              : r.number("numerics.damping_coefficient", 0.0);
+  if (n.damping == dem::Damping::none && !r.swept("numerics.damping")) {
     reject_unused(r, "numerics.damping_coefficient", "with damping = \"none\"");
   }
-  if (n.damping == "local" && n.damping_coefficient >= 1.0) {
+  if (n.damping == dem::Damping::local && n.damping_coefficient >= 1.0) {
     r.fail_at("numerics.damping_coefficient", "local damping needs alpha in [0, 1)");
   }
-  n.double_layer_max_interval =
-      static_cast<int>(r.number("numerics.double_layer_max_interval", 1));
-  n.inertial_number = r.number("numerics.inertial_number", 0.1);
-  n.servo_band = r.number("numerics.servo_band", 0.05);
-  n.servo_tolerance = r.number("numerics.servo_tolerance", 0.01);
-  n.max_unbalanced_force_ratio = r.number("numerics.max_unbalanced_force_ratio", 0.01);
-  n.max_kinetic_energy_ratio = r.number("numerics.max_kinetic_energy_ratio", 1e-6);
-  n.max_void_ratio_drift = r.number("numerics.max_void_ratio_drift", 1e-4);
-  n.drift_window = static_cast<long>(r.number("numerics.drift_window", 1000));
-  n.max_steps_per_stage = static_cast<long>(r.number("numerics.max_steps_per_stage", 200000));
-  n.min_steps_per_stage = static_cast<long>(r.number("numerics.min_steps_per_stage", 2000));
-  n.check_every = static_cast<long>(r.number("numerics.check_every", 200));
-  n.checkpoint_every_s = r.number("numerics.checkpoint_every_s", 300.0);
-  if (n.min_steps_per_stage > n.max_steps_per_stage) {
+  n.double_layer_max_interval = static_cast<int>(r.value("numerics.double_layer_max_interval"));
+  dem::StageControl& st = n.stage;
+  st.inertial_number = r.value("numerics.inertial_number");
+  st.servo_band = r.value("numerics.servo_band");
+  st.servo_tolerance = r.value("numerics.servo_tolerance");
+  st.max_unbalanced_force_ratio = r.value("numerics.max_unbalanced_force_ratio");
+  st.max_kinetic_energy_ratio = r.value("numerics.max_kinetic_energy_ratio");
+  st.max_void_ratio_drift = r.value("numerics.max_void_ratio_drift");
+  st.drift_window = static_cast<long>(r.value("numerics.drift_window"));
+  st.max_steps = static_cast<long>(r.value("numerics.max_steps_per_stage"));
+  st.min_steps = static_cast<long>(r.value("numerics.min_steps_per_stage"));
+  st.check_every = static_cast<long>(r.value("numerics.check_every"));
+  n.checkpoint_every_s = r.value("numerics.checkpoint_every_s");
+  if (st.min_steps > st.max_steps) {
     r.fail_at("numerics.min_steps_per_stage", "exceeds max_steps_per_stage");
   }
-  // output
-  c.output.snapshots = r.text("output.snapshots", "all");
-  c.output.pictures = r.text("output.pictures", "ends");
-  c.output.plots = r.boolean("output.plots", true);
+}
+
+void read_output(Reader& r, OutputSpec& o, size_t stages, const std::string& dir) {
+  o.snapshots = r.choice<Snapshots>("output.snapshots");
+  o.pictures = r.choice<Pictures>("output.pictures");
+  o.plots = r.flag("output.plots");
   if (auto e = r.text("output.experimental_csv")) {
-    c.output.experimental_csv = (std::filesystem::path(dir) / *e).string();
-    if (!std::filesystem::exists(c.output.experimental_csv)) {
-      r.fail_at("output.experimental_csv",
-                fmt::format("{}: no such file", c.output.experimental_csv));
+    o.experimental_csv = (std::filesystem::path(dir) / *e).string();
+    if (!std::filesystem::exists(o.experimental_csv)) {
+      r.fail_at("output.experimental_csv", fmt::format("{}: no such file", o.experimental_csv));
     }
     // Read it now: a bad row is an error before anything runs (file:line:column).
-    const auto t = io::read_csv(c.output.experimental_csv);
+    const auto t = io::read_csv(o.experimental_csv);
     const int cs = t.column("sigma_v_kPa"), ce = t.column("void_ratio");
     for (const auto& row : t.rows) {
       if (!(t.number(row, cs) > 0.0)) t.fail(row, cs, "must be a positive stress (kPa)");
@@ -823,11 +880,11 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
   }
   if (auto list = r.numbers("output.picture_stages")) {
     for (double k : *list) {
-      if (k != std::floor(k) || k > static_cast<double>(c.stages_pa.size())) {
+      if (k != std::floor(k) || k > static_cast<double>(stages)) {
         r.fail_at("output.picture_stages",
-                  fmt::format("{:g} is not a stage number (1 to {})", k, c.stages_pa.size()));
+                  fmt::format("{:g} is not a stage number (1 to {})", k, stages));
       }
-      c.output.picture_stages.push_back(static_cast<int>(k));
+      o.picture_stages.push_back(static_cast<int>(k));
     }
     if (r.has("output.pictures")) {
       r.fail_at("output.picture_stages",
@@ -836,12 +893,32 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
     }
   }
   // Pictures are plots: without plots none is drawn.
-  if (!c.output.plots && !r.swept("output.plots")) {
-    if (c.output.pictures != "none" && r.has("output.pictures")) {
+  if (!o.plots && !r.swept("output.plots")) {
+    if (o.pictures != Pictures::none && r.has("output.pictures")) {
       r.fail_at("output.pictures", "draws nothing with output.plots = false");
     }
     reject_unused(r, "output.picture_stages", "with output.plots = false");
   }
+}
+
+CaseSpec read_variant(Reader& r, const std::string& dir) {
+  CaseSpec c;
+  c.directory = dir;
+  c.file = r.file();
+  c.title = r.text("title", std::filesystem::path(dir).filename().string());
+  if (c.title.empty()) c.title = std::filesystem::absolute(dir).parent_path().filename().string();
+  read_surface(r, c.clay);
+  read_thickness(r, c.clay);
+  read_lengths(r, c.clay);
+  read_fluid(r, c.fluid);
+  read_double_layer(r, c.double_layer);
+  read_stern(r, c.stern);
+  read_floor(r, c.double_layer, c.stern);
+  read_contact(r, c.contact);
+  read_sample(r, c.sample, c.clay, dir);
+  read_loading(r, c);
+  read_numerics(r, c.numerics);
+  read_output(r, c.output, c.stages_pa.size(), dir);
   c.places = r.places();
   return c;
 }

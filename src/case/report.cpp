@@ -56,7 +56,7 @@ std::string summary_table(const std::string& dir, const CaseSpec& spec, const Mo
           : spec.fluid.electrolyte,
       spec.fluid.eps_r, spec.fluid.temperature_k, m.fluid.debye_length_m() * 1e9,
       m.surface.describe(), m.law_description, w ? w->platelets().size() : 0,
-      spec.sample.generation, spec.clay.thickness_m * 1e9, pr.stages.size(), spec.stages_pa.size(),
+      name(spec.sample.generation), spec.clay.thickness_m * 1e9, pr.stages.size(), spec.stages_pa.size(),
       converged, pr.wall_s);
   if (fs::exists(dir + "/e_logp.png")) r += "![e-log p](e_logp.png)\n\n";
   return r;
@@ -93,7 +93,7 @@ std::string compression_line(const Model& m, const Progress& pr) {
 // What the double layer's cutoff drops, and what it was measured to cost.
 std::string cutoff_paragraph(const CaseSpec& spec, const Progress& pr) {
   std::string r;
-  if (!pr.stages.empty() && spec.double_layer.law != "none") {
+  if (!pr.stages.empty() && spec.double_layer.law != Law::none) {
     double worst = 0.0, cost = 0.0, reference = 0.0;
     int measured = 0;
     for (const auto& s : pr.stages) {
@@ -139,7 +139,7 @@ std::string quadrature_paragraph(const CaseSpec& spec, const Progress& pr) {
         "against {} panels, its share of sigma_v is off by at most {:.2g} of sigma_v and its "
         "forces on the platelets by {:.2g} of sigma_v x mean length (rms) over the stages; per "
         "stage in stages.csv.{}\n\n",
-        spec.double_layer.quadrature == "pieces"
+        spec.double_layer.quadrature == dem::DoubleLayer::Quadrature::pieces
             ? std::string("exact pieces")
             : fmt::format("{} panels per face", spec.double_layer.panels),
         pr.stages.front().record.quadrature_reference_panels, stress, force,

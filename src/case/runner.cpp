@@ -389,7 +389,7 @@ constexpr double kFivePercentLengthDebye = 20.0;
 
 // The warning for one variant, or "".
 std::string short_platelet_warning(const CaseSpec& v, const Model& m, const dem::World& w) {
-  if (v.double_layer.law == "none") return "";
+  if (v.double_layer.law == Law::none) return "";
   const auto& lengths = w.platelets().length_m;
   const double shortest = *std::min_element(lengths.begin(), lengths.end());
   const double debye = m.fluid.debye_length_m();
@@ -421,7 +421,7 @@ std::string describe_case(const std::vector<CaseSpec>& variants,
         "{}{}: {} platelets ({}), t = {:.4g} nm, cell {:.4g} x {:.4g} nm, {} stage{} "
         "from {:g} kPa (peak {:g}, last {:g}), law {}, Debye length {:.4g} nm\n",
         v.title, v.variant.empty() ? "" : " [" + v.variant + "]", w->platelets().size(),
-        v.sample.generation, v.clay.thickness_m * 1e9, w->cell().width_m * 1e9,
+        name(v.sample.generation), v.clay.thickness_m * 1e9, w->cell().width_m * 1e9,
         w->cell().height_m * 1e9, v.stages_pa.size(), v.stages_pa.size() == 1 ? "" : "s",
         v.stages_pa.front() / 1e3, *std::max_element(v.stages_pa.begin(), v.stages_pa.end()) / 1e3,
         v.stages_pa.back() / 1e3, m.law_description, m.fluid.debye_length_m() * 1e9);

@@ -3,37 +3,141 @@
 // range). One CaseSpec is one variant: a case with sweeps expands into several.
 #include <map>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
+#include "dem/double_layer.hpp"
+#include "dem/oedometer.hpp"
+#include "dem/world.hpp"
+
 namespace claydem::cases {
 
+// ---- the choices a case key offers, as enums ------------------------------------------------
+// Choices<E>::list names each value of E; the schema's allowed values for the key (reader.cpp,
+// docs/cases.md) are these names, in this order, and the reader turns the text into E.
+template <class E>
+struct Choice {
+  E value;
+  const char* name;
+};
+template <class E>
+struct Choices;
+
+enum class LengthShape { fixed, uniform, normal, lognormal };
+template <>
+struct Choices<LengthShape> {
+  static constexpr Choice<LengthShape> list[] = {{LengthShape::fixed, "fixed"},
+                                                 {LengthShape::uniform, "uniform"},
+                                                 {LengthShape::normal, "normal"},
+                                                 {LengthShape::lognormal, "lognormal"}};
+};
+// When the given thickness and 2 / (rho_s S) differ: an error, or which one wins.
+enum class Consistency { check, thickness, specific_surface };
+template <>
+struct Choices<Consistency> {
+  static constexpr Choice<Consistency> list[] = {{Consistency::check, "check"},
+                                                 {Consistency::thickness, "thickness"},
+                                                 {Consistency::specific_surface,
+                                                  "specific_surface"}};
+};
+enum class Law { pb, pb_direct, weak_overlap, strong_overlap, fit, none };
+template <>
+struct Choices<Law> {
+  static constexpr Choice<Law> list[] = {{Law::pb, "pb"},
+                                         {Law::pb_direct, "pb-direct"},
+                                         {Law::weak_overlap, "weak-overlap"},
+                                         {Law::strong_overlap, "strong-overlap"},
+                                         {Law::fit, "fit"},
+                                         {Law::none, "none"}};
+};
+// A u-Kd law (a semi-empirical fit, not the exact PB).
+inline bool is_ukd(Law l) { return l != Law::pb && l != Law::pb_direct && l != Law::none; }
+template <>
+struct Choices<dem::DoubleLayer::Quadrature> {
+  static constexpr Choice<dem::DoubleLayer::Quadrature> list[] = {
+      {dem::DoubleLayer::Quadrature::pieces, "pieces"},
+      {dem::DoubleLayer::Quadrature::panels, "panels"}};
+};
+enum class Generation { random, stack, csv };
+template <>
+struct Choices<Generation> {
+  static constexpr Choice<Generation> list[] = {
+      {Generation::random, "random"}, {Generation::stack, "stack"}, {Generation::csv, "csv"}};
+};
+enum class Orientation { isotropic, aligned };
+template <>
+struct Choices<Orientation> {
+  static constexpr Choice<Orientation> list[] = {{Orientation::isotropic, "isotropic"},
+                                                 {Orientation::aligned, "aligned"}};
+};
+template <>
+struct Choices<dem::Solver> {
+  static constexpr Choice<dem::Solver> list[] = {{dem::Solver::fire, "fire"},
+                                                 {dem::Solver::dynamics, "dynamics"}};
+};
+template <>
+struct Choices<dem::Damping> {
+  static constexpr Choice<dem::Damping> list[] = {{dem::Damping::local, "local"},
+                                                  {dem::Damping::viscous, "viscous"},
+                                                  {dem::Damping::none, "none"}};
+};
+enum class Snapshots { all, none };
+template <>
+struct Choices<Snapshots> {
+  static constexpr Choice<Snapshots> list[] = {{Snapshots::all, "all"}, {Snapshots::none, "none"}};
+};
+enum class Pictures { ends, all, none };
+template <>
+struct Choices<Pictures> {
+  static constexpr Choice<Pictures> list[] = {
+      {Pictures::ends, "ends"}, {Pictures::all, "all"}, {Pictures::none, "none"}};
+};
+
+// The name of a choice, as the case file writes it.
+template <class E>
+std::string_view name(E v) {
+  for (const auto& c : Choices<E>::list) {
+    if (c.value == v) return c.name;
+  }
+  return "?";
+}
+// Its names joined by '|' (the schema's allowed values).
+template <class E>
+std::string choice_names() {
+  std::string out;
+  for (const auto& c : Choices<E>::list) out += (out.empty() ? "" : "|") + std::string(c.name);
+  return out;
+}
+
+// The settings of a case, each as the reader resolved it: the defaults live in the schema
+// (reader.cpp) alone, so these members are set by the reader, never by their initialisers.
 struct ClaySpec {
-  double specific_surface_m2_per_g = 800.0;
-  double cec_meq_per_g = 1.0;
+  double specific_surface_m2_per_g = 0.0;
+  double cec_meq_per_g = 0.0;
   double surface_charge_c_per_m2 = 0.0;  // 0: from CEC and specific surface
   double surface_potential_mv = 0.0;     // nonzero: constant potential instead of charge
-  double solid_density_kg_per_m3 = 2750.0;
-  double thickness_m = 0.0;                       // resolved: given, or 2 / (rho_s S)
-  std::string length_distribution = "uniform";    // fixed | uniform | normal | lognormal
-  double length_a_m = 0.0, length_b_m = 0.0;      // see LengthDistribution
+  double solid_density_kg_per_m3 = 0.0;
+  double thickness_m = 0.0;  // resolved: given, or 2 / (rho_s S)
+  LengthShape length_distribution = LengthShape::uniform;
+  double length_a_m = 0.0, length_b_m = 0.0;      // see dem::LengthDistribution
   double length_min_m = 0.0, length_max_m = 0.0;  // truncation (normal, lognormal)
 };
 
 struct FluidSpec {
-  std::string electrolyte = "NaCl";  // a salt name, a mixture or an ion list
-  double concentration_mol_per_l = 1e-3;
-  double eps_r = 78.54;
-  double temperature_k = 298.15;
+  std::string electrolyte;  // a salt name, a mixture or an ion list
+  double concentration_mol_per_l = 0.0;
+  double eps_r = 0.0;
+  double temperature_k = 0.0;
 };
 
 struct DoubleLayerSpec {
-  std::string law = "pb";  // pb | pb-direct | weak-overlap | strong-overlap | fit | none
-  std::string fit;         // the u-Kd formula for law = fit
-  int panels = 4;
-  std::string quadrature = "pieces";  // pieces | panels (docs/numerics.md, "Quadrature error")
-  double cutoff_pressure_fraction = 1e-3;
-  double floor_half_gap_m = 0.05e-9;
+  Law law = Law::pb;
+  std::string fit;  // the u-Kd formula for law = fit
+  int panels = 0;
+  dem::DoubleLayer::Quadrature quadrature = dem::DoubleLayer::Quadrature::pieces;
+  double cutoff_pressure_fraction = 0.0;
+  double floor_half_gap_m = 0.0;
   double hamaker_j = 0.0;  // van der Waals between the platelets; 0: none
 };
 
@@ -47,51 +151,46 @@ struct SternSpec {
 };
 
 struct ContactSpec {
-  double normal_stiffness_pa = 1e9;
-  double stiffness_to_stress = 1000.0;  // > 0: kn = this x sigma_v per stage; 0: fixed
-  double tangential_to_normal = 0.5;
-  double friction = 0.3;
-  double damping_ratio = 0.1;
+  double normal_stiffness_pa = 0.0;
+  double stiffness_to_stress = 0.0;  // > 0: kn = this x sigma_v per stage; 0: fixed
+  double tangential_to_normal = 0.0;
+  double friction = 0.0;
+  double damping_ratio = 0.0;
 };
 
 struct SampleSpec {
-  std::string generation = "random";  // random | stack | csv
-  int platelets = 1000;
+  Generation generation = Generation::random;
+  int platelets = 0;
   bool platelets_given = false;  // stack: else just enough rows
-  unsigned seed = 1;
-  double initial_void_ratio = 0.0;        // random; 0: 1.5 x theory at the first stage
-  double clearance_m = 0.0;               // random; 0: the theory half-gap at the first stage
-  std::string orientation = "isotropic";  // isotropic | aligned
+  unsigned seed = 0;
+  double initial_void_ratio = 0.0;  // random; 0: 1.5 x theory at the first stage
+  double clearance_m = 0.0;         // random; 0: the theory half-gap at the first stage
+  Orientation orientation = Orientation::isotropic;
   double mean_angle_rad = 0.0, spread_rad = 0.0;
   std::string file;                      // csv: x_m, y_m, angle_rad, length_m
   double width_m = 0.0, height_m = 0.0;  // csv: the cell
-  int stack_columns = 3;                 // stack: platelets per row
+  int stack_columns = 0;                 // stack: platelets per row
 };
 
 struct NumericsSpec {
-  int threads = 0;                // 0: all cores (or --threads)
-  std::string solver = "fire";    // fire | dynamics (docs/numerics.md, "Relaxation solver")
-  double time_step_factor = 0.5;
-  double mass_scale = 1.0;
-  std::string damping = "local";  // local | viscous | none
-  double damping_coefficient = 0.7;
-  int double_layer_max_interval = 1;  // multiple time steps: hold the double layer this long
-  double inertial_number = 0.1;
-  double servo_band = 0.05;
-  double servo_tolerance = 0.01;
-  double max_unbalanced_force_ratio = 0.01;
-  double max_kinetic_energy_ratio = 1e-6;  // dynamics
-  double max_void_ratio_drift = 1e-4;     // fire: |de| / e over the last drift_window steps
-  long drift_window = 1000;
-  long max_steps_per_stage = 200000;
-  long min_steps_per_stage = 2000;
-  long check_every = 200;
-  double checkpoint_every_s = 300.0;
+  int threads = 0;  // 0: all cores (or --threads)
+  dem::Solver solver = dem::Solver::fire;  // docs/numerics.md, "Relaxation solver"
+  double time_step_factor = 0.0;
+  double mass_scale = 0.0;
+  dem::Damping damping = dem::Damping::local;
+  double damping_coefficient = 0.0;
+  int double_layer_max_interval = 0;  // multiple time steps: hold the double layer this long
+  // The stage's servo, convergence test and step budget: the numerics.* keys of the same
+  // names (max_steps and min_steps: max_steps_per_stage, min_steps_per_stage). The settings
+  // that come from other sections (the criterion, the solid density, the contact stiffness,
+  // the cutoff) are added by stage_control (model.hpp).
+  dem::StageControl stage;
+  double checkpoint_every_s = 0.0;
 };
 
 struct OutputSpec {
-  std::string snapshots = "all";    // all | none
-  std::string pictures = "ends";    // ends | all | none
+  Snapshots snapshots = Snapshots::all;
+  Pictures pictures = Pictures::ends;
   std::vector<int> picture_stages;  // from 1; overrides `pictures` when given
   bool plots = true;
   std::string experimental_csv;  // sigma_v_kPa, void_ratio (resolved to a path)

@@ -133,9 +133,7 @@ class VariantRunner {
       log_.line(fmt::format("{}: {} platelets, {} stages, {} thread(s); law: {}", spec_.title,
                             w_->platelets().size(), n_stages_, v_.threads, m_.law_description));
     }
-    const std::string& law = spec_.double_layer.law;
-    write_text(v_.dir + "/theory.csv",
-               theory_text(m_, law != "pb" && law != "pb-direct" && law != "none"));
+    write_text(v_.dir + "/theory.csv", theory_text(m_, is_ukd(spec_.double_layer.law)));
     wall_before_ = pr_.wall_s;
     // The generated sample is the first good state: a run that diverges in its first stage
     // keeps it, and --restart starts from it.
@@ -200,7 +198,7 @@ class VariantRunner {
     pr_.stages.push_back(sr);
     pr_.resume = {};
     pr_.stage_wall_s = 0.0;
-    if (spec_.output.snapshots == "all" || spec_.output.pictures != "none" ||
+    if (spec_.output.snapshots == Snapshots::all || spec_.output.pictures != Pictures::none ||
         !spec_.output.picture_stages.empty()) {
       pr_.snapshots.push_back(take_snapshot(*w_, k));
     }
@@ -254,12 +252,14 @@ class VariantRunner {
   std::vector<int> picture_stages() const {
     std::vector<int> pictures;
     const auto& out = spec_.output;
-    if (!out.plots || (out.pictures == "none" && out.picture_stages.empty())) return pictures;
+    if (!out.plots || (out.pictures == Pictures::none && out.picture_stages.empty())) {
+      return pictures;
+    }
     for (const auto& s : pr_.snapshots) {
       const bool end = &s == &pr_.snapshots.front() || &s == &pr_.snapshots.back();
       const auto& chosen = out.picture_stages;
       const bool pick = chosen.empty()
-                            ? out.pictures == "all" || end
+                            ? out.pictures == Pictures::all || end
                             : std::find(chosen.begin(), chosen.end(), s.stage + 1) != chosen.end();
       if (pick) pictures.push_back(s.stage + 1);
     }

@@ -2,9 +2,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
+#include <sstream>
+#include <string>
 #include <vector>
 
 #include "case/model.hpp"
+#include "case/spec.hpp"
+#include "core/error.hpp"
 #include "io/hash.hpp"
 
 using claydem::cases::compression_index;
@@ -39,4 +44,130 @@ TEST(CaseHash, Fnv1a64MatchesThePublishedVectors) {
   EXPECT_EQ(claydem::io::fnv1a_64(""), 0xcbf29ce484222325ull);
   EXPECT_EQ(claydem::io::fnv1a_64("a"), 0xaf63dc4c8601ec8cull);
   EXPECT_EQ(claydem::io::fnv1a_64("foobar"), 0x85944171f73967e8ull);
+}
+
+// ---- the case schema: one source for each setting ---------------------------------------------
+namespace {
+using claydem::cases::CaseSpec;
+
+CaseSpec read_case(const std::string& extra) {
+  const std::string text = "[loading]\nfirst_kpa = 10\nlast_kpa = 40\n" + extra;
+  return claydem::cases::parse_case(text, "test.toml", CLAYDEM_SOURCE_DIR).front();
+}
+
+// The default column of `claydem validate --keys` (docs/cases.md), by key path.
+std::map<std::string, std::string> table_defaults() {
+  std::map<std::string, std::string> out;
+  std::istringstream in(claydem::cases::key_reference_markdown());
+  std::string section;  // "clay." under "### [clay]"
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("### [", 0) == 0) section = line.substr(5, line.find(']') - 5) + ".";
+    if (line.rfind("| `", 0) != 0) continue;
+    const size_t k0 = 3, k1 = line.find('`', k0);
+    const size_t d0 = line.find("| ", k1) + 2, d1 = line.find(" |", d0);
+    out[section + line.substr(k0, k1 - k0)] = line.substr(d0, d1 - d0);
+  }
+  return out;
+}
+}  // namespace
+
+// A case that gives no value for a key gets the default the key table prints (the reader takes
+// it from the schema, so no second copy can drift from the documented one).
+TEST(Schema, UnsetKeysGetTheDocumentedDefaults) {
+  const CaseSpec c = read_case("");
+  const auto table = table_defaults();
+  const std::map<std::string, double> read = {
+      {"clay.specific_surface_m2_per_g", c.clay.specific_surface_m2_per_g},
+      {"clay.cec_meq_per_g", c.clay.cec_meq_per_g},
+      {"clay.solid_density_kg_per_m3", c.clay.solid_density_kg_per_m3},
+      {"fluid.concentration_mol_per_l", c.fluid.concentration_mol_per_l},
+      {"fluid.eps_r", c.fluid.eps_r},
+      {"fluid.temperature_k", c.fluid.temperature_k},
+      {"double_layer.panels", c.double_layer.panels},
+      {"double_layer.cutoff_pressure_fraction", c.double_layer.cutoff_pressure_fraction},
+      {"contact.normal_stiffness_pa", c.contact.normal_stiffness_pa},
+      {"contact.stiffness_to_stress", c.contact.stiffness_to_stress},
+      {"contact.tangential_to_normal", c.contact.tangential_to_normal},
+      {"contact.friction", c.contact.friction},
+      {"contact.damping_ratio", c.contact.damping_ratio},
+      {"sample.platelets", c.sample.platelets},
+      {"sample.seed", c.sample.seed},
+      {"sample.stack_columns", 3.0},  // read only for a stack: checked below
+      {"loading.factor", c.stages_pa[1] / c.stages_pa[0]},
+      {"numerics.time_step_factor", c.numerics.time_step_factor},
+      {"numerics.damping_coefficient", c.numerics.damping_coefficient},
+      {"numerics.double_layer_max_interval", c.numerics.double_layer_max_interval},
+      {"numerics.inertial_number", c.numerics.stage.inertial_number},
+      {"numerics.servo_band", c.numerics.stage.servo_band},
+      {"numerics.servo_tolerance", c.numerics.stage.servo_tolerance},
+      {"numerics.max_unbalanced_force_ratio", c.numerics.stage.max_unbalanced_force_ratio},
+      {"numerics.max_kinetic_energy_ratio", c.numerics.stage.max_kinetic_energy_ratio},
+      {"numerics.max_void_ratio_drift", c.numerics.stage.max_void_ratio_drift},
+      {"numerics.drift_window", static_cast<double>(c.numerics.stage.drift_window)},
+      {"numerics.max_steps_per_stage", static_cast<double>(c.numerics.stage.max_steps)},
+      {"numerics.min_steps_per_stage", static_cast<double>(c.numerics.stage.min_steps)},
+      {"numerics.check_every", static_cast<double>(c.numerics.stage.check_every)},
+      {"numerics.checkpoint_every_s", c.numerics.checkpoint_every_s},
+  };
+  for (const auto& [key, value] : read) {
+    ASSERT_TRUE(table.count(key)) << key;
+    EXPECT_EQ(value, std::stod(table.at(key))) << key;
+  }
+  const CaseSpec stack = read_case(
+      "[clay]\nlength_distribution = \"fixed\"\nlength_nm = 2000\n[sample]\ngeneration = "
+      "\"stack\"\n");
+  EXPECT_EQ(stack.sample.stack_columns, std::stod(table.at("sample.stack_columns")));
+  const CaseSpec dynamics = read_case("[numerics]\nsolver = \"dynamics\"\n");
+  EXPECT_EQ(dynamics.numerics.mass_scale, std::stod(table.at("numerics.mass_scale")));
+  // The choices' defaults, by name.
+  using claydem::cases::name;
+  EXPECT_EQ(table.at("clay.consistency"), "check");
+  EXPECT_EQ(table.at("clay.length_distribution"), name(c.clay.length_distribution));
+  EXPECT_EQ(table.at("double_layer.law"), name(c.double_layer.law));
+  EXPECT_EQ(table.at("double_layer.quadrature"), name(c.double_layer.quadrature));
+  EXPECT_EQ(table.at("sample.generation"), name(c.sample.generation));
+  EXPECT_EQ(table.at("sample.orientation"), name(c.sample.orientation));
+  EXPECT_EQ(table.at("numerics.solver"), name(c.numerics.solver));
+  EXPECT_EQ(table.at("numerics.damping"), name(dynamics.numerics.damping));
+  EXPECT_EQ(table.at("output.snapshots"), name(c.output.snapshots));
+  EXPECT_EQ(table.at("output.pictures"), name(c.output.pictures));
+  EXPECT_EQ(table.at("output.plots"), c.output.plots ? "true" : "false");
+  EXPECT_EQ(table.at("fluid.electrolyte"), c.fluid.electrolyte);
+}
+
+// Every name a choice key allows reads as the enum value of that name, and no other name is
+// allowed (the error lists the names).
+TEST(Schema, EveryChoiceReadsAsItsEnum) {
+  using namespace claydem::cases;
+  for (const auto& ch : Choices<Law>::list) {
+    const std::string extra = std::string("[double_layer]\nlaw = \"") + ch.name + "\"\n" +
+                              (ch.value == Law::fit ? "fit = \"u = 0.1\"\n" : "");
+    EXPECT_EQ(read_case(extra).double_layer.law, ch.value) << ch.name;
+  }
+  for (const auto& ch : Choices<LengthShape>::list) {
+    const std::map<LengthShape, std::string> params = {
+        {LengthShape::fixed, "length_nm = 20\n"},
+        {LengthShape::uniform, ""},
+        {LengthShape::normal, "length_mean_nm = 20\nlength_sd_nm = 2\n"},
+        {LengthShape::lognormal, "length_median_nm = 20\nlength_log_sd = 0.5\n"}};
+    const CaseSpec c = read_case(std::string("[clay]\nlength_distribution = \"") + ch.name +
+                                 "\"\n" + params.at(ch.value));
+    EXPECT_EQ(c.clay.length_distribution, ch.value) << ch.name;
+  }
+  for (const auto& ch : Choices<claydem::dem::Damping>::list) {
+    const CaseSpec c = read_case(std::string("[numerics]\nsolver = \"dynamics\"\ndamping = \"") +
+                                 ch.name + "\"\n");
+    EXPECT_EQ(c.numerics.damping, ch.value) << ch.name;
+  }
+  for (const auto& ch : Choices<Pictures>::list) {
+    EXPECT_EQ(read_case(std::string("[output]\npictures = \"") + ch.name + "\"\n").output.pictures,
+              ch.value)
+        << ch.name;
+  }
+  try {
+    read_case("[numerics]\nsolver = \"verlet\"\n");
+    FAIL() << "an unknown solver was read";
+  } catch (const claydem::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("one of fire, dynamics"), std::string::npos) << e.what();
+  }
 }
