@@ -106,7 +106,10 @@ std::string_view name(E v) {
 template <class E>
 std::string choice_names() {
   std::string out;
-  for (const auto& c : Choices<E>::list) out += (out.empty() ? "" : "|") + std::string(c.name);
+  for (const auto& c : Choices<E>::list) {
+    if (!out.empty()) out += '|';
+    out += c.name;
+  }
   return out;
 }
 

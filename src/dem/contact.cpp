@@ -60,24 +60,14 @@ void contact_force(const ContactLaw& law, double t, double dt, const PairState& 
   const FacingRegion face = facing_region(s.a, s.b);
   const double parallel = (h.two_points ? 2.0 : 1.0) * law.parallel_sine;
   h.two_points = sine < parallel && !face.empty() && face.length_m() > 1e-9 * t;
-  if (h.two_points) {
-    // Near-parallel and overlapping: one point at each end of the facing region.
-    for (int k = 0; k < 2; ++k) {
-      const Vec2 pa = s.a.point(k == 0 ? face.s_min : face.s_max);
-      const Vec2 pb = s.b.point(closest_arc_position(s.b, pa));
-      if ((pa - pb).squaredNorm() < t * t) {
-        if (!h.active[k]) h.spring_m[k].setZero();
-        point_force(law, t, dt, s, pa, pb, h.spring_m[k], out);
-        touched[k] = true;
-      }
-    }
-  } else {
-    const ClosestPoints c = closest_points(s.a, s.b);
-    if (c.distance_m < t) {
-      if (!h.active[0]) h.spring_m[0].setZero();
-      point_force(law, t, dt, s, c.point_a, c.point_b, h.spring_m[0], out);
-      touched[0] = true;
-    }
+  std::array<ContactPoint, 2> points;
+  const int n = contact_points(s.a, s.b, t, h.two_points != 0, face, points);
+  for (int k = 0; k < n; ++k) {
+    const ContactPoint& p = points[k];
+    if (!p.touching) continue;
+    if (!h.active[p.slot]) h.spring_m[p.slot].setZero();
+    point_force(law, t, dt, s, p.on_a, p.on_b, h.spring_m[p.slot], out);
+    touched[p.slot] = true;
   }
   for (int k = 0; k < 2; ++k) {
     h.active[k] = touched[k];
@@ -86,17 +76,36 @@ void contact_force(const ContactLaw& law, double t, double dt, const PairState& 
   if (!touched[0] && !touched[1]) h.two_points = 0;  // apart: the next touch chooses afresh
 }
 
+int contact_points(const Segment& a, const Segment& b, double t, bool two_points,
+                   const FacingRegion& face, std::array<ContactPoint, 2>& points) {
+  if (two_points) {
+    for (int k = 0; k < 2; ++k) {
+      const Vec2 pa = a.point(k == 0 ? face.s_min : face.s_max);
+      const Vec2 pb = b.point(closest_arc_position(b, pa));
+      points[k] = {pa, pb, k, (pa - pb).squaredNorm() < t * t};
+    }
+    return 2;
+  }
+  const ClosestPoints c = closest_points(a, b);
+  points[0] = {c.point_a, c.point_b, 0, c.distance_m < t};
+  return 1;
+}
+
+double stable_time_step_s(double stiffness, double coupling, double damping_ratio,
+                          double factor) {
+  const double omega = std::sqrt(12.0 * stiffness * coupling);
+  const double z = damping_ratio;
+  return factor * 2.0 * (std::sqrt(1.0 + z * z) - z) / omega;
+}
+
 double contact_time_step_s(const ContactLaw& law, double m, double inertia, double max_length,
                            double safety) {
   // One contact point at a platelet end couples translation and rotation with stiffness
   // k (1/m + (L/2)^2 / I) (= 4 k / m for a rod). A platelet squeezed face to face between two
   // others carries 4 points, and the staggered mode of a stack (neighbours moving opposite)
-  // doubles the frequency again: omega_max^2 = 12 k (1/m + (L/2)^2 / I) covers it. Velocity
-  // Verlet with a dashpot of damping ratio z is stable for omega dt < 2 (sqrt(1 + z^2) - z)
-  // (docs/dem.md, eq. D3).
+  // doubles the frequency again: omega_max^2 = 12 k (1/m + (L/2)^2 / I) covers it.
   const double k = std::max(law.normal_stiffness_pa, law.tangential_stiffness_pa);
-  const double omega = std::sqrt(12.0 * k * (1.0 / m + 0.25 * max_length * max_length / inertia));
-  const double z = law.damping_ratio;
-  return safety * 2.0 * (std::sqrt(1.0 + z * z) - z) / omega;
+  return stable_time_step_s(k, 1.0 / m + 0.25 * max_length * max_length / inertia,
+                            law.damping_ratio, safety);
 }
 }  // namespace claydem::dem

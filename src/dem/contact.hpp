@@ -55,10 +55,28 @@ struct PairForce {
   }
 };
 
+// The points that carry a pair's contact: with two_points (a near-parallel, overlapping pair;
+// see parallel_sine), one at each end of the facing region, in history slots 0 and 1; else the
+// closest points of the two mid-lines, in slot 0. `touching` is whether the point is closer
+// than t. contact_force applies them; World::potential_energy_j_per_m sums their springs.
+struct ContactPoint {
+  Vec2 on_a, on_b;
+  int slot = 0;
+  bool touching = false;
+};
+int contact_points(const Segment& a, const Segment& b, double thickness_m, bool two_points,
+                   const FacingRegion& face, std::array<ContactPoint, 2>& points);
+
 // Computes the contact force of a pair for a step dt, updating its tangential springs.
 // thickness_m is the platelet thickness t (contact when the segment distance is below t).
 void contact_force(const ContactLaw& law, double thickness_m, double dt, const PairState& s,
                    ContactHistory& history, PairForce& out);
+
+// The step at which velocity Verlet stays stable on the stiffest mode of a platelet (docs/dem.md,
+// eq. D3): omega^2 = 12 stiffness x coupling, where coupling carries the rotation an end point
+// adds to the translation; with a dashpot of damping ratio z, omega dt < 2 (sqrt(1 + z^2) - z).
+// factor (at most 1) is the margin. The contact law and the double layer both take it.
+double stable_time_step_s(double stiffness, double coupling, double damping_ratio, double factor);
 
 // Critical-time-step estimate for the law on the lightest platelet (docs/dem.md, eq. D3).
 double contact_time_step_s(const ContactLaw& law, double min_mass_kg_per_m, double min_inertia_kg_m,

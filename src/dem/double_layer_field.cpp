@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 
+#include "dem/contact.hpp"
 #include "dem/gauss.hpp"
 #include "core/error.hpp"
 
@@ -13,10 +14,10 @@ namespace claydem::dem {
 
 double DoubleLayerStepRule::step_s(double stiffness_over_mass) const {
   if (!(stiffness_over_mass > 0.0)) return HUGE_VAL;
-  const double omega =
-      std::sqrt(12.0 * stiffness_over_mass *
-                (1.0 + 0.25 * max_length_m * max_length_m * min_mass_kg_per_m / min_inertia_kg_m));
-  return time_step_factor * 2.0 / omega;
+  return stable_time_step_s(
+      stiffness_over_mass,
+      1.0 + 0.25 * max_length_m * max_length_m * min_mass_kg_per_m / min_inertia_kg_m, 0.0,
+      time_step_factor);
 }
 
 DoubleLayerField::DoubleLayerField(DoubleLayer model) { set_model(std::move(model)); }

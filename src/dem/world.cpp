@@ -571,14 +571,11 @@ double World::potential_energy_j_per_m() const {
       }
     };
     // The points the contact law chose at the last force evaluation (contact_force).
-    if (pair.history.two_points && !face.empty()) {
-      for (int k = 0; k < 2; ++k) {
-        const Vec2 pa = a.point(k == 0 ? face.s_min : face.s_max);
-        add_point(pa, b.point(closest_arc_position(b, pa)), pair.history.spring_m[k]);
-      }
-    } else {
-      const ClosestPoints c = closest_points(a, b);
-      add_point(c.point_a, c.point_b, pair.history.spring_m[0]);
+    std::array<ContactPoint, 2> points;
+    const int n = contact_points(a, b, thickness_m_, pair.history.two_points && !face.empty(),
+                                 face, points);
+    for (int k = 0; k < n; ++k) {
+      add_point(points[k].on_a, points[k].on_b, pair.history.spring_m[points[k].slot]);
     }
   }
   return e;
