@@ -31,9 +31,13 @@ if ((${#missing[@]})); then
 fi
 
 jobs=$(nproc)
+# A unity build (sources compiled 8 to a translation unit) halves a fresh build here: 51 s
+# against 117 s on 2 cores (bench/RESULTS.md). A developer's own build directory, where one
+# file changes at a time, is better without it.
 build() {  # build DIR TARGET [extra cmake args...]; TARGET "all" builds every test and benchmark
   local dir=$1 target=$2; shift 2
-  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_UNITY_BUILD=ON \
+    -DCMAKE_UNITY_BUILD_BATCH_SIZE=8 "$@" >/dev/null
   cmake --build "$dir" -j "$jobs" --target "$target"
 }
 
@@ -47,7 +51,9 @@ case "$mode" in
     build build all
     (cd build && ctest --output-on-failure -j "$jobs")
     echo "setup: rebuilding with AddressSanitizer and UndefinedBehaviorSanitizer"
-    build build-asan all -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCLAYDEM_SANITIZE=ON
+    # (-g1: line tables, all a sanitizer's report needs, and a quicker build than -g.)
+    build build-asan all -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCLAYDEM_SANITIZE=ON \
+      -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g1 -DNDEBUG"
     (cd build-asan && ctest --output-on-failure -j "$jobs")
     ;;
   *)

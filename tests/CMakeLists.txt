@@ -1,5 +1,10 @@
 include(GoogleTest)
 
+# With CMAKE_UNITY_BUILD these two keep their own translation unit: their file-local helpers
+# share names (and differ) with those of test_double_layer.cpp and test_pressure_law.cpp.
+set_source_files_properties(dem/test_world.cpp pb/test_finite_pair.cpp
+                            PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+
 # The `slow` label: tests of several seconds each (whole assemblies, case runs). `ctest -LE slow`
 # is the fast loop (under a minute on two cores); `ctest` runs everything, as CI does. A gtest
 # test is slow by its name in these lists (gtest filter patterns).
@@ -32,6 +37,11 @@ gtest_discover_tests(test_pb TEST_FILTER "${SLOW_PB}" TEST_LIST slow_pb_tests
 add_executable(test_dem dem/test_geometry.cpp dem/test_neighbor.cpp dem/test_world.cpp
   dem/test_output.cpp dem/test_generation.cpp dem/test_double_layer.cpp)
 target_link_libraries(test_dem PRIVATE claydem_dem PkgConfig::HDF5 GSL::gsl GTest::gtest_main)
+# The sanitizer pass runs the longest checks on smaller scenes (tests/scale.hpp).
+if(CLAYDEM_SANITIZE)
+  target_compile_definitions(test_dem PRIVATE CLAYDEM_SANITIZED)
+endif()
+target_include_directories(test_dem PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 gtest_discover_tests(test_dem TEST_FILTER "-${SLOW_DEM}" PROPERTIES LABELS dem DISCOVERY_TIMEOUT 60)
 gtest_discover_tests(test_dem TEST_FILTER "${SLOW_DEM}" TEST_LIST slow_dem_tests
                      PROPERTIES LABELS dem DISCOVERY_TIMEOUT 60)

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <memory>
+#include <ostream>
 #include <vector>
 
 #include "dem/double_layer_pair.hpp"
@@ -21,6 +22,7 @@
 #include "dem/oedometer.hpp"
 #include "pb/plate_pair.hpp"
 #include "pb/pressure_law.hpp"
+#include "scale.hpp"
 
 using namespace claydem;
 using namespace claydem::dem;
@@ -35,6 +37,15 @@ struct StackCase {
   double sites_per_nm2 = 0.0, adsorption_kt = 0.0;  // and adsorption in it
   double hamaker_j = 0.0;  // van der Waals (docs/numerics.md, "Attraction")
 };
+// How ctest and gtest show a fluid (instead of its bytes).
+void PrintTo(const StackCase& c, std::ostream* os) {
+  *os << c.electrolyte << " eps_r " << c.eps_r;
+  if (c.stern_nm > 0) *os << ", Stern " << c.stern_nm << " nm (eps " << c.stern_eps_r << ")";
+  if (c.sites_per_nm2 > 0) {
+    *os << ", " << c.sites_per_nm2 << " sites/nm^2 at " << c.adsorption_kt << " kT";
+  }
+  if (c.hamaker_j > 0) *os << ", A_H " << c.hamaker_j << " J";
+}
 
 // rows of three platelets of length L = 2 um end to end (1.1 t gaps: the uncovered share of a
 // row, 0.06 %, is the geometric error of the check), alternate rows offset by L/2,
@@ -132,7 +143,9 @@ TEST_P(ParallelStack, ReproducesGouyChapmanVoidRatio) {
     for (double h = 0.15e-9; h < 20e-9; h *= 1.01) top_pa = std::max(top_pa, theory_d.law->pressure_pa(h));
     top_pa *= 0.8;
   }
-  for (double sigma = 1e4; sigma < std::min(1.1e7, top_pa); sigma *= 2) stages.push_back(sigma);
+  // (Under the sanitizers every third stage: 1e4, 8e4, 6.4e5, 5.12e6 Pa; tests/scale.hpp.)
+  const double factor = claydem::test::kSceneDivisor > 1 ? 8.0 : 2.0;
+  for (double sigma = 1e4; sigma < std::min(1.1e7, top_pa); sigma *= factor) stages.push_back(sigma);
   const int rows = stack_rows(stages, theory_d);
   // (The floor: 0.05 nm beyond any Stern layer, where the law starts.)
   World w = parallel_stack(rows, theory_d(stages.front()), theory_d.law, Solver::dynamics,
@@ -640,13 +653,13 @@ TEST(DoubleLayerEnergy, UndampedAssemblyConservesEnergy) {
   };
   const double e0 = total();
   double worst = 0.0, peak_kinetic = 0.0;
-  for (int k = 0; k < 40; ++k) {
+  for (long k = 0; k < claydem::test::scaled(40); ++k) {
     w->run(500);
     const double ke = w->platelets().kinetic_energy_j_per_m();
     peak_kinetic = std::max(peak_kinetic, ke);
     worst = std::max(worst, std::abs(total() - e0));
     if (std::getenv("CLAYDEM_DEBUG"))
-      std::printf("%d total/e0 %.6f ke/e0 %.4f contacts %ld dt %.3g\n", k, total() / e0, ke / e0,
+      std::printf("%ld total/e0 %.6f ke/e0 %.4f contacts %ld dt %.3g\n", k, total() / e0, ke / e0,
                   w->contact_count(), w->time_step_s());
   }
   EXPECT_GT(peak_kinetic, 0.3 * e0);  // the energy did move into motion
@@ -761,10 +774,10 @@ TEST(DoubleLayerMultipleTimeSteps, RestartMidHoldIsBitIdentical) {
 TEST(DoubleLayerEnergy, CandidateFilterChangesNoBit) {
   auto filtered = random_ddl_world(5, 1.5, nacl_table(1e-3));
   auto w = random_ddl_world(5, 1.5, nacl_table(1e-3), Damping::none, false);
-  for (int k = 0; k < 40; ++k) {
+  for (long k = 0; k < claydem::test::scaled(40); ++k) {
     ASSERT_NO_FATAL_FAILURE(run_side_by_side(*filtered, *w, 500));
   }
-  EXPECT_GT(filtered->neighbors().builds, 20);  // the filter was redone many times
+  EXPECT_GT(filtered->neighbors().builds, claydem::test::scaled(20));  // redone many times
   // ... and it did leave most listed neighbours out.
   EXPECT_LT(filtered->double_layer_candidate_entries(), 0.6 * w->double_layer_candidate_entries());
 }
@@ -776,7 +789,7 @@ TEST(DoubleLayerEnergy, SkinChangesNoBit) {
   auto thin = random_ddl_world(5, 1.5, nacl_table(1e-3));
   auto wide =
       random_ddl_world(5, 1.5, nacl_table(1e-3), Damping::none, true, 0.0, 1, 1, 2.0);
-  for (int k = 0; k < 20; ++k) {
+  for (long k = 0; k < claydem::test::scaled(20); ++k) {
     ASSERT_NO_FATAL_FAILURE(run_side_by_side(*thin, *wide, 500));
   }
   EXPECT_GT(thin->neighbors().builds, 2 * wide->neighbors().builds);
@@ -799,15 +812,16 @@ TEST(DoubleLayerEnergy, ContactFilterChangesNoBitUnderCompression) {
   };
   auto filtered = make(true), w = make(false);
   double most_coordination = 0.0;
-  for (int k = 0; k < 40; ++k) {
+  for (long k = 0; k < claydem::test::scaled(40); ++k) {
     ASSERT_NO_FATAL_FAILURE(run_side_by_side(*filtered, *w, 500));
     most_coordination = std::max(most_coordination, filtered->coordination());
   }
   std::printf("coordination up to %.2f, %d rebuilds, pair-loop candidates %zu of %zu listed\n",
               most_coordination, static_cast<int>(filtered->neighbors().builds),
               filtered->contact_candidate_pairs(), filtered->neighbors().pairs.size());
-  EXPECT_GT(most_coordination, 0.5);  // the contacts were engaged
-  EXPECT_GT(filtered->neighbors().builds, 20);
+  // The contacts were engaged (the sanitizers' quarter of the steps reaches 0.45).
+  EXPECT_GT(most_coordination, claydem::test::kSceneDivisor > 1 ? 0.3 : 0.5);
+  EXPECT_GT(filtered->neighbors().builds, claydem::test::scaled(20));
   EXPECT_LT(filtered->contact_candidate_pairs(), 0.5 * w->contact_candidate_pairs());
 }
 
