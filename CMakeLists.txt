@@ -11,6 +11,7 @@ endif()
 
 option(CLAYDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CLAYDEM_BENCH "Build the Google Benchmark programs in bench/" ON)
+option(CLAYDEM_MPI "Spread a sweep's variants over MPI ranks when Open MPI is found" ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(CLAYDEM_SANITIZE)
@@ -28,6 +29,11 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(MUPARSER REQUIRED IMPORTED_TARGET muparser)
 pkg_check_modules(TOMLPP REQUIRED IMPORTED_TARGET tomlplusplus)
 pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-serial)
+# MPI is optional: without it (or with CLAYDEM_MPI=OFF) claydem runs a sweep in one process.
+if(CLAYDEM_MPI)
+  find_package(MPI COMPONENTS CXX)
+endif()
+set(CLAYDEM_HAVE_MPI ${MPI_CXX_FOUND})
 
 add_subdirectory(src)
 

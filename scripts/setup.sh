@@ -12,7 +12,7 @@ cd "$(dirname "$0")/.."
 packages=(cmake g++ ninja-build pkg-config
           libsundials-dev libeigen3-dev libgsl-dev libhdf5-dev
           libgtest-dev libbenchmark-dev
-          libtomlplusplus-dev libcli11-dev libfmt-dev libmuparser-dev
+          libtomlplusplus-dev libcli11-dev libfmt-dev libmuparser-dev libopenmpi-dev openmpi-bin
           python3 python3-numpy python3-matplotlib python3-h5py)
 
 missing=()

@@ -50,10 +50,16 @@ target_link_libraries(claydem_dem PUBLIC Eigen3::Eigen fmt::fmt OpenMP::OpenMP_C
 
 # src/case: case folders (case.toml), the theory of a case, and the run with its results.
 add_library(claydem_case case/reader.cpp case/model.cpp case/result_folder.cpp
-  case/progress.cpp case/results.cpp case/report.cpp case/variant.cpp case/runner.cpp)
+  case/progress.cpp case/results.cpp case/report.cpp case/variant.cpp case/ranks.cpp
+  case/runner.cpp)
 target_include_directories(claydem_case PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(claydem_case PUBLIC claydem_dem claydem_pb claydem_io fmt::fmt
   PRIVATE PkgConfig::TOMLPP)
+if(CLAYDEM_HAVE_MPI)
+  target_link_libraries(claydem_case PRIVATE MPI::MPI_CXX)
+  set_source_files_properties(case/ranks.cpp PROPERTIES COMPILE_DEFINITIONS CLAYDEM_HAVE_MPI
+                                                           SKIP_UNITY_BUILD_INCLUSION ON)
+endif()
 # The plotting script travels inside the binary: nothing to find at run time.
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/case/plot_case.py CLAYDEM_PLOT_CASE_PY)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/case/plot_case_py.hpp.in

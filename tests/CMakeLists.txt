@@ -68,6 +68,13 @@ else()
 endif()
 add_test(NAME cli_reliability COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_reliability.sh $<TARGET_FILE:claydem> ${PROJECT_SOURCE_DIR} ${RELIABILITY_STRIDE})
 set_tests_properties(cli_reliability PROPERTIES LABELS "app;slow" COST 500)
+# A sweep over two MPI ranks against one process, and restarts after SIGKILL (with MPI only).
+if(CLAYDEM_HAVE_MPI)
+  add_test(NAME cli_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_mpi.sh $<TARGET_FILE:claydem>)
+  # (Open MPI keeps some of its own allocations to the end: not claydem's leaks.)
+  set_tests_properties(cli_mpi PROPERTIES LABELS "app;slow" COST 400
+                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+endif()
 add_test(NAME clean_checkout COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_clean_checkout.sh $<TARGET_FILE:claydem> ${PROJECT_SOURCE_DIR})
 set_tests_properties(clean_checkout PROPERTIES LABELS "app;slow" SKIP_RETURN_CODE 77)
 add_test(NAME script_quasi_static_ensemble COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_script_ensemble.sh ${PROJECT_SOURCE_DIR}/scripts/quasi_static_ensemble.py)

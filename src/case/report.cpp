@@ -181,7 +181,10 @@ std::string sweep_csv_text(const std::vector<CaseSpec>& variants, const std::vec
     if (!runs[k]) continue;
     for (const auto& s : runs[k]->stages) {
       t += csv_field(names[k]);
-      for (const auto& kv : variants[k].swept) t += "," + csv_field(kv.second);
+      for (const auto& kv : variants[k].swept) {
+        t += ',';
+        t += csv_field(kv.second);
+      }
       t += fmt::format(",{},{},{},{},{}\n", s.record.stage + 1, num(s.record.sigma_v_pa / 1e3),
                        num(s.record.void_ratio), s.record.converged ? "true" : "false",
                        num(models[k].theory[s.record.stage].void_ratio));

@@ -16,6 +16,7 @@
 
 #include "case/model.hpp"
 #include "case/progress.hpp"
+#include "case/ranks.hpp"
 #include "case/report.hpp"
 #include "case/result_folder.hpp"
 #include "case/results.hpp"
@@ -97,27 +98,29 @@ class CaseRun {
         n_(variants.size()) {}
 
   int run() {
-    for (const auto& v : variants_) models_.push_back(build_model(v));
-    select_variants();
-    check_distinct_folders(variants_);
-    // Every chosen variant's sample too: a case whose cell or placement cannot be made (too few
-    // platelets for the double layer's reach, say) is bad input, found by `validate` and here
-    // alike.
-    for (size_t k = 0; k < n_; ++k) {
-      if (selected_[k]) build_world(variants_[k], models_[k], 1);
-    }
-    default_folder_ = o_.out_dir.empty() || fs::weakly_canonical(fs::absolute(out_)) ==
-                                                fs::weakly_canonical(fs::absolute(
-                                                    first_.directory + "/results"));
-    check_result_folder(out_, first_.file, default_folder_);
-    check_checkpoints();
+    checks_on_every_rank();
     choose_threads();
     request_stop_on_signals();
-    prepare_folder();
+    prepare_folder_on_rank0();
     check_restart_threads();
+    Ranks::start_heartbeat(out_ + "/.claydem-ranks");
     run_variants();
     restore_signals();
-    const int status = exit_status();
+    if (const std::string lost = Ranks::lost_peer(); !lost.empty()) {
+      // No collective can finish without the lost rank: this rank's variants are saved (each
+      // stopped at its checkpoint); the job ends here, and --restart goes on.
+      exit_status();
+      fmt::print(stderr, "claydem: {}; this rank ({}) stopped with its checkpoints; continue "
+                 "with: mpirun ... claydem run {} --restart{}\n", lost, Ranks::describe(),
+                 first_.directory, o_.out_dir.empty() ? "" : " --out " + o_.out_dir);
+      Ranks::abandon(130);
+    }
+    Ranks::stop_heartbeat();
+    // Under MPI: every rank's status, once all have finished; rank 0 writes the sweep's outputs.
+    const int status = Ranks::max_over_ranks(exit_status());
+    if (Ranks::rank() != 0) return status;
+    std::error_code ec;
+    fs::remove_all(out_ + "/.claydem-ranks", ec);
     if (n_ > 1) write_sweep();
     if (status == 130 || status == 143) {
       fmt::print(stderr, "claydem: {}; continue with: claydem run {} --restart{}\n",
@@ -132,6 +135,40 @@ class CaseRun {
   std::string progress_file(size_t k) const { return dir(k) + "/checkpoint/progress.bin"; }
   bool unfinished(size_t k, const Progress& pr) const {
     return pr.next_stage < static_cast<int>(variants_[k].stages_pa.size());
+  }
+
+  // Everything that can refuse the run, before anything is written. Under MPI every rank
+  // checks, and all have checked before rank 0 writes (a rank still checking would otherwise
+  // find the first variants' checkpoints as an unfinished run); a rank's error stops them all.
+  void checks_on_every_rank() {
+    std::string error;
+    try {
+      for (const auto& v : variants_) models_.push_back(build_model(v));
+      select_variants();
+      check_distinct_folders(variants_);
+      // Every chosen variant's sample too: a case whose cell or placement cannot be made (too
+      // few platelets for the double layer's reach, say) is bad input, found by `validate` and
+      // here alike.
+      for (size_t k = 0; k < n_; ++k) {
+        if (selected_[k]) build_world(variants_[k], models_[k], 1);
+      }
+      default_folder_ = o_.out_dir.empty() || fs::weakly_canonical(fs::absolute(out_)) ==
+                                                  fs::weakly_canonical(fs::absolute(
+                                                      first_.directory + "/results"));
+      check_result_folder(out_, first_.file, default_folder_);
+      check_checkpoints();
+    } catch (const InputError& e) {
+      if (!Ranks::distributed()) throw;
+      error = e.what();
+      if (Ranks::rank() != 0) {
+        fmt::print(stderr, "claydem: error ({}): {}\n", Ranks::describe(), error);
+      }
+    }
+    if (Ranks::max_over_ranks(error.empty() ? 0 : 1) != 0) {
+      throw InputError(error.empty() ? "another rank found the case or its folder bad (its "
+                                       "message is above)"
+                                     : error);
+    }
   }
 
   // --variant: which variants run (a name is a variant folder's or a variant's label).
@@ -189,14 +226,31 @@ class CaseRun {
     }
   }
 
+  // One process: as many variants at once as there are threads, each on its share. Under MPI
+  // each rank runs one variant at a time, on its share of the node's cores.
   void choose_threads() {
     const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
     threads_ = o_.threads > 0                ? o_.threads
                : first_.numerics.threads > 0 ? first_.numerics.threads
+               : Ranks::distributed()        ? Ranks::threads_per_rank(cores)
                                              : cores;
     const int chosen = static_cast<int>(std::count(selected_.begin(), selected_.end(), 1));
-    workers_ = std::min<int>(threads_, chosen);
+    workers_ = Ranks::distributed() ? 1 : std::min<int>(threads_, chosen);
     each_ = std::max(1, threads_ / workers_);
+  }
+
+  // The folder is rank 0's to prepare (and to lock); its error, if any, is every rank's.
+  void prepare_folder_on_rank0() {
+    std::string error;
+    if (Ranks::rank() == 0) {
+      try {
+        prepare_folder();
+      } catch (const InputError& e) {
+        error = e.what();
+      }
+    }
+    error = Ranks::from_rank0(error);
+    if (!error.empty()) throw InputError(error);
   }
 
   // The folder made and locked (one claydem at a time in it), its manifest written. A new run
@@ -211,6 +265,7 @@ class CaseRun {
                                                       : "--out must name a writable folder"));
     }
     lock_.emplace(out_);
+    fs::remove_all(out_ + "/.claydem-ranks");  // a killed job's heartbeats
     ResultManifest manifest{fs::weakly_canonical(fs::absolute(first_.file)).string(),
                             owned_folders(out_, default_folder_)};
     if (!o_.restart && o_.variants.empty()) {
@@ -266,7 +321,8 @@ class CaseRun {
     if (o_.restart && begun_[k] && !resume && !outputs_behind(dir(k))) return;
     try {
       outcomes_[k] = run_variant({variants_[k], models_[k], dir(k), each_,
-                                  o_.restart && begun_[k] != 0, o_.quiet, print_mutex});
+                                  o_.restart && begun_[k] != 0, o_.quiet, print_mutex,
+                                  Ranks::describe()});
     } catch (const InputError& e) {
       errors_[k] = e.what();
       outcomes_[k] = Outcome::bad_input;
@@ -280,6 +336,12 @@ class CaseRun {
     outcomes_.assign(n_, Outcome::done);
     errors_.assign(n_, "");
     std::mutex print_mutex;
+    if (Ranks::distributed()) {  // rank 0 hands out the variants as ranks become free
+      Ranks::share(static_cast<long>(n_), [&](long k) {
+        if (selected_[k]) run_one(static_cast<size_t>(k), print_mutex);
+      });
+      return;
+    }
     std::atomic<size_t> next{0};
     auto work = [&] {
       for (size_t k; (k = next++) < n_;) {

@@ -15,6 +15,7 @@
 
 #include "case/plot_case_py.hpp"
 #include "case/progress.hpp"
+#include "case/ranks.hpp"
 #include "case/report.hpp"
 #include "case/results.hpp"
 #include "core/error.hpp"
@@ -123,15 +124,17 @@ class VariantRunner {
       pr_ = load_progress(v_.dir + "/checkpoint/progress.bin");  // of this case (run_case checked)
       w_->load_checkpoint_bytes(bound_world_bytes(v_.dir, pr_.world_size, pr_.world_hash, true),
                                 v_.dir + "/checkpoint/world.ckpt");
-      log_.line(pr_.next_stage >= n_stages_
-                    ? std::string("restarted after the last stage: writing its results")
-                : pr_.resume.steps > 0
-                    ? fmt::format("restarting in stage {} of {}, at step {}", pr_.next_stage + 1,
-                                  n_stages_, pr_.resume.steps)
-                    : fmt::format("restarting at stage {} of {}", pr_.next_stage + 1, n_stages_));
+      log_.line((pr_.next_stage >= n_stages_
+                     ? std::string("restarted after the last stage: writing its results")
+                 : pr_.resume.steps > 0
+                     ? fmt::format("restarting in stage {} of {}, at step {}", pr_.next_stage + 1,
+                                   n_stages_, pr_.resume.steps)
+                     : fmt::format("restarting at stage {} of {}", pr_.next_stage + 1, n_stages_)) +
+                (v_.rank.empty() ? "" : " (" + v_.rank + ")"));
     } else {
-      log_.line(fmt::format("{}: {} platelets, {} stages, {} thread(s); law: {}", spec_.title,
-                            w_->platelets().size(), n_stages_, v_.threads, m_.law_description));
+      log_.line(fmt::format("{}: {} platelets, {} stages, {} thread(s){}; law: {}", spec_.title,
+                            w_->platelets().size(), n_stages_, v_.threads,
+                            v_.rank.empty() ? "" : ", " + v_.rank, m_.law_description));
     }
     write_text(v_.dir + "/theory.csv", theory_text(m_, is_ukd(spec_.double_layer.law)));
     wall_before_ = pr_.wall_s;
@@ -171,7 +174,7 @@ class VariantRunner {
       checkpoint();
     };
     auto monitor = [&](const dem::World& world, const dem::StageRecord& r) {
-      if (g_stop) return true;
+      if (stop_requested()) return true;
       if (seconds_since(t_print) > 2.0) {
         const double rate = (r.steps - last_steps) / std::max(seconds_since(t_rate), 1e-9);
         last_steps = r.steps;
@@ -189,9 +192,11 @@ class VariantRunner {
     if (r.interrupted) {
       save_inside(r);
       write_tables();
-      log_.line(fmt::format("interrupted in stage {}: checkpoint written to {}; continue with "
+      const std::string lost = Ranks::lost_peer();
+      log_.line(fmt::format("interrupted in stage {}{}: checkpoint written to {}; continue with "
                             "claydem run {} --restart",
-                            k + 1, v_.dir + "/checkpoint", spec_.directory));
+                            k + 1, lost.empty() ? "" : " (" + lost + ")", v_.dir + "/checkpoint",
+                            spec_.directory));
       return false;
     }
     const StageResult sr{r, stage_wall_before + seconds_since(t_stage)};
@@ -329,7 +334,7 @@ void restore_signals() {
   std::signal(SIGTERM, SIG_DFL);
 }
 
-bool stop_requested() { return g_stop; }
+bool stop_requested() { return g_stop || !Ranks::lost_peer().empty(); }
 int stop_signal() { return g_signal; }
 
 std::string variant_dir(const std::string& out, const CaseSpec& s) {

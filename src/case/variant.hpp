@@ -20,6 +20,7 @@ struct VariantRun {
   bool restart;
   bool quiet;
   std::mutex& print_mutex;
+  std::string rank;  // "rank K of N" under MPI (run.log names it), else ""
 };
 
 // Runs (or, with restart, continues) the variant in v.dir. A stop asked for by

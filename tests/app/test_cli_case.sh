@@ -37,41 +37,11 @@ while IFS= read -r row; do
 done < <("$exe" validate --keys | grep '^| `')
 check "docs/cases.md rows are those of validate --keys" test "$stale" -eq 0
 
-# A base case and its broken variants.
-base() {
-  mkdir -p "$1"
-  cat > "$1/case.toml" <<TOML
-[clay]
-length_distribution = "fixed"
-length_nm = 2000
-[fluid]
-electrolyte = "NaCl"
-concentration_mol_per_l = 1e-3
-[contact]
-normal_stiffness_pa = 1e5
-friction = 0.0
-[sample]
-generation = "stack"
-[loading]
-stages_kpa = [10, 100, 1000, 10000]
-[numerics]
-inertial_number = 20
-servo_band = 0.1
-servo_tolerance = 0.002
-max_unbalanced_force_ratio = 1e-3
-max_kinetic_energy_ratio = 1e-9
-min_steps_per_stage = 500
-check_every = 250
-max_steps_per_stage = 40000
-solver = "dynamics"
-[output]
-pictures = "none"
-plots = false
-TOML
-}
+# The base case (tests/app/stack_case.sh) and its broken variants.
+source "$(dirname "$0")/stack_case.sh"
 bad() {  # name, sed expression, expected text
   local d="$tmp/bad_$1"
-  base "$d"
+  stack_case "$d"
   sed -i "$2" "$d/case.toml"
   local err
   err=$("$exe" run "$d" --out "$d/out" 2>&1 >/dev/null)
@@ -124,7 +94,7 @@ bad unused_panels 's/^\[contact\]/[double_layer]\npanels = 8\n[contact]/' \
 bad unused_damping 's/^check_every = 250/check_every = 250\ndamping = "none"\ndamping_coefficient = 0.5/' \
   'numerics.damping_coefficient: not used with damping = "none"'
 # ... but not where the key that makes it act is swept.
-base "$tmp/swept_rule"
+stack_case "$tmp/swept_rule"
 sed -i 's/^\[contact\]/[double_layer]\nquadrature = ["pieces", "panels"]\npanels = 8\n[contact]/' "$tmp/swept_rule/case.toml"
 "$exe" validate "$tmp/swept_rule" >/dev/null 2>&1
 check "panels with a swept quadrature validate" test $? -eq 0
@@ -133,7 +103,7 @@ bad pictures_twice 's/^pictures = "none"/pictures = "all"\npicture_stages = [1]/
 bad pictures_unplotted 's/^pictures = "none"/pictures = "all"/' \
   'output.pictures: draws nothing with output.plots = false'
 # A boolean can be swept, and values that differ only past the sixth digit are two variants.
-base "$tmp/swept_bool"
+stack_case "$tmp/swept_bool"
 sed -i 's/^plots = false/plots = [false, true]/; s/^concentration_mol_per_l = 1e-3/concentration_mol_per_l = [1e-3, 1.0000001e-3]/' "$tmp/swept_bool/case.toml"
 out=$("$exe" validate "$tmp/swept_bool" 2>&1)
 check "a swept boolean and close values validate" test $? -eq 0
@@ -143,7 +113,7 @@ check "... named apart" contains "$out" "concentration_mol_per_l=0.0010000001,pl
 # beside its case.toml: validate exits 2 and says TEXT.
 bad_with_file() {
   local d="$tmp/bad_$1"
-  base "$d"
+  stack_case "$d"
   printf "$3" > "$d/$2"
   sed -i "$4" "$d/case.toml"
   local err
@@ -173,13 +143,13 @@ bad_with_file experimental_row exp.csv 'sigma_v_kPa,void_ratio\n100,3.1\n200,abc
   's/^plots = false/plots = false\nexperimental_csv = "exp.csv"/' "exp.csv:3: column 'void_ratio'"
 "$exe" run "$tmp/nonexistent" >/dev/null 2>&1
 check "missing folder exits 2" test $? -eq 2
-base "$tmp/unwritable"
+stack_case "$tmp/unwritable"
 touch "$tmp/a_file"
 refused "unwritable --out" "$tmp/unwritable" "a_file/results: cannot create the result folder" \
   --out "$tmp/a_file/results"
 # A sample that cannot be made for its loading (a random one with too few platelets for the
 # double layer's reach): bad input for run as for validate, found before anything is written.
-base "$tmp/few"
+stack_case "$tmp/few"
 sed -i 's/^length_distribution = "fixed"/length_distribution = "uniform"\nlength_min_nm = 10\nlength_max_nm = 20/; /^length_nm/d; s/^generation = "stack"/generation = "random"\nplatelets = 60/; s/^stages_kpa = .*/stages_kpa = [20, 40]/' "$tmp/few/case.toml"
 refused "too few platelets" "$tmp/few" "error: $tmp/few/case.toml:13:13: sample.platelets: 60 platelets are too few"
 "$exe" validate "$tmp/few" >/dev/null 2>&1
@@ -188,7 +158,7 @@ check "too few platelets: validate exits 2" test $? -eq 2
 # Stages that miss 100-1000 kPa: each report gives Cc over the run's own loading stages too,
 # the stack's (by least squares over its e-log p rows) against the theory's, and so does the
 # sweep's table.
-base "$tmp/low"
+stack_case "$tmp/low"
 sed -i 's/^stages_kpa = .*/stages_kpa = [10, 20, 40]/; s/^concentration_mol_per_l = 1e-3/concentration_mol_per_l = [1e-3, 1e-2]/' "$tmp/low/case.toml"
 "$exe" run "$tmp/low" -q
 check "low stages run" test $? -eq 0
@@ -214,7 +184,7 @@ PY
 # A run that diverges (contact only, contacts far too soft for 10 MPa) stops with exit 3, names
 # the case keys that act on it, and keeps the tables and the last good checkpoint.
 d="$tmp/diverge"
-base "$d"
+stack_case "$d"
 sed -i 's/^\[fluid\]/[double_layer]\nlaw = "none"\n[fluid]/; s/normal_stiffness_pa = 1e5/normal_stiffness_pa = 1e3/' "$d/case.toml"
 "$exe" run "$d" -q >/dev/null 2>&1
 check "diverged run exits 3" test $? -eq 3
@@ -226,7 +196,7 @@ check "diverged run keeps its tables" test -f "$d/results/stages.csv"
 
 # The theory against the reference Gouy-Chapman curve (constant charge, S 800 m^2/g, CEC
 # 1 meq/g, rho_s 2.75 g/cm^3, NaCl 1e-3 M: e = 27.0, 9.58, 2.67, 0.531 at 10 kPa .. 10 MPa).
-base "$tmp/ok"
+stack_case "$tmp/ok"
 out=$("$exe" theory "$tmp/ok")
 check "theory exits 0" test $? -eq 0
 check "theory header" contains "$out" "stage,sigma_v_kPa,void_ratio,half_gap_nm"
@@ -242,7 +212,7 @@ check "theory to a file" test -s "$tmp/theory.csv"
 
 # A Stern layer in a case (docs/pb.md, 5a): under constant charge the theory's half-gap is the
 # Gouy-Chapman one plus the layer's thickness, exactly; its keys need each other.
-base "$tmp/stern"
+stack_case "$tmp/stern"
 printf '[stern]\nthickness_nm = 0.5\neps_r = 6\n' >> "$tmp/stern/case.toml"
 stern_out=$("$exe" theory "$tmp/stern")
 check "stern theory exits 0" test $? -eq 0
@@ -255,9 +225,9 @@ sys.exit(0 if ok else 1)
 PY
 # Van der Waals in a case: the theory follows the outer branch of the total pressure, below the
 # Gouy-Chapman one, and collapses to contact (e = 0) above the barrier (2 MPa at 0.3 M NaCl).
-base "$tmp/vdw"
+stack_case "$tmp/vdw"
 sed -i 's/concentration_mol_per_l = 1e-3/concentration_mol_per_l = 0.3/; s/^\[contact\]/[double_layer]\nhamaker_j = 2.2e-20\n[contact]/' "$tmp/vdw/case.toml"
-base "$tmp/vdw_off"
+stack_case "$tmp/vdw_off"
 sed -i 's/concentration_mol_per_l = 1e-3/concentration_mol_per_l = 0.3/' "$tmp/vdw_off/case.toml"
 check "vdw theory" python3 - "$("$exe" theory "$tmp/vdw")" "$("$exe" theory "$tmp/vdw_off")" <<'PY'
 import csv, io, sys
@@ -283,7 +253,7 @@ bad stern_co_ion 's/^\[contact\]/[stern]\nsites_per_nm2 = 0.1\nadsorption_kt = 2
   "stern.ion: Stern adsorption: 'Cl-' is a co-ion"
 
 # A sweep: two variants, a variant column in the theory.
-base "$tmp/sweep"
+stack_case "$tmp/sweep"
 sed -i 's/concentration_mol_per_l = 1e-3/concentration_mol_per_l = [1e-3, 1e-2]/' "$tmp/sweep/case.toml"
 out=$("$exe" validate "$tmp/sweep")
 check "sweep has two variants" contains "$out" "valid (2 variants)"
@@ -291,10 +261,10 @@ out=$("$exe" theory "$tmp/sweep")
 check "sweep theory has a variant column" contains "$out" "concentration_mol_per_l=0.01,4,10000"
 # A value swept twice (1e-3 and 0.001 are one value), or values that differ only in
 # characters a folder name does not keep, would run into one folder: refused, nothing written.
-base "$tmp/twice"
+stack_case "$tmp/twice"
 sed -i 's/concentration_mol_per_l = 1e-3/concentration_mol_per_l = [1e-3, 1e-2, 0.001]/' "$tmp/twice/case.toml"
 refused "a value swept twice" "$tmp/twice" "case.toml:6:40: fluid.concentration_mol_per_l: the sweep lists 0.001 twice"
-base "$tmp/folders"
+stack_case "$tmp/folders"
 printf 'title = ["a b", "a_b"]\n%s\n' "$(cat "$tmp/folders/case.toml")" > "$tmp/folders/case.toml"
 err=$("$exe" validate "$tmp/folders" 2>&1)
 check "variants sharing a folder: validate exits 2" test $? -eq 2
@@ -398,7 +368,7 @@ check "quadrature --panels -1 names the flag" contains "$(cat "$tmp/err")" "--pa
 
 # Plots: PNGs when a Python with matplotlib and h5py is there; without one, a warning and the
 # data files all the same.
-base "$tmp/plots"
+stack_case "$tmp/plots"
 sed -i 's/^pictures = "none"/picture_stages = [1, 4]/; s/^plots = false/plots = true/' "$tmp/plots/case.toml"
 CLAYDEM_PYTHON=/bin/false "$exe" run "$tmp/plots" -q 2>"$tmp/err"
 check "no plotting Python still exits 0" test $? -eq 0
@@ -414,7 +384,7 @@ if /usr/bin/python3 -c 'import matplotlib, h5py' 2>/dev/null; then
 fi
 
 # Ctrl-C: a checkpoint and exit 130; --restart finishes the run; a plain rerun is refused.
-base "$tmp/long"
+stack_case "$tmp/long"
 sed -i 's/servo_tolerance = 0.002/servo_tolerance = 1e-9/; s/max_kinetic_energy_ratio = 1e-9/max_kinetic_energy_ratio = 1e-300/; s/max_steps_per_stage = 40000/max_steps_per_stage = 2000/' "$tmp/long/case.toml"
 "$exe" run "$tmp/long" -q &
 pid=$!
@@ -451,7 +421,7 @@ check "restart of an edited case says why" contains "$(cat "$tmp/err")" "the cas
 check "restart of an edited case leaves the results" cmp -s "$tmp/long/results/checkpoint/world.ckpt" "$tmp/long_ref/checkpoint/world.ckpt"
 # A sweep interrupted before its second variant began (one thread: one variant at a time):
 # --restart goes on with the first and runs the second.
-base "$tmp/sweep_stop"
+stack_case "$tmp/sweep_stop"
 sed -i 's/concentration_mol_per_l = 1e-3/concentration_mol_per_l = [1e-3, 1e-2]/; s/servo_tolerance = 0.002/servo_tolerance = 1e-9/; s/max_steps_per_stage = 40000/max_steps_per_stage = 1500/' "$tmp/sweep_stop/case.toml"
 "$exe" run "$tmp/sweep_stop" --threads 1 -q &
 pid=$!

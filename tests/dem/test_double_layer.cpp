@@ -27,9 +27,9 @@
 using namespace claydem;
 using namespace claydem::dem;
 
-namespace {
-constexpr double kT = 1e-9, kL = 2e-6, kRho = 2750.0;
-
+// The fluids of the ParallelStack test: named (not file-local), since the test fixture that
+// carries them is.
+namespace stack_test {
 struct StackCase {
   const char* electrolyte;
   double eps_r;
@@ -46,6 +46,11 @@ void PrintTo(const StackCase& c, std::ostream* os) {
   }
   if (c.hamaker_j > 0) *os << ", A_H " << c.hamaker_j << " J";
 }
+}  // namespace stack_test
+using stack_test::StackCase;
+
+namespace {
+constexpr double kT = 1e-9, kL = 2e-6, kRho = 2750.0;
 
 // rows of three platelets of length L = 2 um end to end (1.1 t gaps: the uncovered share of a
 // row, 0.06 %, is the geometric error of the check), alternate rows offset by L/2,

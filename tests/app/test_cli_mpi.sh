@@ -1,0 +1,84 @@
+#!/usr/bin/env bash
+# A sweep over MPI ranks (docs/user-guide.md, "On a cluster"): `mpirun -n 2 claydem run` gives
+# every variant the bits of a one-process run, and the same combined sweep.csv; a job killed
+# with SIGKILL (one rank, then all of them) and restarted ends in the same bits as one never
+# killed. Usage: test_cli_mpi.sh CLAYDEM
+set -u
+exe=$1
+source "$(dirname "$0")/check.sh"
+tmp=$(mktemp -d)
+trap 'pkill -KILL -f "^$exe run $tmp" 2>/dev/null; rm -rf "$tmp"' EXIT
+mpi=(mpirun --allow-run-as-root --oversubscribe -n 2)
+
+# Four variants (two salts by two permittivities) of the tests' parallel stack, two stages,
+# each on a fixed budget of steps (a tolerance no stage meets), checkpointed every second.
+source "$(dirname "$0")/stack_case.sh"
+stack_case "$tmp/case"
+sed -i 's/^concentration_mol_per_l = 1e-3/concentration_mol_per_l = [1e-3, 1e-2]\neps_r = [78.54, 40]/;
+        s/^stages_kpa = .*/stages_kpa = [10, 100]/; s/^servo_tolerance = .*/servo_tolerance = 1e-12/;
+        s/^max_kinetic_energy_ratio = .*/max_kinetic_energy_ratio = 1e-300/;
+        s/^max_steps_per_stage = .*/max_steps_per_stage = 8000\ncheckpoint_every_s = 1/' \
+  "$tmp/case/case.toml"
+
+# same_results A B: every variant's final checkpoint, e_logp.csv and stages.csv (but for the
+# wall times) are the same, and so is the sweep's sweep.csv.
+same_results() {
+  python3 - "$1" "$2" <<'PY'
+import csv, filecmp, os, sys
+a, b = sys.argv[1:]
+variants = sorted(d for d in os.listdir(a) if os.path.isdir(os.path.join(a, d)))
+assert len(variants) == 4, variants
+for v in variants:
+    for f in ("checkpoint/world.ckpt", "e_logp.csv"):
+        assert filecmp.cmp(os.path.join(a, v, f), os.path.join(b, v, f), shallow=False), (v, f)
+    rows = lambda d: [{k: x for k, x in r.items() if k != "wall_s"}
+                      for r in csv.DictReader(open(os.path.join(d, v, "stages.csv")))]
+    assert rows(a) == rows(b) and len(rows(a)) == 2, v
+    assert all(r["steps"] == "8000" for r in rows(a)), v
+assert filecmp.cmp(os.path.join(a, "sweep.csv"), os.path.join(b, "sweep.csv"), shallow=False)
+PY
+}
+
+"$exe" run "$tmp/case" --out "$tmp/single" --threads 2 -q
+check "one-process sweep exits 0" test $? -eq 0
+"${mpi[@]}" "$exe" run "$tmp/case" --out "$tmp/mpi" -q
+check "mpirun -n 2 exits 0" test $? -eq 0
+check "each variant has the one-process bits" same_results "$tmp/single" "$tmp/mpi"
+check "both ranks ran variants" bash -c "cat $tmp/mpi/*/run.log | grep -q 'rank 1 of 2' &&
+                                        cat $tmp/mpi/*/run.log | grep -q 'rank 2 of 2'"
+check "rank 0 wrote the report" grep -q "sweep of 4 variants" "$tmp/mpi/report.md"
+
+# kill_midway OUT WHO: start the job, and once a variant has checkpointed inside a stage
+# SIGKILL one rank (WHO = one) or mpirun and every rank (WHO = all).
+kill_midway() {
+  "${mpi[@]}" "$exe" run "$tmp/case" --out "$1" -q >/dev/null 2>&1 &
+  local job=$!
+  # Until a variant has checkpointed inside its second stage (its progress file newer than
+  # the table its first stage wrote).
+  for _ in $(seq 1200); do
+    for v in "$1"/*/; do
+      [ -e "$v/e_logp.csv" ] && [ "$v/checkpoint/progress.bin" -nt "$v/e_logp.csv" ] && break 2
+    done
+    sleep 0.05
+  done
+  if [ "$2" = one ]; then
+    pkill -KILL -o -f "^$exe run $tmp/case" 
+  else
+    kill -KILL "$job"
+    pkill -KILL -f "^$exe run $tmp/case"
+  fi
+  { wait "$job"; } 2>/dev/null
+  sleep 0.5
+}
+for who in one all; do
+  kill_midway "$tmp/killed_$who" "$who"
+  check "killed ($who) left a variant unfinished" bash -c \
+    "test \$(cat $tmp/killed_$who/*/e_logp.csv 2>/dev/null | grep -c '^2,') -lt 4"
+  "${mpi[@]}" "$exe" run "$tmp/case" --out "$tmp/killed_$who" --restart -q
+  check "restart after killing $who exits 0" test $? -eq 0
+  check "a variant went on from inside a stage ($who)" bash -c \
+    "cat $tmp/killed_$who/*/run.log | grep -q 'restarting in stage'"
+  check "restart after killing $who ends in the same bits" same_results "$tmp/mpi" "$tmp/killed_$who"
+done
+
+summary
