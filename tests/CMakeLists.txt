@@ -70,7 +70,13 @@ add_test(NAME cli_reliability COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_
 set_tests_properties(cli_reliability PROPERTIES LABELS "app;slow" COST 500)
 # A sweep over two MPI ranks against one process, and restarts after SIGKILL (with MPI only).
 if(CLAYDEM_HAVE_MPI)
-  add_test(NAME cli_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_mpi.sh $<TARGET_FILE:claydem>)
+  if(CLAYDEM_SANITIZE)
+    set(MPI_TEST_STEPS 2000)  # stages as long as the Release pass's 8000 steps
+  else()
+    set(MPI_TEST_STEPS 8000)
+  endif()
+  add_test(NAME cli_mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_mpi.sh
+           $<TARGET_FILE:claydem> ${MPI_TEST_STEPS})
   # (Open MPI keeps some of its own allocations to the end: not claydem's leaks.)
   set_tests_properties(cli_mpi PROPERTIES LABELS "app;slow" COST 400
                        ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")

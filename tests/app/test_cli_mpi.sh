@@ -2,9 +2,11 @@
 # A sweep over MPI ranks (docs/user-guide.md, "On a cluster"): `mpirun -n 2 claydem run` gives
 # every variant the bits of a one-process run, and the same combined sweep.csv; a job killed
 # with SIGKILL (one rank, then all of them) and restarted ends in the same bits as one never
-# killed. Usage: test_cli_mpi.sh CLAYDEM
+# killed. Usage: test_cli_mpi.sh CLAYDEM [STEPS_PER_STAGE] (8000; the sanitizer pass, 4 times
+# slower, gives 2000: stages that last as long, so that checkpoints fall inside them).
 set -u
 exe=$1
+steps=${2:-8000}
 source "$(dirname "$0")/check.sh"
 tmp=$(mktemp -d)
 trap 'pkill -KILL -f "^$exe run $tmp" 2>/dev/null; rm -rf "$tmp"' EXIT
@@ -17,15 +19,15 @@ stack_case "$tmp/case"
 sed -i 's/^concentration_mol_per_l = 1e-3/concentration_mol_per_l = [1e-3, 1e-2]\neps_r = [78.54, 40]/;
         s/^stages_kpa = .*/stages_kpa = [10, 100]/; s/^servo_tolerance = .*/servo_tolerance = 1e-12/;
         s/^max_kinetic_energy_ratio = .*/max_kinetic_energy_ratio = 1e-300/;
-        s/^max_steps_per_stage = .*/max_steps_per_stage = 8000\ncheckpoint_every_s = 1/' \
+        s/^max_steps_per_stage = .*/max_steps_per_stage = '"$steps"'\ncheckpoint_every_s = 1/' \
   "$tmp/case/case.toml"
 
 # same_results A B: every variant's final checkpoint, e_logp.csv and stages.csv (but for the
 # wall times) are the same, and so is the sweep's sweep.csv.
 same_results() {
-  python3 - "$1" "$2" <<'PY'
+  python3 - "$1" "$2" "$steps" <<'PY'
 import csv, filecmp, os, sys
-a, b = sys.argv[1:]
+a, b, steps = sys.argv[1:]
 variants = sorted(d for d in os.listdir(a) if os.path.isdir(os.path.join(a, d)))
 assert len(variants) == 4, variants
 for v in variants:
@@ -34,7 +36,7 @@ for v in variants:
     rows = lambda d: [{k: x for k, x in r.items() if k != "wall_s"}
                       for r in csv.DictReader(open(os.path.join(d, v, "stages.csv")))]
     assert rows(a) == rows(b) and len(rows(a)) == 2, v
-    assert all(r["steps"] == "8000" for r in rows(a)), v
+    assert all(r["steps"] == steps for r in rows(a)), v
 assert filecmp.cmp(os.path.join(a, "sweep.csv"), os.path.join(b, "sweep.csv"), shallow=False)
 PY
 }
