@@ -78,8 +78,12 @@ for who in one all; do
     "test \$(cat $tmp/killed_$who/*/e_logp.csv 2>/dev/null | grep -c '^2,') -lt 4"
   "${mpi[@]}" "$exe" run "$tmp/case" --out "$tmp/killed_$who" --restart -q
   check "restart after killing $who exits 0" test $? -eq 0
-  check "a variant went on from inside a stage ($who)" bash -c \
-    "cat $tmp/killed_$who/*/run.log | grep -q 'restarting in stage'"
+  # (All killed at once, the variant that had checkpointed inside a stage goes on from there;
+  # with one rank killed, mpirun stops the other, which may first finish its stage.)
+  if [ "$who" = all ]; then
+    check "a variant went on from inside a stage" bash -c \
+      "cat $tmp/killed_all/*/run.log | grep -q 'restarting in stage'"
+  fi
   check "restart after killing $who ends in the same bits" same_results "$tmp/mpi" "$tmp/killed_$who"
 done
 
