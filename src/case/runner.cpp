@@ -320,6 +320,14 @@ class CaseRun {
     const bool resume = o_.restart && begun_[k] && unfinished(k, load_progress(progress_file(k)));
     if (o_.restart && begun_[k] && !resume && !outputs_behind(dir(k))) return;
     try {
+      // Under MPI only rank 0 holds the folder's lock: each variant is locked by the rank that
+      // runs it, so a restarted job cannot run one that a rank of the killed job is still
+      // writing (it exits 2, "another claydem (pid N) is running in DIR").
+      std::optional<ResultFolderLock> variant_lock;
+      if (Ranks::distributed() && dir(k) != out_) {
+        fs::create_directories(dir(k));
+        variant_lock.emplace(dir(k));
+      }
       outcomes_[k] = run_variant({variants_[k], models_[k], dir(k), each_,
                                   o_.restart && begun_[k] != 0, o_.quiet, print_mutex,
                                   Ranks::describe()});

@@ -70,7 +70,9 @@ kill_midway() {
     pkill -KILL -f "^$exe run $tmp/case"
   fi
   { wait "$job"; } 2>/dev/null
-  sleep 0.5
+  # mpirun may end before its ranks have: the restart waits for them (a rank still writing
+  # holds its variant's lock, and the restart would say so and exit 2).
+  for _ in $(seq 600); do pgrep -f "^$exe run $tmp/case" >/dev/null || break; sleep 0.1; done
 }
 for who in one all; do
   kill_midway "$tmp/killed_$who" "$who"
