@@ -103,7 +103,7 @@ class CaseRun {
     request_stop_on_signals();
     prepare_folder_on_rank0();
     check_restart_threads();
-    Ranks::start_heartbeat(out_ + "/.claydem-ranks");
+    Ranks::start_heartbeat(heartbeat_dir());
     run_variants();
     restore_signals();
     if (const std::string lost = Ranks::lost_peer(); !lost.empty()) {
@@ -120,7 +120,7 @@ class CaseRun {
     const int status = Ranks::max_over_ranks(exit_status());
     if (Ranks::rank() != 0) return status;
     std::error_code ec;
-    fs::remove_all(out_ + "/.claydem-ranks", ec);
+    fs::remove_all(heartbeat_dir(), ec);
     if (n_ > 1) write_sweep();
     if (status == 130 || status == 143) {
       fmt::print(stderr, "claydem: {}; continue with: claydem run {} --restart{}\n",
@@ -132,6 +132,8 @@ class CaseRun {
 
  private:
   std::string dir(size_t k) const { return variant_dir(out_, variants_[k]); }
+  // The ranks' heartbeat files under MPI (Ranks::start_heartbeat).
+  std::string heartbeat_dir() const { return out_ + "/.claydem-ranks"; }
   std::string progress_file(size_t k) const { return dir(k) + "/checkpoint/progress.bin"; }
   bool unfinished(size_t k, const Progress& pr) const {
     return pr.next_stage < static_cast<int>(variants_[k].stages_pa.size());
@@ -265,7 +267,7 @@ class CaseRun {
                                                       : "--out must name a writable folder"));
     }
     lock_.emplace(out_);
-    fs::remove_all(out_ + "/.claydem-ranks");  // a killed job's heartbeats
+    fs::remove_all(heartbeat_dir());  // a killed job's heartbeats
     ResultManifest manifest{fs::weakly_canonical(fs::absolute(first_.file)).string(),
                             owned_folders(out_, default_folder_)};
     if (!o_.restart && o_.variants.empty()) {
