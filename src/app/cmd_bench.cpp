@@ -44,7 +44,8 @@ void report(dem::World& world, const char* scene, int n, long steps, int threads
 }
 // The stage benchmark's sample: the quickstart's clay and fluid (10-20 nm platelets, 1 mM
 // NaCl, exact PB law, the pieces rule), a random sample of n platelets made for the stage.
-std::string stage_case_text(int n, double stage_kpa, const std::string& solver, unsigned seed) {
+std::string stage_case_text(int n, double stage_kpa, const std::string& solver, unsigned seed,
+                            int max_interval) {
   return fmt::format(R"(title = "bench stage"
 [clay]
 length_distribution = "uniform"
@@ -64,11 +65,12 @@ seed = {}
 stages_kpa = [{}]
 [numerics]
 solver = "{}"
+double_layer_max_interval = {}
 max_steps_per_stage = 400000
 [output]
 plots = false
 )",
-                     n, seed, stage_kpa, solver);
+                     n, seed, stage_kpa, solver, max_interval);
 }
 
 struct StageTiming {
@@ -77,15 +79,29 @@ struct StageTiming {
 };
 
 StageTiming time_stage(int n, double stage_kpa, const std::string& solver, unsigned seed,
-                       int threads) {
-  const auto specs = cases::parse_case(stage_case_text(n, stage_kpa, solver, seed),
+                       int max_interval, int threads, long trace_every) {
+  const auto specs = cases::parse_case(stage_case_text(n, stage_kpa, solver, seed, max_interval),
                                        "bench-stage.toml", ".");
   const cases::CaseSpec& spec = specs.front();
   const cases::Model model = cases::build_model(spec);
   auto world = cases::build_world(spec, model, threads);
   const auto start = std::chrono::steady_clock::now();
   StageTiming t;
-  t.record = dem::run_stage(*world, 0, spec.stages_pa.front(), cases::stage_control(spec));
+  dem::StageMonitor monitor;
+  if (trace_every > 0) {  // the stage so far, every trace_every steps
+    monitor = [trace_every](const dem::World& w, const dem::StageRecord& r) {
+      if (r.steps % trace_every == 0) {
+        fmt::print("  step {:>7}: sigma_v/target - 1 {:+.2e}, e {:.5f}, unbalanced force {:.2e}, "
+                   "torque {:.2e}, largest {:.2e}, drift {:.2e}, dt/dt0 {:.3g}\n",
+                   r.steps, r.sigma_v_pa / r.target_pa - 1.0, r.void_ratio,
+                   r.unbalanced_force_ratio, r.unbalanced_torque_ratio, r.max_force_ratio,
+                   r.void_ratio_drift, w.fire_state().dt_factor);
+      }
+      return false;
+    };
+  }
+  t.record =
+      dem::run_stage(*world, 0, spec.stages_pa.front(), cases::stage_control(spec), monitor);
   t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return t;
 }
@@ -174,6 +190,18 @@ void add_bench_command(CLI::App& app) {
       ->check(CLI::IsMember({"fire", "dynamics", "both"}))
       ->capture_default_str();
   stage->add_option("--seed", *sseed, "the sample's seed")->capture_default_str();
+  auto shold = std::make_shared<int>(1);
+  stage->add_option("--max-interval", *shold,
+                    "hold each platelet's double layer for up to this many steps, as "
+                    "numerics.double_layer_max_interval (1: every step)")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  auto strace = std::make_shared<long>(0);
+  stage->add_option("--trace", *strace,
+                    "print the stage's convergence measures every this many steps (0: none; a "
+                    "multiple of the check interval, 200)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   stage->add_option("--threads", *sthreads, "OpenMP threads")
       ->check(CLI::Range(1, 1024))
       ->capture_default_str();
@@ -187,18 +215,21 @@ void add_bench_command(CLI::App& app) {
     }
     StageTiming last;
     for (const auto& solver : solvers) {
-      last = time_stage(*sn, *skpa, solver, *sseed, *sthreads);
+      last = time_stage(*sn, *skpa, solver, *sseed, *shold, *sthreads, *strace);
       const auto& r = last.record;
       fmt::print(
           "solver {}: {} platelets, stage {} kPa, {} thread(s): {}, {} steps, {:.3f} s, "
           "{:.4g} platelet-steps/s; e {:.5g}, sigma_v {:.5g} kPa, unbalanced force {:.2g}, "
-          "torque {:.2g}, largest force {:.2g}, drift {:.2g}, kinetic {:.2g}, K0 {:.3f}, Z {:.3f}\n",
+          "torque {:.2g}, largest force {:.2g}, drift {:.2g}, kinetic {:.2g}, K0 {:.3f}, Z {:.3f}; "
+          "double layer evaluated {:.3g} times per platelet-step\n",
           solver, *sn, *skpa, *sthreads, r.converged ? "converged" : "NOT converged", r.steps,
           last.seconds,
           static_cast<double>(*sn) * static_cast<double>(r.steps) / last.seconds, r.void_ratio,
           r.sigma_v_pa / 1e3, r.unbalanced_force_ratio, r.unbalanced_torque_ratio,
           r.max_force_ratio, r.void_ratio_drift, r.kinetic_energy_ratio,
-          r.sigma_h_pa / r.sigma_v_pa, r.coordination);
+          r.sigma_h_pa / r.sigma_v_pa, r.coordination,
+          static_cast<double>(r.double_layer_evaluations) /
+              (static_cast<double>(*sn) * static_cast<double>(std::max(1L, r.steps))));
     }
     fmt::print("seconds_per_stage={:.6g} steps_per_stage={}\n", last.seconds, last.record.steps);
   });

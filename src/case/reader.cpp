@@ -822,10 +822,9 @@ void read_numerics(Reader& r, NumericsSpec& n) {
     if (n.solver == dem::Solver::fire) {
       reject_unused(r,
                     {"numerics.mass_scale", "numerics.damping", "numerics.damping_coefficient",
-                     "numerics.double_layer_max_interval", "numerics.max_kinetic_energy_ratio"},
+                     "numerics.max_kinetic_energy_ratio"},
                     "with solver = \"fire\" (it scales each platelet's mass itself, has no "
-                    "damping, evaluates the double layer every step and checks balance, not "
-                    "kinetic energy)");
+                    "damping and checks balance, not kinetic energy)");
     } else {
       reject_unused(r, {"numerics.max_void_ratio_drift", "numerics.drift_window"},
                     "with solver = \"dynamics\" (a fire setting)");

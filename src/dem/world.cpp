@@ -328,7 +328,9 @@ void World::step_fire() {
   const double stretch =
       control_ != HeightControl::fixed ? 1.0 + cell_.strain_rate_per_s * dt : 1.0;
   drift(dt, stretch, false);
-  compute_forces(true);
+  // With double_layer_max_interval above 1 the sources whose hold is not over keep their
+  // shares, as under dynamics (docs/numerics.md, "Relaxation solver"); 1: every step.
+  compute_forces(numerics_.double_layer_max_interval <= 1);
   long bad = -1;
 #pragma omp parallel for num_threads(threads) schedule(static) reduction(max : bad)
   for (long i = 0; i < n; ++i) {

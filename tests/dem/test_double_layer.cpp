@@ -295,7 +295,8 @@ struct Pair {
 // given half-gap: the closest approach stays fixed.
 // With max_interval > 1 the double layer is held between evaluations (multiple time steps).
 Pair two_platelets(double half_gap_m, double tilt_rad, const char* salt = "NaCl:1e-3",
-                   int max_interval = 1, double hold_fraction = 0.25) {
+                   int max_interval = 1, double hold_fraction = 0.25,
+                   Solver solver = Solver::dynamics) {
   pb::Fluid fluid;
   fluid.ions = pb::parse_electrolyte(salt, 0.0);
   auto law = std::make_shared<pb::TabulatedPressureLaw>(
@@ -314,6 +315,7 @@ Pair two_platelets(double half_gap_m, double tilt_rad, const char* salt = "NaCl:
   num.damping_coefficient = 0.7;
   num.double_layer_max_interval = max_interval;
   num.double_layer_hold_fraction = hold_fraction;
+  num.solver = solver;
   auto w = std::make_unique<World>(p, PeriodicCell{800e-9, 800e-9}, kT, kRho, contact, num);
   DoubleLayer ddl;
   ddl.law = law;
@@ -350,6 +352,42 @@ TEST(DoubleLayerPair, SettlesAtThePbHalfGap) {
       EXPECT_NEAR(w.platelets().angle_rad[1], 0.0, 1e-9);
       if (max_interval > 1 && pressure < 1e5) {  // the hold was used (at 1 MPa dt is the
                                                   // double layer's: n = 1)
+        EXPECT_GT(2 * w.step_count(), 8 * w.double_layer_evaluations()) << pressure << " Pa";
+      }
+    }
+  }
+}
+
+// The same with the relaxation solver, which scales the masses itself: the pair squeezed by
+// opposite forces (no platelet is held) comes to balance at the PB half-gap, also with the
+// double layer held between evaluations.
+TEST(DoubleLayerPair, FireSettlesAtThePbHalfGap) {
+  for (int max_interval : {1, 64}) {
+    for (double pressure : {2e4, 1e6}) {
+      const double length = 200e-9;
+      auto pair = two_platelets(5e-9, 0.0, "NaCl:1e-3", max_interval, 0.25, Solver::fire);
+      World& w = *pair.world;
+      w.platelets().external_force_n_per_m[0] = Vec2(0.0, pressure * length);
+      w.platelets().external_force_n_per_m[1] = Vec2(0.0, -pressure * length);
+      w.refresh_forces();
+      w.reset_fire();
+      double residual = HUGE_VAL;
+      for (int k = 0; k < 200 && !(residual < 1e-9); ++k) {
+        w.run(100);
+        w.refresh_double_layer();  // judged on fresh forces, as a stage is
+        residual = w.platelets().force_n_per_m[1].norm() / (pressure * length);
+      }
+      EXPECT_LT(residual, 1e-9) << pressure << " Pa, max interval " << max_interval;
+      const double gap = w.platelets().position_m[1].y() - w.platelets().position_m[0].y() - kT;
+      const double expected = pb::half_gap_for_pressure(
+          *pair.law, pressure, pair.law->min_half_gap_m(), pair.law->max_half_gap_m());
+      EXPECT_NEAR(0.5 * gap / expected, 1.0, 0.005)
+          << pressure << " Pa, max interval " << max_interval;
+      EXPECT_NEAR(w.platelets().angle_rad[1], 0.0, 1e-9);
+      RecordProperty("steps_" + std::to_string(max_interval) + "_" +
+                         std::to_string(static_cast<int>(pressure)),
+                     std::to_string(w.step_count()));
+      if (max_interval > 1 && pressure < 1e5) {  // the hold was used
         EXPECT_GT(2 * w.step_count(), 8 * w.double_layer_evaluations()) << pressure << " Pa";
       }
     }
