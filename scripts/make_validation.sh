@@ -25,7 +25,9 @@ if [ "$run" = 1 ]; then
 fi
 py=${CLAYDEM_PYTHON:-/usr/bin/python3}
 if [ -f cases/quasi-static-ensemble/results/sweep.csv ]; then
-  "$py" scripts/quasi_static_ensemble.py cases/quasi-static-ensemble >/dev/null
+  "$exe" compare cases/quasi-static-ensemble/results cases/quasi-static-ensemble/results \
+    --select-a inertial_number=0.1 --select-b inertial_number=0.05 \
+    > cases/quasi-static-ensemble/results/compare.md
 fi
 "$py" scripts/validation_figures.py
 # The trends of the random assemblies (docs/validation.md), where their cases have results:

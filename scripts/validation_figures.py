@@ -190,8 +190,8 @@ def rate_check(case, title):
 rate_check("quasi-static", "Quasi-static loading")
 rate_check("quasi-static-stack", "Quasi-static loading, the parallel stack")
 
-# Quasi-static on an ensemble of seeds: the table scripts/quasi_static_ensemble.py wrote.
-ensemble = os.path.join(ROOT, "cases", "quasi-static-ensemble", "results", "ensemble.md")
+# Quasi-static on an ensemble of seeds: the table `claydem compare` wrote (make_validation.sh).
+ensemble = os.path.join(ROOT, "cases", "quasi-static-ensemble", "results", "compare.md")
 if os.path.exists(ensemble):
     with open(ensemble) as f:
         lines += ["## Quasi-static loading, 16 seeds", "", f.read()]

@@ -51,6 +51,7 @@ target_link_libraries(claydem_dem PUBLIC Eigen3::Eigen fmt::fmt OpenMP::OpenMP_C
 # src/case: case folders (case.toml), the theory of a case, and the run with its results.
 add_library(claydem_case case/reader.cpp case/model.cpp case/result_folder.cpp
   case/progress.cpp case/results.cpp case/report.cpp case/variant.cpp case/ranks.cpp
+  case/ensemble.cpp
   case/runner.cpp)
 target_include_directories(claydem_case PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(claydem_case PUBLIC claydem_dem claydem_pb claydem_io fmt::fmt

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "app/commands.hpp"
+#include "case/ensemble.hpp"
 #include "case/runner.hpp"
 #include "case/spec.hpp"
 #include "io/atomic_file.hpp"
@@ -88,6 +89,27 @@ void add_case_commands(CLI::App& app) {
       const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
       fmt::print("{}", cases::quadrature_report(cases::load_case(*dir), *out, *panels, *reference,
                                                 *threads > 0 ? *threads : cores));
+    });
+  }
+  {
+    auto* compare = app.add_subcommand(
+        "compare",
+        "Paired comparison of two seed ensembles (result folders of sweeps over sample.seed): "
+        "per stage the mean relative difference of e with its 95 % interval");
+    auto a = std::make_shared<std::string>(), b = std::make_shared<std::string>();
+    auto select_a = std::make_shared<std::vector<std::string>>();
+    auto select_b = std::make_shared<std::vector<std::string>>();
+    auto output = std::make_shared<std::string>();
+    compare->add_option("RUN_A", *a, "results folder of the reference ensemble (its sweep.csv)")
+        ->required();
+    compare->add_option("RUN_B", *b, "results folder compared with it (may be RUN_A again)")
+        ->required();
+    compare->add_option("--select-a", *select_a,
+                        "KEY=VALUE: only RUN_A's variants where swept KEY has VALUE (repeatable)");
+    compare->add_option("--select-b", *select_b, "KEY=VALUE: the same for RUN_B");
+    compare->add_option("-o,--output", *output, "also write the table as CSV here");
+    compare->callback([=] {
+      fmt::print("{}", cases::compare_runs(*a, *select_a, *b, *select_b, *output));
     });
   }
   {

@@ -93,6 +93,47 @@ if mode == "variant":
                 fig.tight_layout()
                 fig.savefig(os.path.join(folder, f"config_stage_{k:03d}.png"), dpi=130)
                 plt.close(fig)
+elif os.path.exists(os.path.join(folder, "ensemble.csv")):
+    # Ensembles: each seed thin, the mean with its 95 % interval as a band, the theory dashed.
+    rows = read(os.path.join(folder, "sweep.csv"))
+    ens = read(os.path.join(folder, "ensemble.csv"))
+    columns = list(rows[0].keys())
+    swept = columns[1:columns.index("stage")]
+
+    def group_of(r):
+        return ",".join(k.rsplit(".", 1)[-1] + "=" + r[k] for k in swept if k != "sample.seed")
+
+    groups = []
+    for r in ens:
+        if r["group"] not in groups:
+            groups.append(r["group"])
+    fig, ax = plt.subplots(figsize=(7, 5))
+    colours = plt.cm.viridis([i / max(1, len(groups) - 1) for i in range(len(groups))])
+    for g, c in zip(groups, colours):
+        mine = [r for r in rows if group_of(r) == g]
+        seeds = []
+        for r in mine:
+            if r["variant"] not in seeds:
+                seeds.append(r["variant"])
+        for v in seeds:
+            sel = [r for r in mine if r["variant"] == v]
+            ax.plot([float(r["sigma_v_kPa"]) for r in sel], [float(r["void_ratio"]) for r in sel],
+                    "-", color=c, lw=0.5, alpha=0.35)
+        st = [r for r in ens if r["group"] == g]
+        s = [float(r["sigma_v_kPa_mean"]) for r in st]
+        mean = [float(r["void_ratio_mean"]) for r in st]
+        lo = [float(r["void_ratio_ci95_lo"]) for r in st]
+        hi = [float(r["void_ratio_ci95_hi"]) for r in st]
+        label = (g + ": " if g else "") + f"mean of {len(seeds)} seeds"
+        ax.plot(s, mean, "o-", color=c, label=label)
+        if all(math.isfinite(x) for x in lo + hi):
+            ax.fill_between(s, lo, hi, color=c, alpha=0.25, lw=0, label="95 % interval")
+        first = [r for r in mine if r["variant"] == seeds[0]]
+        ax.plot([float(r["sigma_v_kPa"]) for r in first],
+                [float(r["void_ratio_theory"]) for r in first], "--", color=c, lw=1)
+    add_experimental(ax)
+    ax.set_title(title + " (dashed: parallel-plate theory)", fontsize=10)
+    finish(ax, os.path.join(folder, "e_logp.png"))
 else:
     rows = read(os.path.join(folder, "sweep.csv"))
     fig, ax = plt.subplots(figsize=(7, 5))

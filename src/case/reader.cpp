@@ -130,6 +130,9 @@ const std::vector<Key>& schema() {
       {"sample.platelets", Kind::integer, "1000", 2, 1e6, false, false, "",
        "number of platelets (stack: rounded up to full rows)"},
       {"sample.seed", Kind::integer, "1", 0, 4294967295.0, false, false, "", "random seed"},
+      {"sample.seeds", Kind::integer, "-", 2, 1000, false, false, "",
+       "an ensemble: N seeds from sample.seed on (seed, seed + 1, ...), or a list of seeds; "
+       "the report gives their statistics (docs/user-guide.md, \"Ensembles\")"},
       {"sample.initial_void_ratio", Kind::number, "max(10, 1.5 x theory at stage 1)", 0.1, 1e4,
        false, false, "", "random: void ratio of the placed sample"},
       {"sample.clearance_nm", Kind::number, "d(stage 1) / 2", 0, 1e4, false, false, "",
@@ -982,6 +985,56 @@ std::vector<CaseSpec> load_case(const std::string& directory) {
   return parse_case(io::read_file(file, std::size_t(1) << 20), file, directory);
 }
 
+namespace {
+// sample.seeds = N (or a list) is an ensemble: the sweep sample.seed = [seed, ..., seed + N - 1]
+// (or that list), so that each seed is a variant of its own and the report sees the ensemble.
+void expand_seeds(toml::table& root, const std::string& file) {
+  toml::table* sample = root["sample"].as_table();
+  if (!sample || !sample->contains("seeds")) return;
+  const toml::node& seeds = *sample->get("seeds");
+  const std::string at = where(file, seeds.source()) + ": sample.seeds";
+  if (const toml::node* seed = sample->get("seed"); seed && seed->is_array()) {
+    throw InputError(fmt::format("{}: give the seeds once: as sample.seeds, or as a list in "
+                                 "sample.seed ({}), not both",
+                                 at, where(file, seed->source())));
+  }
+  toml::array list;
+  if (const toml::array* given = seeds.as_array()) {
+    if (given->size() < 2) {
+      throw InputError(fmt::format("{}: an ensemble needs at least 2 seeds", at));
+    }
+    for (const auto& e : *given) {
+      if (!e.is_integer() || e.value<std::int64_t>().value() < 0 ||
+          e.value<std::int64_t>().value() > 4294967295LL) {
+        throw InputError(fmt::format("{}: {}: a seed is an integer in [0, 4294967295]",
+                                     where(file, e.source()), "sample.seeds"));
+      }
+      list.push_back(e.value<std::int64_t>().value());
+    }
+  } else if (const auto n = seeds.value<std::int64_t>(); seeds.is_integer() && n) {
+    if (*n < 2 || *n > 1000) {
+      throw InputError(fmt::format("{}: {} seeds; allowed: 2 to 1000 (or a list of seeds)", at, *n));
+    }
+    std::int64_t first = 1;
+    if (const toml::node* seed = sample->get("seed")) {
+      if (!seed->is_integer()) {
+        throw InputError(fmt::format("{}: sample.seed: must be an integer", where(file, seed->source())));
+      }
+      first = seed->value<std::int64_t>().value();
+    }
+    if (first < 0 || first + *n - 1 > 4294967295LL) {
+      throw InputError(fmt::format("{}: seeds {} to {} leave [0, 4294967295]", at, first,
+                                   first + *n - 1));
+    }
+    for (std::int64_t k = 0; k < *n; ++k) list.push_back(first + k);
+  } else {
+    throw InputError(fmt::format("{}: give a number of seeds (2 to 1000) or a list of seeds", at));
+  }
+  sample->erase("seeds");
+  sample->insert_or_assign("seed", std::move(list));
+}
+}  // namespace
+
 std::vector<CaseSpec> parse_case(const std::string& source, const std::string& file,
                                  const std::string& directory) {
   check_nesting(source, file);
@@ -993,6 +1046,7 @@ std::vector<CaseSpec> parse_case(const std::string& source, const std::string& f
     throw InputError(fmt::format("{}: {}", where(file, e.source()), e.description()));
   }
   check_known_keys(root, "", file);
+  expand_seeds(root, file);
   const std::map<std::string, size_t> none;
   Reader discover(root, file, none);
   CaseSpec first = read_variant(discover, directory);

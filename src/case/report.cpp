@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <system_error>
 
+#include "case/ensemble.hpp"
 #include "case/plot_case_py.hpp"
 #include "case/results.hpp"
 #include "io/python.hpp"
@@ -233,14 +234,22 @@ void write_sweep_outputs(const std::string& out, const std::vector<CaseSpec>& va
                          const std::vector<std::optional<Progress>>& runs) {
   const CaseSpec& first = variants.front();
   write_text(out + "/sweep.csv", sweep_csv_text(variants, models, names, runs));
+  // A sweep over the seed: its ensembles' statistics (and the plot draws their means).
+  const std::vector<Ensemble> ensembles = ensembles_of(variants, runs);
   std::error_code ec;
+  if (ensembles.empty()) {
+    fs::remove(out + "/ensemble.csv", ec);
+  } else {
+    write_text(out + "/ensemble.csv", ensemble_csv_text(ensembles));
+  }
   fs::remove(out + "/e_logp.png", ec);
   if (first.output.plots) {
     io::run_python_plot(kPlotCaseScript,
                         {"sweep", out, first.title, first.output.experimental_csv, ""},
                         "matplotlib, h5py");
   }
-  write_text(out + "/report.md", sweep_report_text(out, variants, models, names, runs));
+  write_text(out + "/report.md", sweep_report_text(out, variants, models, names, runs) +
+                                     (ensembles.empty() ? "" : "\n" + ensemble_report_text(ensembles)));
 }
 
 }  // namespace claydem::cases

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "case/ensemble.hpp"
 #include "case/model.hpp"
 #include "case/spec.hpp"
 #include "core/error.hpp"
@@ -169,5 +170,55 @@ TEST(Schema, EveryChoiceReadsAsItsEnum) {
     FAIL() << "an unknown solver was read";
   } catch (const claydem::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("one of fire, dynamics"), std::string::npos) << e.what();
+  }
+}
+
+// ---- ensembles --------------------------------------------------------------------------------
+// Student's t at 97.5 % against the printed tables (Abramowitz and Stegun, table 26.10), and
+// the summary of a hand-computed sample: 1, 2, 3, 4 has mean 2.5, SD sqrt(5/3) = 1.29099, SE
+// 0.645497 and, with t(3) = 3.18245, the interval 2.5 -+ 2.05426.
+TEST(Ensemble, StudentQuantileAndSummary) {
+  using claydem::cases::student_t975;
+  EXPECT_NEAR(student_t975(1), 12.7062, 1e-4);
+  EXPECT_NEAR(student_t975(3), 3.18245, 1e-5);
+  EXPECT_NEAR(student_t975(15), 2.13145, 1e-5);
+  EXPECT_NEAR(student_t975(120), 1.97993, 1e-5);
+  const auto s = claydem::cases::summarize({1.0, 2.0, NAN, 3.0, 4.0});  // NaN: not a sample
+  EXPECT_EQ(s.n, 4);
+  EXPECT_DOUBLE_EQ(s.mean, 2.5);
+  EXPECT_NEAR(s.sd, std::sqrt(5.0 / 3.0), 1e-14);
+  EXPECT_NEAR(s.se, std::sqrt(5.0 / 3.0) / 2.0, 1e-14);
+  EXPECT_NEAR(s.hi - s.mean, 2.05426, 1e-5);
+  EXPECT_NEAR(s.mean - s.lo, 2.05426, 1e-5);
+  const auto one = claydem::cases::summarize({7.0});
+  EXPECT_EQ(one.n, 1);
+  EXPECT_EQ(one.mean, 7.0);
+  EXPECT_TRUE(std::isnan(one.sd) && std::isnan(one.lo));
+}
+
+// sample.seeds = N is the sweep of sample.seed from its value on; a list is taken as given;
+// with a seed list beside it, or fewer than two seeds, it is an error naming the key.
+TEST(Ensemble, SeedsExpandIntoASeedSweep) {
+  const std::string base = "[loading]\nfirst_kpa = 10\nlast_kpa = 40\n[sample]\n";
+  auto seeds_of = [&](const std::string& extra) {
+    std::vector<unsigned> out;
+    for (const auto& v : claydem::cases::parse_case(base + extra, "test.toml", CLAYDEM_SOURCE_DIR)) {
+      out.push_back(v.sample.seed);
+      EXPECT_EQ(v.swept.front().first, "sample.seed");
+    }
+    return out;
+  };
+  EXPECT_EQ(seeds_of("seeds = 3\n"), (std::vector<unsigned>{1, 2, 3}));
+  EXPECT_EQ(seeds_of("seed = 10\nseeds = 2\n"), (std::vector<unsigned>{10, 11}));
+  EXPECT_EQ(seeds_of("seeds = [4, 9, 2]\n"), (std::vector<unsigned>{4, 9, 2}));
+  for (const char* bad : {"seed = [1, 2]\nseeds = 2\n", "seeds = 1\n", "seeds = [5]\n",
+                          "seeds = 2.5\n", "seeds = [1, -2]\n", "seeds = 1001\n"}) {
+    try {
+      claydem::cases::parse_case(base + bad, "test.toml", CLAYDEM_SOURCE_DIR);
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const claydem::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("sample.seeds"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("test.toml:"), std::string::npos) << e.what();
+    }
   }
 }
