@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # A sweep over MPI ranks (docs/user-guide.md, "On a cluster"): `mpirun -n 2 claydem run` gives
 # every variant the bits of a one-process run, and the same combined sweep.csv; a job killed
-# with SIGKILL (one rank, then all of them) and restarted ends in the same bits as one never
-# killed. Usage: test_cli_mpi.sh CLAYDEM [STEPS_PER_STAGE] (8000; the sanitizer pass, 4 times
+# with SIGKILL (one rank, then all of them), or stopped by SIGTERM to mpirun (every rank
+# checkpoints), and restarted ends in the same bits as one never killed. Usage: test_cli_mpi.sh CLAYDEM [STEPS_PER_STAGE] (8000; the sanitizer pass, 4 times
 # slower, gives 2000: stages that last as long, so that checkpoints fall inside them).
 set -u
 exe=$1
@@ -65,6 +65,8 @@ kill_midway() {
   done
   if [ "$2" = one ]; then
     pkill -KILL -o -f "^$exe run $tmp/case" 
+  elif [ "$2" = term ]; then
+    kill -TERM "$job"  # what a batch scheduler sends at its time limit
   else
     kill -KILL "$job"
     pkill -KILL -f "^$exe run $tmp/case"
@@ -74,7 +76,7 @@ kill_midway() {
   # holds its variant's lock, and the restart would say so and exit 2).
   for _ in $(seq 600); do pgrep -f "^$exe run $tmp/case" >/dev/null || break; sleep 0.1; done
 }
-for who in one all; do
+for who in one all term; do
   kill_midway "$tmp/killed_$who" "$who"
   check "killed ($who) left a variant unfinished" bash -c \
     "test \$(cat $tmp/killed_$who/*/e_logp.csv 2>/dev/null | grep -c '^2,') -lt 4"
@@ -85,6 +87,10 @@ for who in one all; do
   if [ "$who" = all ]; then
     check "a variant went on from inside a stage" bash -c \
       "cat $tmp/killed_all/*/run.log | grep -q 'restarting in stage'"
+  fi
+  if [ "$who" = term ]; then  # every rank running a variant checkpointed it
+    check "SIGTERM checkpointed the running variants" bash -c \
+      "test \$(cat $tmp/killed_term/*/run.log | grep -c 'interrupted in stage') -ge 2"
   fi
   check "restart after killing $who ends in the same bits" same_results "$tmp/mpi" "$tmp/killed_$who"
 done
