@@ -48,6 +48,10 @@ case "$mode" in
     ./scripts/quickstart.sh build/claydem
     ;;
   test)
+    # ctest runs two tests at once and most of them run two OpenMP threads: threads that spin
+    # while they wait take the core from the other test. Passive waiting: the Release suite in
+    # 174 s instead of 192 s here (bench/RESULTS.md); no result depends on it.
+    export OMP_WAIT_POLICY=passive
     build build all
     (cd build && ctest --output-on-failure -j "$jobs")
     echo "setup: rebuilding with AddressSanitizer and UndefinedBehaviorSanitizer"

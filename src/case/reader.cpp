@@ -196,6 +196,10 @@ const std::vector<Key>& schema() {
        "least steps of a stage"},
       {"numerics.check_every", Kind::integer, "200", 1, 1e9, false, false, "",
        "steps between convergence checks"},
+      {"numerics.quadrature_reference_panels", Kind::integer,
+       "4096 (pieces), max(256, 16 x panels) (panels)", 16, 65536, false, false, "",
+       "panels per face of the reference that each stage's quadrature-error estimate is "
+       "measured against (docs/numerics.md, \"Quadrature error\")"},
       {"numerics.checkpoint_every_s", Kind::number, "300", 1, 1e7, false, false, "",
        "wall seconds between checkpoints (also after each stage and on Ctrl-C)"},
       // output
@@ -652,7 +656,7 @@ void read_double_layer(Reader& r, DoubleLayerSpec& dl) {
     reject_unused(r,
                   {"double_layer.panels", "double_layer.quadrature",
                    "double_layer.cutoff_pressure_fraction", "double_layer.floor_half_gap_nm",
-                   "numerics.double_layer_max_interval"},
+                   "numerics.double_layer_max_interval", "numerics.quadrature_reference_panels"},
                   "with double_layer.law = \"none\"");
   } else if (dl.quadrature == dem::DoubleLayer::Quadrature::pieces &&
              !r.swept("double_layer.quadrature")) {
@@ -857,6 +861,8 @@ void read_numerics(Reader& r, NumericsSpec& n) {
   st.max_steps = static_cast<long>(r.value("numerics.max_steps_per_stage"));
   st.min_steps = static_cast<long>(r.value("numerics.min_steps_per_stage"));
   st.check_every = static_cast<long>(r.value("numerics.check_every"));
+  st.quadrature_reference_panels =
+      static_cast<int>(r.number("numerics.quadrature_reference_panels", 0));
   n.checkpoint_every_s = r.value("numerics.checkpoint_every_s");
   if (st.min_steps > st.max_steps) {
     r.fail_at("numerics.min_steps_per_stage", "exceeds max_steps_per_stage");
@@ -920,6 +926,15 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
   read_sample(r, c.sample, c.clay, dir);
   read_loading(r, c);
   read_numerics(r, c.numerics);
+  // A reference no finer than the panels would measure its own error, not the rule's.
+  const int reference = c.numerics.stage.quadrature_reference_panels;
+  if (reference > 0 && c.double_layer.quadrature == dem::DoubleLayer::Quadrature::panels &&
+      reference <= c.double_layer.panels) {
+    r.fail_at("numerics.quadrature_reference_panels",
+              fmt::format("{} panels is no finer than the rule's own {} (double_layer.panels); "
+                          "give more",
+                          reference, c.double_layer.panels));
+  }
   read_output(r, c.output, c.stages_pa.size(), dir);
   c.places = r.places();
   return c;

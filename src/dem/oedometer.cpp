@@ -170,7 +170,9 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c,
   r.face_gaps_m = face_gaps_m(w.platelets(), w.cell(), w.thickness_m(), w.neighbors().pairs);
   if (const DoubleLayer* ddl = w.double_layer()) {
     // Once per stage: the same forces with many more panels (changes nothing in the world).
-    r.quadrature_reference_panels = quadrature_reference_panels(*ddl);
+    r.quadrature_reference_panels = c.quadrature_reference_panels > 0
+                                         ? c.quadrature_reference_panels
+                                         : quadrature_reference_panels(*ddl);
     const auto q = scaled_quadrature_error(w, r.quadrature_reference_panels, target);
     r.quadrature_stress_error = q.stress;
     r.quadrature_force_error = q.force;

@@ -40,6 +40,9 @@ struct StageControl {
   double contact_tangential_to_normal = 0.0;
   // Double layer: drop pairs whose pressure is below this fraction of the stage's target.
   double cutoff_pressure_fraction = 1e-3;
+  // Panels per face of the reference of each stage's quadrature-error estimate; 0: the rule's
+  // own (quadrature_reference_panels below).
+  int quadrature_reference_panels = 0;
 };
 
 struct StageRecord {

@@ -185,7 +185,7 @@ PY
 # the case keys that act on it, and keeps the tables and the last good checkpoint.
 d="$tmp/diverge"
 stack_case "$d"
-sed -i 's/^\[fluid\]/[double_layer]\nlaw = "none"\n[fluid]/; s/normal_stiffness_pa = 1e5/normal_stiffness_pa = 1e3/' "$d/case.toml"
+sed -i 's/^\[fluid\]/[double_layer]\nlaw = "none"\n[fluid]/; s/normal_stiffness_pa = 1e5/normal_stiffness_pa = 1e3/; /^quadrature_reference_panels/d' "$d/case.toml"
 "$exe" run "$d" -q >/dev/null 2>&1
 check "diverged run exits 3" test $? -eq 3
 check "diverged run says why" grep -q "runaway overlap" "$d/results/run.log"
@@ -237,7 +237,7 @@ e_off = {round(float(r["sigma_v_kPa"])): float(r["void_ratio"]) for r in off}
 ok = 0 < e_on[10] < e_off[10] and 0 < e_on[100] < e_off[100] and e_on[10000] == 0 and e_off[10000] > 0
 sys.exit(0 if ok else 1)
 PY
-bad vdw_no_law 's/^\[contact\]/[double_layer]\nlaw = "none"\nhamaker_j = 2.2e-20\n[contact]/' \
+bad vdw_no_law 's/^\[contact\]/[double_layer]\nlaw = "none"\nhamaker_j = 2.2e-20\n[contact]/; /^quadrature_reference_panels/d' \
   "van der Waals needs a double-layer law"
 bad stern_no_eps 's/^\[contact\]/[stern]\nthickness_nm = 0.5\n[contact]/' \
   "stern.thickness_nm: a Stern layer needs stern.eps_r"
@@ -318,11 +318,11 @@ t = list(csv.DictReader(open(sys.argv[1] + "/theory.csv")))
 ok = len(e) == 6 and all(a["converged"] == "true" and abs(float(a["void_ratio"]) / float(b["void_ratio"]) - 1) < 0.005 for a, b in zip(e, t))
 sys.exit(0 if ok else 1)
 PY
-# Each stage's quadrature-error estimate (the default pieces, against 4096 panels).
+# Each stage's quadrature-error estimate (the default pieces, against the case's 256 panels).
 check "stages.csv has the quadrature estimate" python3 - "$tmp/ok/out" <<'PY'
 import csv, math, sys
 rows = list(csv.DictReader(open(sys.argv[1] + "/stages.csv")))
-ok = len(rows) == 6 and all(r["quadrature_reference_panels"] == "4096" and
+ok = len(rows) == 6 and all(r["quadrature_reference_panels"] == "256" and
     all(math.isfinite(float(r[k])) for k in ("quadrature_stress_error", "quadrature_force_error",
                                              "quadrature_torque_error")) for r in rows)
 sys.exit(0 if ok else 1)
@@ -337,9 +337,10 @@ ok = len(rows) == 6 and all(abs(float(r["cutoff_stress_error"])) < 1e-6 and
 sys.exit(0 if ok else 1)
 PY
 check "report gives the cutoff's cost" grep -q "What it cost, at the end of 6 of 6 stages" "$tmp/ok/out/report.md"
-# The same stack with the fixed panels: on the theory too, checked against 256 panels.
+# The same stack with the fixed panels (4): on the theory too, checked against the rule's
+# default reference, max(256, 16 x 4) panels.
 cp -r "$tmp/ok" "$tmp/panels" && rm -rf "$tmp/panels/out"
-sed -i 's/^\[contact\]/[double_layer]\nquadrature = "panels"\n[contact]/' "$tmp/panels/case.toml"
+sed -i 's/^\[contact\]/[double_layer]\nquadrature = "panels"\n[contact]/; /^quadrature_reference_panels/d' "$tmp/panels/case.toml"
 "$exe" run "$tmp/panels" --out "$tmp/panels/out" -q
 check "panels run exits 0" test $? -eq 0
 check "panels stack matches theory" python3 - "$tmp/panels/out" <<'PY'
