@@ -111,8 +111,7 @@ class CaseRun {
       // stopped at its checkpoint); the job ends here, and --restart goes on.
       exit_status();
       fmt::print(stderr, "claydem: {}; this rank ({}) stopped with its checkpoints; continue "
-                 "with: mpirun ... claydem run {} --restart{}\n", lost, Ranks::describe(),
-                 first_.directory, o_.out_dir.empty() ? "" : " --out " + o_.out_dir);
+                 "with: {}\n", lost, Ranks::describe(), restart_command());
       Ranks::abandon(130);
     }
     Ranks::stop_heartbeat();
@@ -123,9 +122,8 @@ class CaseRun {
     fs::remove_all(heartbeat_dir(), ec);
     if (n_ > 1) write_sweep();
     if (status == 130 || status == 143) {
-      fmt::print(stderr, "claydem: {}; continue with: claydem run {} --restart{}\n",
-                 status == 143 ? "stopped by SIGTERM" : "interrupted", first_.directory,
-                 o_.out_dir.empty() ? "" : " --out " + o_.out_dir);
+      fmt::print(stderr, "claydem: {}; continue with: {}\n",
+                 status == 143 ? "stopped by SIGTERM" : "interrupted", restart_command());
     }
     return status;
   }
@@ -332,7 +330,7 @@ class CaseRun {
       }
       outcomes_[k] = run_variant({variants_[k], models_[k], dir(k), each_,
                                   o_.restart && begun_[k] != 0, o_.quiet, print_mutex,
-                                  Ranks::describe()});
+                                  Ranks::describe(), restart_command()});
     } catch (const InputError& e) {
       errors_[k] = e.what();
       outcomes_[k] = Outcome::bad_input;
@@ -387,6 +385,13 @@ class CaseRun {
       if (oc == Outcome::interrupted) status = stop_signal() == SIGTERM ? 143 : 130;
     }
     return status;
+  }
+
+  // The command that continues this run (the same folder; under MPI, the same ranks).
+  std::string restart_command() const {
+    return fmt::format("{}claydem run {} --restart{}",
+                       Ranks::distributed() ? fmt::format("mpirun -n {} ", Ranks::size()) : "",
+                       first_.directory, o_.out_dir.empty() ? "" : " --out " + o_.out_dir);
   }
 
   // The sweep's combined table, plot and report, of every variant whose folder holds a run of

@@ -194,9 +194,9 @@ class VariantRunner {
       write_tables();
       const std::string lost = Ranks::lost_peer();
       log_.line(fmt::format("interrupted in stage {}{}: checkpoint written to {}; continue with "
-                            "claydem run {} --restart",
+                            "{}",
                             k + 1, lost.empty() ? "" : " (" + lost + ")", v_.dir + "/checkpoint",
-                            spec_.directory));
+                            v_.restart_command));
       return false;
     }
     const StageResult sr{r, stage_wall_before + seconds_since(t_stage)};

@@ -21,6 +21,7 @@ struct VariantRun {
   bool quiet;
   std::mutex& print_mutex;
   std::string rank;  // "rank K of N" under MPI (run.log names it), else ""
+  std::string restart_command;  // what run.log says continues an interrupted run
 };
 
 // Runs (or, with restart, continues) the variant in v.dir. A stop asked for by

@@ -230,6 +230,7 @@ kill -TERM "$pid"
 wait "$pid"
 check "SIGTERM stops the run with 143" test $? -eq 143
 check "... after a checkpoint" grep -q "checkpoint written" "$tmp/long/run.log"
-check "... and says how to go on" grep -q "stopped by SIGTERM; continue with" "$tmp/long.err"
+check "... and says how to go on" grep -qF "stopped by SIGTERM; continue with: claydem run $src/cases/quickstart --restart --out $tmp/long" "$tmp/long.err"
+check "... as its run.log does, with the folder" grep -qF "continue with claydem run $src/cases/quickstart --restart --out $tmp/long" "$tmp/long/run.log"
 
 summary
