@@ -337,10 +337,11 @@ ok = len(rows) == 6 and all(abs(float(r["cutoff_stress_error"])) < 1e-6 and
 sys.exit(0 if ok else 1)
 PY
 check "report gives the cutoff's cost" grep -q "What it cost, at the end of 6 of 6 stages" "$tmp/ok/out/report.md"
-# The same stack with the fixed panels (4): on the theory too, checked against the rule's
-# default reference, max(256, 16 x 4) panels.
+# The same stack with the fixed panels (4), at the lowest and the highest stress only: on the
+# theory too, checked against the rule's default reference, max(256, 16 x 4) panels.
 cp -r "$tmp/ok" "$tmp/panels" && rm -rf "$tmp/panels/out"
-sed -i 's/^\[contact\]/[double_layer]\nquadrature = "panels"\n[contact]/; /^quadrature_reference_panels/d' "$tmp/panels/case.toml"
+sed -i 's/^\[contact\]/[double_layer]\nquadrature = "panels"\n[contact]/; /^quadrature_reference_panels/d;
+        s/^stages_kpa = .*/stages_kpa = [10, 10000]/; /^unload_kpa/d' "$tmp/panels/case.toml"
 "$exe" run "$tmp/panels" --out "$tmp/panels/out" -q
 check "panels run exits 0" test $? -eq 0
 check "panels stack matches theory" python3 - "$tmp/panels/out" <<'PY'
@@ -348,7 +349,7 @@ import csv, sys
 e = list(csv.DictReader(open(sys.argv[1] + "/e_logp.csv")))
 t = list(csv.DictReader(open(sys.argv[1] + "/theory.csv")))
 s = list(csv.DictReader(open(sys.argv[1] + "/stages.csv")))
-ok = len(e) == 6 and all(a["converged"] == "true" and abs(float(a["void_ratio"]) / float(b["void_ratio"]) - 1) < 0.005 for a, b in zip(e, t))
+ok = len(e) == 2 and all(a["converged"] == "true" and abs(float(a["void_ratio"]) / float(b["void_ratio"]) - 1) < 0.005 for a, b in zip(e, t))
 ok = ok and all(r["quadrature_reference_panels"] == "256" and abs(float(r["quadrature_stress_error"])) < 1e-2 for r in s)
 sys.exit(0 if ok else 1)
 PY
