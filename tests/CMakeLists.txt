@@ -85,8 +85,11 @@ add_test(NAME clean_checkout COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_c
 set_tests_properties(clean_checkout PROPERTIES LABELS "app;slow" SKIP_RETURN_CODE 77)
 add_test(NAME cli_ensemble COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_ensemble.sh $<TARGET_FILE:claydem>)
 set_tests_properties(cli_ensemble PROPERTIES LABELS "app;slow")
-add_test(NAME script_check_trends COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_script_trends.sh ${PROJECT_SOURCE_DIR}/scripts/check_trends.py)
-set_tests_properties(script_check_trends PROPERTIES LABELS "app;slow")
+# (A Python script's test runs no claydem code: the sanitizer pass would repeat it unchanged.)
+if(NOT CLAYDEM_SANITIZE)
+  add_test(NAME script_check_trends COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_script_trends.sh ${PROJECT_SOURCE_DIR}/scripts/check_trends.py)
+  set_tests_properties(script_check_trends PROPERTIES LABELS "app;slow")
+endif()
 
 # The case library's arithmetic (file handling is covered by cli_case).
 add_executable(test_case case/test_case.cpp case/test_fuzz.cpp)

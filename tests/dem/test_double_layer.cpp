@@ -340,11 +340,21 @@ TEST(DoubleLayerPair, SettlesAtThePbHalfGap) {
       w.platelets().inertia_kg_m[0] *= 1e12;
       w.platelets().external_force_n_per_m[1] = Vec2(0.0, -pressure * length);
       w.refresh_forces();
-      for (int k = 0; k < 400 && !(w.platelets().kinetic_energy_j_per_m() < 1e-40 && k > 20);
-           ++k) {
+      // Until the gap stops moving: less than 1e-12 of it over 500 steps. (The load acts on one
+      // platelet, so the pair as a whole keeps accelerating and its kinetic energy grows: a
+      // test on it never ended the loop before its 400 rounds.)
+      auto gap_of = [&] {
+        return w.platelets().position_m[1].y() - w.platelets().position_m[0].y() - kT;
+      };
+      double last = HUGE_VAL;
+      int rounds = 0;
+      for (; rounds < 400; ++rounds) {
         w.run(500);
+        if (rounds > 20 && std::abs(gap_of() - last) < 1e-12 * gap_of()) break;
+        last = gap_of();
       }
-      const double gap = w.platelets().position_m[1].y() - w.platelets().position_m[0].y() - kT;
+      EXPECT_LT(rounds, 400) << pressure << " Pa, max interval " << max_interval;
+      const double gap = gap_of();
       const double expected = pb::half_gap_for_pressure(
           *pair.law, pressure, pair.law->min_half_gap_m(), pair.law->max_half_gap_m());
       EXPECT_NEAR(0.5 * gap / expected, 1.0, 0.005)
