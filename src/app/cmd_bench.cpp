@@ -83,6 +83,13 @@ StageTiming time_stage(int n, double stage_kpa, const std::string& solver, unsig
   const auto specs = cases::parse_case(stage_case_text(n, stage_kpa, solver, seed, max_interval),
                                        "bench-stage.toml", ".");
   const cases::CaseSpec& spec = specs.front();
+  // The stage is seen every check interval: a trace between two checks would print nothing.
+  const long check_every = spec.numerics.stage.check_every;
+  if (trace_every % check_every != 0) {
+    throw InputError(fmt::format(
+        "--trace {}: must be a multiple of the check interval, {} steps (0: no trace)",
+        trace_every, check_every));
+  }
   const cases::Model model = cases::build_model(spec);
   auto world = cases::build_world(spec, model, threads);
   const auto start = std::chrono::steady_clock::now();

@@ -39,6 +39,9 @@ check "stage too few platelets exits 2" test $? -eq 2
 check "stage too few platelets names the key and the least count" grep -q "sample.platelets: 64 platelets are too few.*Use at least" <<< "$err"
 "$exe" bench stage --stage-kpa 0 >/dev/null 2>&1
 check "stage zero stress exits 2" test $? -eq 2
+err=$("$exe" bench stage --trace 300 2>&1 >/dev/null)
+check "stage trace between checks exits 2" test $? -eq 2
+check "stage trace between checks says why" grep -q -- "--trace 300: must be a multiple of the check interval, 200 steps" <<< "$err"
 "$exe" bench nosuchscene >/dev/null 2>&1
 check "unknown scene exits 2" test $? -eq 2
 summary
