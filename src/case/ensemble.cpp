@@ -29,10 +29,16 @@ std::string group_of(const CaseSpec& v) {
   std::string g;
   for (const auto& [path, value] : v.swept) {
     if (path == kSeedKey) continue;
-    g += (g.empty() ? "" : ",") + path.substr(path.rfind('.') + 1) + "=" + value;
+    if (!g.empty()) g += ',';
+    g += path.substr(path.rfind('.') + 1);
+    g += '=';
+    g += value;
   }
   return g;
 }
+
+// A number of ensemble.csv or compare's CSV: 10 significant digits, "nan" where not finite.
+std::string full(double v) { return std::isfinite(v) ? fmt::format("{:.10g}", v) : "nan"; }
 
 std::string interval_text(const Summary& s) {
   if (s.n == 0) return "n/a";
@@ -126,7 +132,7 @@ std::string ensemble_csv_text(const std::vector<Ensemble>& ensembles) {
       "group,stage,target_kPa,sigma_v_kPa_mean,seeds,converged,void_ratio_mean,void_ratio_sd,void_ratio_se,"
       "void_ratio_ci95_lo,void_ratio_ci95_hi,K0_mean,K0_ci95_lo,K0_ci95_hi,Cc_mean,Cc_ci95_lo,"
       "Cc_ci95_hi\n";
-  auto g = [](double v) { return std::isfinite(v) ? fmt::format("{:.10g}", v) : "nan"; };
+  const auto g = full;
   for (const auto& ens : ensembles) {
     for (const auto& s : ens.stages) {
       t += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
@@ -169,12 +175,27 @@ std::string ensemble_report_text(const std::vector<Ensemble>& ensembles) {
 
 namespace {
 
-// One side of a comparison: void ratio by (seed, stage) of the selected variants of a run.
+// One side of a comparison: by (seed text, stage), the selected variants' rows of a run.
+struct SideRow {
+  double e = 0.0, sigma_kpa = 0.0;
+  bool converged = false;
+};
 struct Side {
   std::string sweep_path;
-  std::map<std::pair<std::string, int>, double> e, sigma_kpa;  // (seed text, stage) -> e, sigma_v
-  std::map<std::pair<std::string, int>, bool> converged;
+  std::map<std::pair<std::string, int>, SideRow> rows;
 };
+
+// The swept columns of a sweep.csv (those before "stage") but the seed and `excluded`, joined
+// by ", ": what an error names as the keys to select on.
+std::string swept_keys(const io::CsvTable& t, const std::set<int>& excluded = {}) {
+  std::string keys;
+  for (size_t c = 1; c < t.header.size() && t.header[c] != "stage"; ++c) {
+    if (t.header[c] != kSeedKey && !excluded.count(static_cast<int>(c))) {
+      keys += (keys.empty() ? "" : ", ") + t.header[c];
+    }
+  }
+  return keys;
+}
 
 Side read_side(const std::string& run, const std::vector<std::string>& select) {
   Side side;
@@ -202,10 +223,7 @@ Side read_side(const std::string& run, const std::vector<std::string>& select) {
       if (h == key || h.substr(h.rfind('.') + 1) == key) column = static_cast<int>(c);
     }
     if (column < 0 || t.header[column] == kSeedKey) {
-      std::string keys;
-      for (size_t c = 1; c < t.header.size() && t.header[c] != "stage"; ++c) {
-        if (t.header[c] != kSeedKey) keys += (keys.empty() ? "" : ", ") + t.header[c];
-      }
+      const std::string keys = swept_keys(t);
       throw InputError(fmt::format("--select {}: {} is not a swept key of {} (swept: {})", s, key,
                                    side.sweep_path, keys.empty() ? "only the seed" : keys));
     }
@@ -224,25 +242,17 @@ Side read_side(const std::string& run, const std::vector<std::string>& select) {
     const std::string variant = t.text(row, 0);
     auto [it, fresh] = variant_of_seed.emplace(seed, variant);
     if (!fresh && it->second != variant) {
-      std::string keys;
-      for (size_t c = 1; c < t.header.size() && t.header[c] != "stage"; ++c) {
-        if (t.header[c] != kSeedKey && !filtered.count(static_cast<int>(c))) {
-          keys += (keys.empty() ? "" : ", ") + t.header[c];
-        }
-      }
       throw InputError(fmt::format(
           "{}:{}: seed {} is in two variants ({} and {}): narrow the run to one ensemble with "
           "--select-a / --select-b KEY=VALUE on {}",
-          side.sweep_path, row.line, seed, it->second, variant, keys));
+          side.sweep_path, row.line, seed, it->second, variant, swept_keys(t, filtered)));
     }
     const int stage = static_cast<int>(t.number(row, stage_col));
-    side.e[{seed, stage}] = t.number(row, e_col);
-    side.sigma_kpa[{seed, stage}] = t.number(row, sigma_col);
     const std::string& conv = t.text(row, converged_col);
     if (conv != "true" && conv != "false") t.fail(row, converged_col, "must be true or false");
-    side.converged[{seed, stage}] = conv == "true";
+    side.rows[{seed, stage}] = {t.number(row, e_col), t.number(row, sigma_col), conv == "true"};
   }
-  if (side.e.empty()) {
+  if (side.rows.empty()) {
     throw InputError(fmt::format("{}: no rows{}", side.sweep_path,
                                  select.empty() ? "" : " match the selection"));
   }
@@ -259,14 +269,15 @@ std::string compare_runs(const std::string& run_a, const std::vector<std::string
   std::map<int, std::vector<double>> diff;
   std::map<int, std::vector<double>> ea, eb, sigma_a;
   std::map<int, int> converged;
-  for (const auto& [key, e_a] : a.e) {
-    const auto it = b.e.find(key);
-    if (it == b.e.end()) continue;
-    diff[key.second].push_back((it->second - e_a) / e_a);
-    ea[key.second].push_back(e_a);
-    sigma_a[key.second].push_back(a.sigma_kpa.at(key));
-    converged[key.second] += a.converged.at(key) + b.converged.at(key);
-    eb[key.second].push_back(it->second);
+  for (const auto& [key, ra] : a.rows) {
+    const auto it = b.rows.find(key);
+    if (it == b.rows.end()) continue;
+    const SideRow& rb = it->second;
+    diff[key.second].push_back((rb.e - ra.e) / ra.e);
+    ea[key.second].push_back(ra.e);
+    eb[key.second].push_back(rb.e);
+    sigma_a[key.second].push_back(ra.sigma_kpa);
+    converged[key.second] += ra.converged + rb.converged;
   }
   if (diff.empty()) {
     throw InputError(fmt::format("{} and {}: no seed and stage in common: compare pairs the "
@@ -285,7 +296,7 @@ std::string compare_runs(const std::string& run_a, const std::vector<std::string
   std::string csv =
       "stage,sigma_v_kPa_mean_a,seeds,converged,void_ratio_mean_a,void_ratio_mean_b,difference_mean,"
       "difference_sd,difference_se,difference_ci95_lo,difference_ci95_hi,seeds_for_1_percent\n";
-  auto g = [](double v) { return std::isfinite(v) ? fmt::format("{:.10g}", v) : "nan"; };
+  const auto g = full;
   double worst = 0.0;
   bool all_finite = true;
   for (const auto& [stage, d] : diff) {
