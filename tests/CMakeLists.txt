@@ -35,7 +35,7 @@ gtest_discover_tests(test_pb TEST_FILTER "${SLOW_PB}" TEST_LIST slow_pb_tests
 # The DEM engine: geometry against brute force, neighbour list against O(N^2), dynamics
 # against conservation laws and closed forms, restarts bit for bit.
 add_executable(test_dem dem/test_geometry.cpp dem/test_neighbor.cpp dem/test_world.cpp
-  dem/test_output.cpp dem/test_generation.cpp dem/test_double_layer.cpp)
+  dem/test_output.cpp dem/test_generation.cpp dem/test_double_layer.cpp dem/test_pair_kernel.cpp)
 target_link_libraries(test_dem PRIVATE claydem_dem PkgConfig::HDF5 GSL::gsl GTest::gtest_main)
 # The sanitizer pass runs the longest checks on smaller scenes (tests/scale.hpp).
 if(CLAYDEM_SANITIZE)

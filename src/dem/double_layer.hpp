@@ -55,6 +55,7 @@ class GapEnergy {
   };
   Local local(double half_gap_m) const;
   double cutoff_half_gap_m() const { return cutoff_m_; }
+  double floor_half_gap_m() const { return floor_m_; }
 
  private:
   int interval(double h) const;

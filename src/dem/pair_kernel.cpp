@@ -1,0 +1,131 @@
+#include "dem/pair_kernel.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "dem/double_layer.hpp"
+#include "dem/gauss.hpp"
+#include "core/error.hpp"
+
+namespace claydem::dem {
+
+namespace {
+
+// Panels of the fixed rules in u: for the table (k at a node) and for a line integral.
+constexpr int kTablePanels = 64;
+constexpr int kLinePanels = 12;
+
+}  // namespace
+
+PairKernel::PairKernel(const std::function<pb::PressureSample(double)>& pressure,
+                       double min_separation_m, double range_m, int nodes)
+    : min_r_m_(min_separation_m), range_m_(range_m) {
+  if (!(min_separation_m > 0.0 && range_m > min_separation_m) || nodes < 4) {
+    throw InputError("pair kernel: need 0 < smallest separation < range and 4 nodes or more");
+  }
+  log_min_ = std::log(min_r_m_);
+  const double step = (std::log(range_m_) - log_min_) / (nodes - 1);
+  inv_step_ = 1.0 / step;
+  r_.resize(nodes);
+  k_.assign(nodes, 0.0);
+  dk_.assign(nodes, 0.0);
+  for (int i = 0; i < nodes; ++i) r_[i] = i == nodes - 1 ? range_m_ : std::exp(log_min_ + i * step);
+  // k(r) = (1/pi) int_0^U Pi(r cosh u) du and k'(r) = (1/pi) int_0^U Pi'(r cosh u) cosh u du,
+  // with U = acosh(range / r) (Pi is zero beyond). The term Pi(range) dU/dr of a law that
+  // stops with a jump is left out of k': it is what makes k a square root at the range, which
+  // no cubic follows; the last node has k = 0 and the secant slope.
+  for (int i = 0; i + 1 < nodes; ++i) {
+    const double r = r_[i], upper = std::acosh(range_m_ / r), du = upper / kTablePanels;
+    double k = 0.0, dk = 0.0;
+    for (int p = 0; p < kTablePanels; ++p) {
+      for (int g = 0; g < 6; ++g) {
+        const double u = du * (p + 0.5 + 0.5 * gauss::kNode6[g]), c = std::cosh(u);
+        const pb::PressureSample ps = pressure(r * c);
+        k += gauss::kWeight6[g] * ps.pressure_pa;
+        dk += gauss::kWeight6[g] * ps.dpressure_dh_pa_per_m * c;
+      }
+    }
+    k_[i] = 0.5 * du * k / std::numbers::pi;
+    dk_[i] = 0.5 * du * dk / std::numbers::pi;
+  }
+  dk_[nodes - 1] = (k_[nodes - 1] - k_[nodes - 2]) / (r_[nodes - 1] - r_[nodes - 2]);
+}
+
+PairKernel PairKernel::of_gap_energy(const GapEnergy& gap, int nodes) {
+  auto pressure = [&gap](double separation_m) {
+    const GapEnergy::Point e = gap.at(0.5 * separation_m);
+    return pb::PressureSample{e.pressure_pa, 0.5 * e.dpressure_dh_pa_per_m};  // d/dD = d/dh / 2
+  };
+  return PairKernel(pressure, 2.0 * gap.floor_half_gap_m(), 2.0 * gap.cutoff_half_gap_m(), nodes);
+}
+
+PairKernel::Value PairKernel::at(double r_m) const {
+  if (r_m >= range_m_) return {};
+  const double r = std::max(r_m, min_r_m_);
+  // Cubic Hermite in x = ln r: nodal slopes dk/dx = r dk/dr.
+  const double x = (std::log(r) - log_min_) * inv_step_;
+  const int n = static_cast<int>(r_.size());
+  const int i = std::clamp(static_cast<int>(x), 0, n - 2);
+  const double t = x - i, h = 1.0 / inv_step_;
+  const double m0 = r_[i] * dk_[i] * h, m1 = r_[i + 1] * dk_[i + 1] * h;
+  const double t2 = t * t, t3 = t2 * t;
+  const double k = (2 * t3 - 3 * t2 + 1) * k_[i] + (t3 - 2 * t2 + t) * m0 +
+                   (-2 * t3 + 3 * t2) * k_[i + 1] + (t3 - t2) * m1;
+  const double dk_dt = (6 * t2 - 6 * t) * k_[i] + (3 * t2 - 4 * t + 1) * m0 +
+                       (-6 * t2 + 6 * t) * k_[i + 1] + (3 * t2 - 2 * t) * m1;
+  // dk/dr = dk/dt dt/dx dx/dr; held (zero slope) below the smallest separation.
+  return {k, r_m < min_r_m_ ? 0.0 : dk_dt * inv_step_ / r};
+}
+
+PairKernel::Line PairKernel::line(double distance_m, double tau1_m, double tau2_m) const {
+  Line out;
+  if (distance_m >= range_m_ || !(tau2_m > tau1_m)) return out;
+  const bool held = distance_m < min_r_m_;  // at contact the kernel is held: so is the line
+  const double d = held ? min_r_m_ : distance_m;
+  // t = D sinh u: the segment is u in [u_a, u_b], within |u| < U = acosh(range / D).
+  const double big_u = std::acosh(range_m_ / d);
+  const double du_big_dd = -range_m_ / (d * std::sqrt(range_m_ * range_m_ - d * d));
+  auto limit = [&](double tau, double sign, double& u, double& du_dtau, double& du_dd) {
+    const double root = std::hypot(d, tau);
+    u = std::asinh(tau / d);
+    du_dtau = 1.0 / root;
+    du_dd = -tau / (d * root);
+    if (sign * u > big_u) {
+      u = sign * big_u;
+      du_dtau = 0.0;
+      du_dd = sign * du_big_dd;
+    }
+  };
+  double ua, dua_dtau, dua_dd, ub, dub_dtau, dub_dd;
+  limit(tau1_m, -1.0, ua, dua_dtau, dua_dd);
+  limit(tau2_m, 1.0, ub, dub_dtau, dub_dd);
+  if (!(ub > ua)) return out;
+  // S = (ub - ua) / (2 P) sum w f(u_j), u_j = ua (1 - c_j) + ub c_j, f(u) = k(D cosh u) D cosh u.
+  double sum = 0.0, s_a = 0.0, s_b = 0.0, s_d = 0.0;
+  const double span = ub - ua, scale = 0.5 * span / kLinePanels;
+  for (int p = 0; p < kLinePanels; ++p) {
+    for (int g = 0; g < 6; ++g) {
+      const double c = (p + 0.5 + 0.5 * gauss::kNode6[g]) / kLinePanels;
+      const double u = ua + span * c, ch = std::cosh(u), sh = std::sinh(u);
+      const Value kv = at(d * ch);
+      const double w = gauss::kWeight6[g];
+      const double f = kv.k * d * ch;
+      const double f_u = (kv.dk_dr * d * ch + kv.k) * d * sh;
+      const double f_d = (kv.dk_dr * d * ch + kv.k) * ch;
+      sum += w * f;
+      s_a += w * f_u * (1.0 - c);
+      s_b += w * f_u * c;
+      s_d += w * f_d;
+    }
+  }
+  const double inv = 0.5 / kLinePanels;
+  out.value = scale * sum;
+  const double d_ua = -inv * sum + scale * s_a, d_ub = inv * sum + scale * s_b;
+  out.d_tau1 = d_ua * dua_dtau;
+  out.d_tau2 = d_ub * dub_dtau;
+  out.d_distance = held ? 0.0 : scale * s_d + d_ua * dua_dd + d_ub * dub_dd;
+  return out;
+}
+
+}  // namespace claydem::dem

@@ -1,0 +1,56 @@
+#pragma once
+// A pair kernel for the double layer between finite platelets (docs/validation.md, "A pair
+// kernel with end terms"). The energy of two facing faces A and B is
+//
+//     E = int_A int_B k(|a - b|) ds_a ds_b,
+//
+// with k the Abel inversion of a pressure law Pi(D) of the separation D between the faces,
+//
+//     k(r) = (1/pi) int_0^inf Pi(r cosh u) du,
+//
+// so that the line integral over an infinite plate at separation D is the parallel-plate gap
+// energy, int k(sqrt(D^2 + s^2)) ds = W(D) = int_D^inf Pi(D') dD', at every D. The same
+// construction turns the stacked pairs' end correction into the kernel of the end terms.
+//
+// The kernel is tabulated (k and dk/dr at log-spaced nodes, cubic Hermite between them), and
+// the line integral over a straight face is a fixed Gauss rule in u (t = D sinh u) whose
+// derivatives are those of the rule itself, so forces built from it are the exact gradient of
+// the discrete energy.
+#include <functional>
+#include <vector>
+
+#include "pb/pressure_law.hpp"
+
+namespace claydem::dem {
+
+class GapEnergy;
+
+class PairKernel {
+ public:
+  // pressure(D): the law and its slope at the separation D (m); zero beyond range_m, the
+  // largest separation at which it acts. Below min_separation_m k is held at its value there.
+  PairKernel(const std::function<pb::PressureSample(double)>& pressure, double min_separation_m,
+             double range_m, int nodes = 600);
+  // The DEM's own law: Pi(D) = Pi(h = D / 2) of the gap-energy table, which acts to its
+  // cutoff (D = 2 h_c) and holds Pi below its floor.
+  static PairKernel of_gap_energy(const GapEnergy& gap, int nodes = 600);
+
+  struct Value {
+    double k = 0.0, dk_dr = 0.0;  // Pa, Pa/m
+  };
+  Value at(double r_m) const;
+  double range_m() const { return range_m_; }
+
+  // int_{tau1}^{tau2} k(sqrt(D^2 + t^2)) dt (J/m^2) over a straight segment at distance D from
+  // the point, tau along it from the foot of the perpendicular, and its partial derivatives.
+  struct Line {
+    double value = 0.0, d_distance = 0.0, d_tau1 = 0.0, d_tau2 = 0.0;
+  };
+  Line line(double distance_m, double tau1_m, double tau2_m) const;
+
+ private:
+  double min_r_m_, range_m_, log_min_, inv_step_;
+  std::vector<double> r_, k_, dk_;  // nodes, k and dk/dr there
+};
+
+}  // namespace claydem::dem
