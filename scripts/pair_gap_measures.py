@@ -12,12 +12,18 @@ MAP_DIR holds the 1 mM NaCl outputs of `scripts/pair_map.py CLAYDEM MAP_DIR --fu
   perpendicular distance to the other platelet's line, and the chord across the bisector of the
   two axes; each also with an outward fringe beyond the source's ends;
 - a pair kernel k(r) between points of the two facing faces, the Abel inversion of the PB
-  pressure, so that an infinite plate pair has exactly the PB energy; raw, and scaled by the
-  stacked pairs' 2D / kernel force ratio at the same kernel energy.
+  pressure, so that an infinite plate pair has exactly the PB energy; raw, scaled by the
+  stacked pairs' 2D / kernel force ratio at the same kernel energy, and with end terms: a
+  second kernel q(r) between each platelet's two face ends and the other face, calibrated so
+  that the longest stacked pairs of the map have the 2D PB's normal force at each half-gap.
 
 Forces and torque are central differences of the energy. For the pairs at least 2 Debye lengths
 long it prints how often the lateral force and the torque have the 2D PB's sign, and how often
-each component meets the targets of the issue (5 % normal, 20 % lateral and torque).
+each component meets the targets of the issue (5 % normal, 20 % lateral and torque). A lateral
+force or torque is scored only where the 2D solve resolves it: above 1e-3 of the normal force
+(of Fy L for the torque) and above 3 times the solve's error estimate (a fraction of the whole
+force, (Fx, Fy, torque / (L/2))); stacked pairs have neither, by symmetry. The pairs left out
+are counted on the last line.
 """
 import csv
 import functools
@@ -58,6 +64,16 @@ def gap_energy(h, p):
                                       right=-np.inf))
 
 
+def abel_inverse(rho, r_min):
+    """The kernel q(r) with int q(sqrt(D^2 + s^2)) ds = R(D) for every D, where R' = -rho:
+    q(r) = (1/pi) int_0^inf rho(r cosh u) du."""
+    u = np.linspace(0.0, 12.0, 4000)
+    r = np.geomspace(r_min, 250e-9, 800)
+    lq = np.log(np.maximum([np.trapz(rho(ri * np.cosh(u)), u) / math.pi for ri in r], 1e-300))
+    lr = np.log(r)
+    return lambda x: np.exp(np.interp(np.log(np.clip(x, r[0], None)), lr, lq, right=-np.inf))
+
+
 def pair_kernel(h, p):
     """The pair kernel k(r) whose line integral over an infinite plate is the PB energy.
 
@@ -65,22 +81,67 @@ def pair_kernel(h, p):
     k(r) = (1/pi) int_0^inf Pi(r cosh u) du (the Abel inversion of W' = -Pi).
     """
     ld, lp = np.log(2 * h), np.log(p)
-    u = np.linspace(0.0, 12.0, 4000)
-    r = np.geomspace(0.01e-9, 250e-9, 800)
-    pi_of = lambda x: np.exp(np.interp(np.log(np.clip(x, 2 * h[0], None)), ld, lp, right=-np.inf))
-    lk = np.log(np.maximum([np.trapz(pi_of(ri * np.cosh(u)), u) / math.pi for ri in r], 1e-300))
-    lr = np.log(r)
-    return lambda x: np.exp(np.interp(np.log(np.clip(x, r[0], None)), lr, lk, right=-np.inf))
+    return abel_inverse(
+        lambda x: np.exp(np.interp(np.log(np.clip(x, 2 * h[0], None)), ld, lp, right=-np.inf)),
+        0.01e-9)
 
 
-def kernel_energy(k, xb, yb, th, L, n=300):
-    """Double integral of k over the two facing faces (Gauss-Legendre, n points each)."""
+def faces(xb, yb, th, L, n):
+    """Gauss-Legendre points and weights of the two facing faces, and their ends."""
     g, w = np.polynomial.legendre.leggauss(n)
     s, w = g * 0.5 * L, w * 0.5 * L
     ub, nb = np.array([math.cos(th), math.sin(th)]), np.array([-math.sin(th), math.cos(th)])
     pa = np.stack([s, np.full(n, 0.5 * T)], axis=1)
-    pb = (np.array([xb, yb]) - 0.5 * T * nb)[None, :] + s[:, None] * ub[None, :]
-    return w @ k(np.linalg.norm(pa[:, None, :] - pb[None, :, :], axis=2)) @ w
+    cb = np.array([xb, yb]) - 0.5 * T * nb
+    pb = cb[None, :] + s[:, None] * ub[None, :]
+    ends_a = np.array([[-0.5 * L, 0.5 * T], [0.5 * L, 0.5 * T]])
+    ends_b = np.stack([cb - 0.5 * L * ub, cb + 0.5 * L * ub])
+    return pa, pb, w, ends_a, ends_b
+
+
+def distances(x, y):
+    return np.linalg.norm(x[:, None, :] - y[None, :, :], axis=2)
+
+
+def kernel_energy(k, xb, yb, th, L, n=300):
+    """Double integral of k over the two facing faces (Gauss-Legendre, n points each)."""
+    pa, pb, w, _, _ = faces(xb, yb, th, L, n)
+    return w @ k(distances(pa, pb)) @ w
+
+
+def end_energy(q, xb, yb, th, L, n=300):
+    """Half of q between each face end of one platelet and the other's facing face, summed."""
+    pa, pb, w, ends_a, ends_b = faces(xb, yb, th, L, n)
+    return 0.5 * ((q(distances(ends_a, pb)) @ w).sum() + (q(distances(ends_b, pa)) @ w).sum())
+
+
+def end_kernel(p_of, separations, ratio):
+    """q(r) for an end correction rho(D) = ratio(D) Pi(D / 2), ratio interpolated in log D
+    between the calibration separations (held beyond them)."""
+    ld = np.log(separations)
+    return abel_inverse(lambda x: np.interp(np.log(x), ld, ratio) * p_of(0.5 * x), 0.02e-9)
+
+
+def calibrate_ends(k, p_of, stacked):
+    """End terms for which the model's normal force of each stacked pair is the 2D PB's.
+
+    The force of the end terms is linear in the node values of the ratio, so one basis kernel
+    per node and a linear solve give them."""
+    stacked = sorted(stacked, key=lambda r: float(r["h_debye"]))
+    sep = np.array([2.0 * float(r["h_debye"]) * DEBYE for r in stacked])
+    need = np.array([float(r["normal_force_N_per_m"]) -
+                     forces(functools.partial(kernel_energy, k), *pose(r))[0] for r in stacked])
+    basis = np.zeros((len(sep), len(sep)))
+    for j in range(len(sep)):
+        qj = end_kernel(p_of, sep, np.eye(len(sep))[j])
+        for i, r in enumerate(stacked):
+            basis[i, j] = forces(functools.partial(end_energy, qj), *pose(r))[0]
+    ratio = np.linalg.solve(basis, need)
+    return end_kernel(p_of, sep, ratio), sep, ratio
+
+
+def kernel_with_ends(k, q, xb, yb, th, L):
+    return kernel_energy(k, xb, yb, th, L) + end_energy(q, xb, yb, th, L)
 
 
 def smooth(z):
@@ -136,20 +197,31 @@ def values(r, *keys):
     return [float(r[k]) for k in keys]
 
 
+def resolved(r):
+    """Whether the 2D solve resolves the pair's lateral force and its torque (module doc)."""
+    fn, fl, tq, L, err = values(r, "normal_force_N_per_m", "lateral_force_N_per_m", "torque_N",
+                                "length_nm", "error_estimate")
+    half = 0.5 * L * 1e-9
+    floor = 3.0 * err * math.sqrt(fn * fn + fl * fl + (tq / half) ** 2)
+    stacked = r["kind"] == "stacked"
+    return (not stacked and abs(fl) > max(1e-3 * abs(fn), floor),
+            not stacked and abs(tq) / half > max(2e-3 * abs(fn), floor))
+
+
 def score(pairs, model):
     """Sign and accuracy counts of model(r) = (Fy, Fx, torque) against the 2D PB of each pair."""
     lat_bad = lat_n = lat_ok = tq_bad = tq_n = tq_ok = 0
     normal = []
     for r in pairs:
-        fn, fl, tq, L = values(r, "normal_force_N_per_m", "lateral_force_N_per_m", "torque_N",
-                               "length_nm")
+        fn, fl, tq = values(r, "normal_force_N_per_m", "lateral_force_N_per_m", "torque_N")
         n_, l_, t_ = model(r)
         normal.append(abs(n_ / fn - 1))
-        if abs(fl) > 1e-3 * abs(fn):
+        lateral_resolved, torque_resolved = resolved(r)
+        if lateral_resolved:
             lat_n += 1
             lat_bad += l_ * fl <= 0
             lat_ok += abs(l_ / fl - 1) <= 0.2
-        if abs(tq) > 1e-3 * abs(fn) * L * 1e-9:
+        if torque_resolved:
             tq_n += 1
             tq_bad += t_ * tq <= 0
             tq_ok += abs(t_ / tq - 1) <= 0.2
@@ -168,15 +240,20 @@ def main():
         sys.exit(__doc__)
     h, p = pressure_law(sys.argv[1])
     V, k = gap_energy(h, p), pair_kernel(h, p)
+    lh, lp = np.log(h), np.log(p)
+    p_of = lambda x: np.exp(np.interp(np.log(np.clip(x, h[0], None)), lh, lp, right=-np.inf))
     pairs = []
     for f in sorted(glob.glob(os.path.join(sys.argv[2], "map_NaCl_1e-3_L*_out.csv"))):
         pairs += [r for r in csv.DictReader(open(f)) if float(r["L_debye"]) >= 2]
     if not pairs:
         sys.exit(f"no map_NaCl_1e-3_L*_out.csv with L >= 2 Debye lengths in {sys.argv[2]}")
-    print(f"{len(pairs)} pairs, 1 mM NaCl, L >= 2 Debye lengths\n")
-    print("| pair energy | lateral sign wrong | torque sign wrong | median normal error | "
-          "normal within 5 % | lateral within 20 % | torque within 20 % |")
-    print("|---|---|---|---|---|---|---|")
+    lengths = sorted({float(r["L_debye"]) for r in pairs})
+    print(f"{len(pairs)} pairs, 1 mM NaCl, L = {', '.join(f'{x:g}' for x in lengths)} Debye "
+          f"lengths\n")
+    header = ("| pair energy | lateral sign wrong | torque sign wrong | median normal error | "
+              "normal within 5 % | lateral within 20 % | torque within 20 % |\n"
+              "|---|---|---|---|---|---|---|")
+    print(header)
     for measure, fringe in [("normal", 0), ("perpendicular", 0), ("chord", 0),
                             ("normal", 3e-9), ("perpendicular", 1e-9), ("perpendicular", 3e-9),
                             ("perpendicular", 6e-9)]:
@@ -200,6 +277,32 @@ def main():
     others = [r for r in pairs if r["kind"] != "stacked"]
     print(f"| pair kernel, scaled on the stacked pairs (the {len(others)} others scored) | "
           f"{score(others, scaled)} |")
+    # The kernel with end terms, calibrated on the stacked pairs of the longest length that has
+    # all five half-gaps: one calibration for every length, as a DEM would use it.
+    full = [x for x in lengths
+            if len([r for r in pairs if r["kind"] == "stacked" and float(r["L_debye"]) == x]) >= 5]
+    cal = max(full)
+    q, sep, node_ratio = calibrate_ends(
+        k, p_of, [r for r in pairs if r["kind"] == "stacked" and float(r["L_debye"]) == cal])
+    ends = functools.partial(kernel_with_ends, k, q)
+    model = {id(r): forces(ends, *pose(r)) for r in pairs}
+    print(f"| pair kernel with end terms, calibrated on the stacked pairs of L = {cal:g} | "
+          f"{score(pairs, lambda r: model[id(r)])} |")
+    print(f"\nEnd terms: rho / Pi = {', '.join(f'{x * 1e9:.3g}' for x in node_ratio)} nm at "
+          f"h = {', '.join(f'{x / 2 / DEBYE:g}' for x in sep)} Debye lengths\n")
+    print("By length: the DEM's local gap, then the kernel with end terms\n")
+    print(header.replace("pair energy", "L (Debye lengths), pair energy"))
+    dem = lambda r: values(r, "dem_normal_force_N_per_m", "dem_lateral_force_N_per_m",
+                           "dem_torque_N")
+    for x in lengths:
+        some = [r for r in pairs if float(r["L_debye"]) == x]
+        print(f"| {x:g}, the DEM's (claydem pb pair) | {score(some, dem)} |")
+        print(f"| {x:g}, kernel with end terms | {score(some, lambda r: model[id(r)])} |")
+    left = [r for r in pairs if r["kind"] != "stacked"]
+    lat = sum(not resolved(r)[0] for r in left)
+    tor = sum(not resolved(r)[1] for r in left)
+    print(f"\nNot resolved by the 2D solve (left out): {lat} lateral forces and {tor} torques "
+          f"of the {len(left)} pairs that are not stacked")
 
 
 if __name__ == "__main__":
