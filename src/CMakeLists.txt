@@ -44,6 +44,7 @@ add_library(claydem_dem
   dem/double_layer_field.cpp
   dem/double_layer_pair.cpp
   dem/pair_kernel.cpp
+  dem/double_layer_kernel.cpp
 )
 target_include_directories(claydem_dem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(claydem_dem PUBLIC Eigen3::Eigen fmt::fmt OpenMP::OpenMP_CXX claydem_io claydem_pb

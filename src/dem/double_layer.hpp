@@ -18,6 +18,8 @@
 
 namespace claydem::dem {
 
+class PairKernel;
+
 // V(h) = integral from h to the cutoff of 2 Pi(h') dh' (J/m^2), from a pressure law: Gauss
 // quadrature between log-spaced nodes, quintic Hermite between them (V' = -2 Pi and
 // V'' = -2 dPi/dh at the nodes, from the law). Below the floor Pi is held at Pi(floor), so V
@@ -89,6 +91,18 @@ struct DoubleLayer {
   double end_taper_m = 0.0;  // 0: half the thickness
   double inclination_cos_off = 0.25, inclination_cos_on = 0.5;
   std::shared_ptr<const GapEnergy> energy;  // built by World::set_double_layer
+  // The pair model. local_gap: the gap energy V(h) at each sample's local gap, as above.
+  // kernel: the pair kernel (dem/pair_kernel.hpp) between the sample's point and the whole
+  // facing face of each platelet its ray meets, found as for local_gap (nearest first, each
+  // shielding those behind it), but met within kernel_fringe_m beyond its ends too (fully over
+  // the first half); plus,
+  // where end_kernel is given, the end terms of the face ends (docs/dem.md, "Pair kernel").
+  // Panels quadrature only.
+  enum class Pair { local_gap, kernel };
+  Pair pair = Pair::local_gap;
+  double kernel_fringe_m = 0.0;                   // 0: the kernel's range
+  std::shared_ptr<const PairKernel> kernel;       // built by DoubleLayerField from energy
+  std::shared_ptr<const PairKernel> end_kernel;   // optional: the end terms' kernel
   // Largest segment distance at which it acts: t + 2 cutoff.
   double range_m(double thickness_m) const { return thickness_m + 2.0 * cutoff_half_gap_m; }
 };

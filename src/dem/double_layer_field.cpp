@@ -8,6 +8,7 @@
 
 #include "dem/contact.hpp"
 #include "dem/gauss.hpp"
+#include "dem/pair_kernel.hpp"
 #include "core/error.hpp"
 
 namespace claydem::dem {
@@ -30,6 +31,10 @@ void DoubleLayerField::set_model(DoubleLayer model) {
   model_ = std::move(model);
   model_.energy = std::make_shared<GapEnergy>(*model_.law, model_.floor_half_gap_m,
                                               model_.cutoff_half_gap_m);
+  if (model_.pair == DoubleLayer::Pair::kernel) {
+    model_.kernel = std::make_shared<PairKernel>(PairKernel::of_gap_energy(*model_.energy));
+    if (!(model_.kernel_fringe_m > 0.0)) model_.kernel_fringe_m = model_.kernel->range_m();
+  }
 }
 
 void DoubleLayerField::clear_held() {
@@ -61,6 +66,8 @@ void DoubleLayerField::build_candidates(const Platelets& p, const PeriodicCell& 
   const auto& ref_angle = list.reference_angle_rad;
   const double skin = list.skin_m, height = list.reference_height_m;
   const double cos_off = model_.inclination_cos_off;
+  // The pair kernel meets a platelet within its fringe beyond each end too.
+  const double fringe = model_.pair == DoubleLayer::Pair::kernel ? model_.kernel_fringe_m : 0.0;
   std::vector<Vec2> axis(n);
   for (size_t i = 0; i < n; ++i) axis[i] = axis_of(ref_angle[i]);
   // Until the rebuild every material point stays within D_i of its affinely moved reference,
@@ -74,7 +81,7 @@ void DoubleLayerField::build_candidates(const Platelets& p, const PeriodicCell& 
     const double turn = 1.5 * (skin / la + skin / lb);
     if (std::abs(ub.dot(ua)) + turn <= cos_off) return false;  // stays too steep
     const Vec2 cb = minimum_image(ref[b] - ref[a], cell.width_m, height);
-    const Vec2 e1 = cb - 0.5 * lb * ub, e2 = cb + 0.5 * lb * ub;
+    const Vec2 e1 = cb - (0.5 * lb + fringe) * ub, e2 = cb + (0.5 * lb + fringe) * ub;
     // Each end's coordinate along a's axis moves by less than skin + |e| |dtheta_a|.
     const double m1 = 1.5 * skin * (1.0 + (e1.norm() + skin) / la);
     const double m2 = 1.5 * skin * (1.0 + (e2.norm() + skin) / la);
@@ -215,6 +222,9 @@ double DoubleLayerField::evaluate_source(const DoubleLayerScene& scene, long a, 
                                          std::vector<Vec2>& force, std::vector<double>& torque,
                                          double& vxx, double& vyy, double& vxy,
                                          double* energy) const {
+  if (model_.pair == DoubleLayer::Pair::kernel) {
+    return evaluate_kernel(scene, a, panels, force, torque, vxx, vyy, vxy, energy);
+  }
   const Platelets& p = scene.platelets;
   const PeriodicCell& cell = scene.cell;
   const std::vector<Vec2>& axes = scene.axes;
@@ -260,10 +270,7 @@ double DoubleLayerField::evaluate_source(const DoubleLayerScene& scene, long a, 
     const Vec2 ub = axes[b];
     const double half = 0.5 * p.length_m[b];
     if (std::abs(ub.dot(ua)) <= cos_off) continue;  // too steep: its window is zero
-    const Vec2 e1 = cb - half * ub - ca, e2 = cb + half * ub - ca;
-    const double d1 = e1.dot(na), d2 = e2.dot(na);
-    const double s_lo = std::max(-0.5 * la, std::min(e1.dot(ua), e2.dot(ua)));
-    const double s_hi = std::min(0.5 * la, std::max(e1.dot(ua), e2.dot(ua)));
+    const auto [d1, d2, s_lo, s_hi] = facing_span(ca, ua, na, la, cb, ub, half);
     if (s_lo > s_hi) continue;  // no part of b faces a
     const bool crosses = (d1 > 0) != (d2 > 0);
     const double d_lo = crosses ? 0.0 : std::min(std::abs(d1), std::abs(d2));

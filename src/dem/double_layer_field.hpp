@@ -10,6 +10,7 @@
 // chain of platelets it meets (nearest first, shielding those behind), the gap energy w W V(h)
 // of each hit and its exact gradient. A source's shares (its force and torque on a and on each
 // platelet it hits) are kept, so that a source held for several steps adds the same forces.
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
@@ -21,6 +22,20 @@
 namespace claydem::dem {
 
 // What one evaluation reads: the state of the step. axes[i] is the unit axis of platelet i.
+// Where b's axis, out to `reach` from its centre, lies with respect to a (centre c_a, axis
+// u_a, normal n_a, length l_a), with c_b the image nearest c_a: d1 and d2, the distances of
+// its two ends from a's axis along n_a, and [s_lo, s_hi], the span of a's axis it covers (empty
+// when s_lo > s_hi).
+struct FacingSpan {
+  double d1, d2, s_lo, s_hi;
+};
+inline FacingSpan facing_span(const Vec2& ca, const Vec2& ua, const Vec2& na, double la,
+                              const Vec2& cb, const Vec2& ub, double reach) {
+  const Vec2 e1 = cb - reach * ub - ca, e2 = cb + reach * ub - ca;
+  return {e1.dot(na), e2.dot(na), std::max(-0.5 * la, std::min(e1.dot(ua), e2.dot(ua))),
+          std::min(0.5 * la, std::max(e1.dot(ua), e2.dot(ua)))};
+}
+
 struct DoubleLayerScene {
   const Platelets& platelets;
   const PeriodicCell& cell;
@@ -120,6 +135,11 @@ class DoubleLayerField {
                          DoubleLayer::Quadrature quadrature, std::vector<Vec2>& force,
                          std::vector<double>& torque, double& vxx, double& vyy, double& vxy,
                          double* energy = nullptr) const;
+
+  // evaluate_source for the pair kernel (dem/double_layer_kernel.cpp).
+  double evaluate_kernel(const DoubleLayerScene& scene, long a, int panels,
+                         std::vector<Vec2>& force, std::vector<double>& torque, double& vxx,
+                         double& vyy, double& vxy, double* energy) const;
 
   DoubleLayer model_;
   std::vector<std::uint32_t> adjacency_offset_, adjacency_;  // candidates of each platelet

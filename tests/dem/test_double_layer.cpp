@@ -19,6 +19,7 @@
 #include "dem/double_layer_pair.hpp"
 #include "dem/generation.hpp"
 #include "dem/neighbor.hpp"
+#include "dem/pair_kernel.hpp"
 #include "dem/oedometer.hpp"
 #include "pb/plate_pair.hpp"
 #include "pb/pressure_law.hpp"
@@ -640,13 +641,13 @@ struct GradientCheck {
   double worst = 0.0;
   int checked = 0;
 };
-GradientCheck gradient_error(World& w) {
+GradientCheck gradient_error(World& w, size_t platelets = SIZE_MAX) {
   const Platelets ref = w.platelets();
   double scale = 0.0;
   for (size_t i = 0; i < ref.size(); ++i) scale = std::max(scale, ref.force_n_per_m[i].norm());
   EXPECT_GT(scale, 0.0);
   GradientCheck g;
-  for (size_t i = 0; i < ref.size(); ++i) {
+  for (size_t i = 0; i < std::min(platelets, ref.size()); ++i) {
     for (int c = 0; c < 3; ++c) {
       const double base =
           std::getenv("CLAYDEM_STEP") ? std::atof(std::getenv("CLAYDEM_STEP")) : 1e-13;
@@ -1237,4 +1238,116 @@ TEST(DoubleLayerEnergy, ForcesAreTheGradientOfTheEnergyWithVanDerWaals) {
   const GradientCheck g = gradient_error(*w);
   EXPECT_EQ(g.checked, 360);
   EXPECT_LT(g.worst, 1e-5);
+}
+
+// The pair-kernel model (DoubleLayer::Pair::kernel, dem/double_layer_kernel.cpp).
+namespace {
+// Platelets of the given lengths, centres and angles in a large cell, frictionless, with the
+// kernel model of 1 mM NaCl (cutoff 30 nm: the kernel reaches 60 nm), its fringe twice that.
+std::unique_ptr<World> kernel_world(const std::vector<Vec2>& centre,
+                                    const std::vector<double>& angle,
+                                    const std::vector<double>& length, int panels = 64) {
+  Platelets p;
+  p.resize(centre.size());
+  for (size_t i = 0; i < centre.size(); ++i) {
+    p.position_m[i] = centre[i] + Vec2(500e-9, 500e-9);
+    p.angle_rad[i] = angle[i];
+    p.length_m[i] = length[i];
+  }
+  ContactLaw contact;
+  contact.friction = 0.0;
+  auto w = std::make_unique<World>(p, PeriodicCell{1000e-9, 1000e-9}, kT, kRho, contact,
+                                   Numerics{});
+  DoubleLayer ddl;
+  ddl.law = nacl_table(1e-3);
+  ddl.cutoff_half_gap_m = 30e-9;
+  ddl.floor_half_gap_m = 0.05e-9;
+  ddl.panels = panels;
+  ddl.pair = DoubleLayer::Pair::kernel;
+  ddl.kernel_fringe_m = 120e-9;
+  w->set_double_layer(ddl);
+  return w;
+}
+
+// int_X int_Y k(|x - y|) over the faces of platelets i and j that face each other, by
+// 800-point Gauss-Legendre on each (the brute-force oracle).
+double facing_double_integral(const World& w, size_t i, size_t j) {
+  const PairKernel& k = *w.double_layer()->kernel;
+  const Platelets& p = w.platelets();
+  static std::vector<double> node, weight;
+  if (node.empty()) {
+    const int n = 800;
+    gsl_integration_glfixed_table* t = gsl_integration_glfixed_table_alloc(n);
+    node.resize(n);
+    weight.resize(n);
+    for (int q = 0; q < n; ++q) gsl_integration_glfixed_point(-1, 1, q, &node[q], &weight[q], t);
+    gsl_integration_glfixed_table_free(t);
+  }
+  auto face = [&](size_t a, size_t b) {  // points of a's face toward b
+    const Vec2 u = axis_of(p.angle_rad[a]), nrm(-u.y(), u.x());
+    const double side = (p.position_m[b] - p.position_m[a]).dot(nrm) > 0 ? 1.0 : -1.0;
+    std::vector<Vec2> x(node.size());
+    for (size_t q = 0; q < node.size(); ++q)
+      x[q] = p.position_m[a] + 0.5 * p.length_m[a] * node[q] * u + side * 0.5 * kT * nrm;
+    return x;
+  };
+  const std::vector<Vec2> xi = face(i, j), xj = face(j, i);
+  double sum = 0.0;
+  for (size_t q = 0; q < xi.size(); ++q)
+    for (size_t r = 0; r < xj.size(); ++r)
+      sum += weight[q] * weight[r] * k.at((xi[q] - xj[r]).norm()).k;
+  return sum * 0.25 * p.length_m[i] * p.length_m[j];
+}
+}  // namespace
+
+// An isolated pair whose fringe covers the kernel's reach: the model's energy is the double
+// integral of k over the two facing faces, stacked, offset and tilted. (Each point takes the
+// face of the other platelet on its own side of that platelet's axis; in these pairs no point
+// of one face lies beyond the other's axis, so that is the facing face throughout.)
+TEST(DoubleLayerKernel, IsolatedPairIsTheDoubleIntegralOfTheKernel) {
+  struct Case {
+    double offset, centre_distance, angle;
+  };
+  for (const Case& c : {Case{0.0, 5e-9, 0.0}, Case{15e-9, 5e-9, 0.0}, Case{0.0, 8e-9, 0.15},
+                        Case{-10e-9, 16e-9, -0.3}}) {
+    auto w = kernel_world({Vec2(0, 0), Vec2(c.offset, c.centre_distance)}, {0.0, c.angle},
+                          {60e-9, 60e-9});
+    const double oracle = facing_double_integral(*w, 0, 1);
+    EXPECT_NEAR(w->double_layer_energy_j_per_m() / oracle, 1.0, 1e-5)
+        << "offset " << c.offset << ", distance " << c.centre_distance << ", angle " << c.angle;
+  }
+}
+
+// Shielding: a platelet C between A and B, longer than both, hides B from A wholly. The
+// energy is that of the two neighbouring pairs alone.
+TEST(DoubleLayerKernel, AMiddlePlateletShieldsThePairAcrossIt) {
+  auto w = kernel_world({Vec2(0, 0), Vec2(2e-9, 6e-9), Vec2(-1e-9, 12e-9)}, {0.0, 0.02, 0.0},
+                        {60e-9, 70e-9, 60e-9});
+  const double neighbours = facing_double_integral(*w, 0, 1) + facing_double_integral(*w, 1, 2);
+  EXPECT_NEAR(w->double_layer_energy_j_per_m() / neighbours, 1.0, 1e-5);
+  // Without C, A and B interact: the shield removed a real share.
+  EXPECT_GT(facing_double_integral(*w, 0, 2), 1e-3 * neighbours);
+}
+
+// Forces and torques are the exact gradient of the kernel model's energy, end terms included,
+// in a random assembly (fringes, shields, inclination windows): every coordinate of the first
+// 24 platelets (6 under the sanitizers), each of which both acts and is acted on.
+TEST(DoubleLayerKernel, ForcesAreTheGradientOfTheEnergy) {
+  auto w = random_ddl_world(3, 3.0, nacl_table(1e-3));
+  DoubleLayer d = *w->double_layer();
+  d.pair = DoubleLayer::Pair::kernel;
+  d.kernel_fringe_m = 10e-9;
+  auto end_law = [](double sep) {
+    const double pr = 3e4 * std::exp(-sep / 3e-9);
+    return pb::PressureSample{pr, -pr / 3e-9};
+  };
+  d.end_kernel = std::make_shared<PairKernel>(end_law, 0.1e-9, 30e-9);
+  w->set_double_layer(d);
+  ASSERT_EQ(w->contact_count(), 0);
+  ASSERT_GT(w->double_layer_energy_j_per_m(), 0.0);
+  const long checked = test::scaled(24);
+  const GradientCheck g = gradient_error(*w, checked);
+  EXPECT_EQ(g.checked, 3 * checked);
+  EXPECT_LT(g.worst, 1e-5);
+  std::printf("kernel: worst gradient error %.3g of the largest force\n", g.worst);
 }
