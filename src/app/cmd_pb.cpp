@@ -1,5 +1,7 @@
 // `claydem pb`: one point, a CSV of points, a dimensionless z:z grid, a potential profile, or a
 // check of a semi-empirical u-Kd law against the exact solution.
+#include <omp.h>
+
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
@@ -12,6 +14,8 @@
 #include <exception>
 #include <filesystem>
 #include <iostream>
+#include <limits>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -635,29 +639,64 @@ struct PairPoint {
   pb::PairGeometry geometry;
   pb::PairSolution result;
   dem::DoubleLayerPairForces dem;
+  // With --kernel-model: the pair-kernel model's forces, its end terms calibrated for this
+  // fluid, surface and thickness.
+  std::shared_ptr<const dem::KernelEnds> ends;
+  dem::DoubleLayerPairForces kernel;
 };
 
-void solve_pair_point(PairPoint& p, const pb::PairSolveOptions& options) {
+void solve_pair_point(PairPoint& p, const pb::PairSolveOptions& options, bool models_only = false) {
   const pb::FinitePairProblem problem(p.fluid, p.surface, p.geometry);
-  p.result = pb::solve_pair(problem, options);
+  if (models_only) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    p.result.on_b = {nan, nan, nan};
+    p.result.error_estimate = nan;
+  } else {
+    p.result = pb::solve_pair(problem, options);
+  }
   p.dem = dem::double_layer_pair(p.fluid, p.surface, p.geometry);
+  if (p.ends) p.kernel = dem::kernel_pair(p.fluid, p.surface, p.geometry, *p.ends);
+}
+
+// The end terms of each distinct fluid, surface and thickness of the points, calibrated once.
+void calibrate_pair_points(std::vector<PairPoint>& points) {
+  std::map<std::string, std::shared_ptr<const dem::KernelEnds>> done;
+  for (auto& p : points) {
+    const std::string key = fmt::format("{}|{}|{:.17g}", describe_fluid(p.fluid),
+                                        p.surface.describe(), p.geometry.thickness_m);
+    auto& ends = done[key];
+    if (!ends) {
+      fmt::print(stderr, "claydem pb pair: calibrating the kernel model's end terms for {}, {} "
+                         "(2D solves of stacked pairs)\n", describe_fluid(p.fluid), p.surface.describe());
+      ends = std::make_shared<dem::KernelEnds>(dem::calibrate_kernel_ends(
+          p.fluid, p.surface, p.geometry.thickness_m, omp_get_max_threads()));
+    }
+    p.ends = ends;
+  }
 }
 
 const char* kPairColumns =
     "normal_force_N_per_m,lateral_force_N_per_m,torque_N,error_estimate,"
     "dem_normal_force_N_per_m,dem_lateral_force_N_per_m,dem_torque_N,converged,levels,nodes";
+const char* kKernelColumns =
+    ",kernel_normal_force_N_per_m,kernel_lateral_force_N_per_m,kernel_torque_N";
 
 std::string pair_values(const PairPoint& p) {
   const auto& r = p.result;
-  return fmt::format("{},{},{},{},{},{},{},{},{},{}", r.on_b.fy_n_per_m, r.on_b.fx_n_per_m,
-                     r.on_b.torque_n, r.error_estimate, p.dem.fy_n_per_m, p.dem.fx_n_per_m,
-                     p.dem.torque_n, r.converged ? "true" : "false", r.levels, r.nodes);
+  std::string line = fmt::format("{},{},{},{},{},{},{},{},{},{}", r.on_b.fy_n_per_m,
+                                 r.on_b.fx_n_per_m, r.on_b.torque_n, r.error_estimate,
+                                 p.dem.fy_n_per_m, p.dem.fx_n_per_m, p.dem.torque_n,
+                                 r.converged ? "true" : "false", r.levels, r.nodes);
+  if (p.ends) {
+    line += fmt::format(",{},{},{}", p.kernel.fy_n_per_m, p.kernel.fx_n_per_m, p.kernel.torque_n);
+  }
+  return line;
 }
 
 void print_pair(const std::string& format, const PairPoint& p, double seconds) {
   const auto& r = p.result;
   if (format == "csv") {
-    fmt::print("{}\n{}\n", kPairColumns, pair_values(p));
+    fmt::print("{}{}\n{}\n", kPairColumns, p.ends ? kKernelColumns : "", pair_values(p));
     return;
   }
   if (format == "json") {
@@ -694,6 +733,13 @@ void print_pair(const std::string& format, const PairPoint& p, double seconds) {
              p.dem.fx_n_per_m, ratio(p.dem.fx_n_per_m, r.on_b.fx_n_per_m));
   fmt::print("torque              {:>16.6e} {:>16.6e} {}  N (anticlockwise, about B's centre)\n",
              r.on_b.torque_n, p.dem.torque_n, ratio(p.dem.torque_n, r.on_b.torque_n));
+  if (p.ends) {
+    fmt::print("kernel model        Fy {:.6e} ({}), Fx {:.6e} ({}) N/m, torque {:.6e} N ({}); "
+               "(its / 2D PB)\n",
+               p.kernel.fy_n_per_m, ratio(p.kernel.fy_n_per_m, r.on_b.fy_n_per_m),
+               p.kernel.fx_n_per_m, ratio(p.kernel.fx_n_per_m, r.on_b.fx_n_per_m),
+               p.kernel.torque_n, ratio(p.kernel.torque_n, r.on_b.torque_n));
+  }
   fmt::print("on platelet A       fx {:.6e}  fy {:.6e} N/m, torque {:.6e} N (2D PB)\n",
              r.on_a.fx_n_per_m, r.on_a.fy_n_per_m, r.on_a.torque_n);
   fmt::print("error estimate      {:.3g} % (mesh {:.3g} %, contours {:.3g} %){}\n",
@@ -704,7 +750,7 @@ void print_pair(const std::string& format, const PairPoint& p, double seconds) {
 }
 
 void run_pair_batch(const std::string& input, const std::string& output,
-                    const pb::PairSolveOptions& options) {
+                    const pb::PairSolveOptions& options, bool kernel_model, bool models_only) {
   const auto table = io::read_csv(input);
   check_batch(table, output,
               with_fluid_columns({"length_nm", "thickness_nm", "offset_nm",
@@ -729,9 +775,10 @@ void run_pair_batch(const std::string& input, const std::string& output,
     }
     points.push_back(std::move(p));
   }
+  if (kernel_model) calibrate_pair_points(points);
   for_rows(points.size(), [&](size_t i) {
     try {
-      solve_pair_point(points[i], options);
+      solve_pair_point(points[i], options, models_only);
     } catch (const SolverError& e) {
       throw SolverError(fmt::format("{}:{}: {}", input, table.rows[i].line, e.what()));
     }
@@ -739,7 +786,7 @@ void run_pair_batch(const std::string& input, const std::string& output,
   io::AtomicFile out(output);
   auto& os = out.stream();
   for (const auto& h : table.header) os << io::csv_field(h) << ',';
-  os << kPairColumns << '\n';
+  os << kPairColumns << (kernel_model ? kKernelColumns : "") << '\n';
   for (size_t i = 0; i < points.size(); ++i) {
     for (const auto& f : table.rows[i].fields) os << io::csv_field(f) << ',';
     os << pair_values(points[i]) << '\n';
@@ -771,6 +818,15 @@ void add_pair_command(CLI::App* pb) {
                    "meshes to try, each sqrt(2) finer than the last, 2..10")
       ->check(CLI::Range(2, 10))
       ->capture_default_str();
+  auto kernel_model = std::make_shared<bool>(false);
+  pair->add_flag("--kernel-model", *kernel_model,
+                 "also the pair-kernel model's forces (kernel_* columns), its end terms "
+                 "calibrated first on 2D solves of stacked pairs (docs/validation.md)");
+  auto models_only = std::make_shared<bool>(false);
+  auto* models_flag = pair->add_flag(
+      "--models-only", *models_only,
+      "with --input: the DEM's models alone, no 2D solve (its columns are nan), to score a model "
+      "on a map already solved");
   auto format = std::make_shared<std::string>("text");
   auto* fmt_opt = pair->add_option("--format", *format, "output format for one pair")
                       ->check(CLI::IsMember({"text", "json", "csv"}))
@@ -789,9 +845,10 @@ void add_pair_command(CLI::App* pb) {
         if (pair->get_option(f)->count())
           throw InputError(fmt::format("{}: with --input the geometry comes from the file's columns; leave the flag out", f));
       if (output->empty()) throw InputError("--input needs --output FILE");
-      run_pair_batch(*input, *output, *options);
+      run_pair_batch(*input, *output, *options, *kernel_model, *models_only);
       return;
     }
+    if (models_flag->count()) throw InputError("--models-only applies to --input FILE.csv");
     if (out->count()) throw InputError("--output writes the results of --input FILE.csv; for one pair use --format csv");
     if (!len->count() || !cd->count())
       throw InputError("give --length-nm and --center-distance-nm for one pair, or --input FILE.csv");
@@ -801,6 +858,11 @@ void add_pair_command(CLI::App* pb) {
     const auto& g = *geometry;
     p.geometry = {g[0] * 1e-9, g[1] * 1e-9, g[2] * 1e-9, g[3] * 1e-9, g[4] * constants::pi / 180.0};
     const auto start = std::chrono::steady_clock::now();
+    if (*kernel_model) {
+      std::vector<PairPoint> one{p};
+      calibrate_pair_points(one);
+      p.ends = one[0].ends;
+    }
     solve_pair_point(p, *options);
     print_pair(*format, p, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   });

@@ -1,25 +1,45 @@
 #include "dem/double_layer_pair.hpp"
 
+#include <omp.h>
+
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <memory>
 
+#include "dem/double_layer_field.hpp"
+#include "dem/pair_kernel.hpp"
 #include "dem/world.hpp"
 #include "pb/pressure_law.hpp"
 
 namespace claydem::dem {
 
-DoubleLayerPairForces double_layer_pair(const pb::Fluid& fluid, const pb::Surface& surface,
-                                        const pb::PairGeometry& g) {
+namespace {
+
+// The exact law and the cutoff where Pi is 1e-9 of Pi at the closest approach (or the table's
+// end).
+struct IsolatedLaw {
+  std::shared_ptr<const pb::TabulatedPressureLaw> law;
+  double cutoff_m = 0.0, min_face_gap_m = 0.0;
+};
+
+IsolatedLaw pair_law(const pb::Fluid& fluid, const pb::Surface& surface, const pb::PairGeometry& g) {
   auto law = std::make_shared<pb::TabulatedPressureLaw>(pb::TabulatedPressureLaw::exact(fluid, surface));
-  // The cutoff: where Pi is 1e-9 of Pi at the closest approach (or the table's end).
   const pb::FinitePairProblem problem(fluid, surface, g);
-  const double h_close = std::max(0.5 * problem.min_gap() / problem.kappa_per_m(), law->min_half_gap_m());
+  const double gap = problem.min_gap() / problem.kappa_per_m();
+  const double h_close = std::max(0.5 * gap, law->min_half_gap_m());
   const double p_close = law->pressure_pa(h_close);
   double cutoff = h_close;
   while (cutoff < law->max_half_gap_m() && law->pressure_pa(cutoff) > 1e-9 * p_close)
     cutoff = std::min(law->max_half_gap_m(), cutoff * 1.1 + 1e-10);
-  const double reach = g.length_m + g.thickness_m + 2.0 * cutoff;
+  return {law, cutoff, gap};
+}
+
+// The forces on B of the pair in a world of its own with the double layer `ddl` (its law and
+// cutoff set here).
+DoubleLayerPairForces forces_on_b(const pb::PairGeometry& g, const IsolatedLaw& pl, DoubleLayer ddl) {
+  const double reach = g.length_m + g.thickness_m + 2.0 * pl.cutoff_m;
   const double cell = 4.0 * (reach + std::hypot(g.offset_m, g.center_distance_m));
   Platelets p;
   p.resize(2);
@@ -28,16 +48,127 @@ DoubleLayerPairForces double_layer_pair(const pb::Fluid& fluid, const pb::Surfac
   p.angle_rad = {0.0, g.angle_rad};
   p.length_m = {g.length_m, g.length_m};
   World w(p, PeriodicCell{cell, cell}, g.thickness_m, 2750.0, ContactLaw{}, Numerics{});
-  DoubleLayer ddl;
-  ddl.law = law;
-  ddl.cutoff_half_gap_m = cutoff;
+  ddl.law = pl.law;
+  ddl.cutoff_half_gap_m = pl.cutoff_m;
   ddl.floor_half_gap_m = 0.05e-9;
-  ddl.panels = 4;
-  ddl.quadrature = DoubleLayer::Quadrature::pieces;
   w.set_double_layer(ddl);
   // set_double_layer evaluated every source afresh: the held sums are the forces now.
   const auto& held = w.double_layer_field()->held();
   return {held.force[1].x(), held.force[1].y(), held.torque[1]};
+}
+
+// The kernel model for the pair: panels fine enough to follow the kernel's line integral at
+// the other platelet's ends (a width of about the smallest gap).
+DoubleLayer kernel_model(const pb::PairGeometry& g, const IsolatedLaw& pl,
+                         std::shared_ptr<const PairKernel> ends) {
+  DoubleLayer ddl;
+  ddl.pair = DoubleLayer::Pair::kernel;
+  ddl.panels = static_cast<int>(std::clamp(std::ceil(g.length_m / std::max(pl.min_face_gap_m, 0.1e-9)), 64.0, 4096.0));
+  ddl.end_kernel = std::move(ends);
+  return ddl;
+}
+
+}  // namespace
+
+DoubleLayerPairForces double_layer_pair(const pb::Fluid& fluid, const pb::Surface& surface,
+                                        const pb::PairGeometry& g) {
+  DoubleLayer ddl;
+  ddl.panels = 4;
+  ddl.quadrature = DoubleLayer::Quadrature::pieces;
+  return forces_on_b(g, pair_law(fluid, surface, g), ddl);
+}
+
+namespace {
+// The hat of node j in ln D (held beyond the end nodes) and its slope in D.
+struct Hat {
+  double value, slope;
+};
+Hat hat(const std::vector<double>& node, size_t j, double d) {
+  const size_t n = node.size();
+  if (n == 1) return {1.0, 0.0};
+  if (d <= node.front()) return {j == 0 ? 1.0 : 0.0, 0.0};
+  if (d >= node.back()) return {j == n - 1 ? 1.0 : 0.0, 0.0};
+  size_t i = 0;
+  while (i + 2 < n && d > node[i + 1]) ++i;
+  const double x = std::log(d), x0 = std::log(node[i]), x1 = std::log(node[i + 1]);
+  const double t = (x - x0) / (x1 - x0), dt_dd = 1.0 / ((x1 - x0) * d);
+  if (j == i) return {1.0 - t, -dt_dd};
+  if (j == i + 1) return {t, dt_dd};
+  return {0.0, 0.0};
+}
+
+std::shared_ptr<const PairKernel> end_kernel_of(const std::vector<double>& node,
+                                                const std::vector<double>& ratio,
+                                                const GapEnergy& gap) {
+  auto rho = [&](double d) {
+    const GapEnergy::Point e = gap.at(0.5 * d);
+    double r = 0.0, dr = 0.0;
+    for (size_t j = 0; j < node.size(); ++j) {
+      const Hat h = hat(node, j, d);
+      r += ratio[j] * h.value;
+      dr += ratio[j] * h.slope;
+    }
+    return pb::PressureSample{r * e.pressure_pa, dr * e.pressure_pa + 0.5 * r * e.dpressure_dh_pa_per_m};
+  };
+  return std::make_shared<PairKernel>(rho, 2.0 * gap.floor_half_gap_m(), 2.0 * gap.cutoff_half_gap_m());
+}
+}  // namespace
+
+std::shared_ptr<const PairKernel> end_kernel(const KernelEnds& ends, const GapEnergy& gap) {
+  if (ends.separation_m.empty()) return nullptr;
+  return end_kernel_of(ends.separation_m, ends.ratio_m, gap);
+}
+
+DoubleLayerPairForces kernel_pair(const pb::Fluid& fluid, const pb::Surface& surface,
+                                  const pb::PairGeometry& g, const KernelEnds& ends) {
+  const IsolatedLaw pl = pair_law(fluid, surface, g);
+  const GapEnergy gap(*pl.law, 0.05e-9, pl.cutoff_m);
+  return forces_on_b(g, pl, kernel_model(g, pl, end_kernel(ends, gap)));
+}
+
+KernelEnds calibrate_kernel_ends(const pb::Fluid& fluid, const pb::Surface& surface,
+                                 double thickness_m, int threads) {
+  const double debye = fluid.debye_length_m();
+  KernelEnds ends;
+  ends.calibration_length_m = std::max(5.0 * debye, 4.0 * thickness_m);
+  std::vector<double> half_gaps;
+  for (double h : {0.05, 0.1, 0.3, 1.0, 3.0}) {
+    const double hm = std::max(h * debye, 0.06e-9);
+    if (half_gaps.empty() || hm > 1.01 * half_gaps.back()) half_gaps.push_back(hm);
+  }
+  const size_t n = half_gaps.size();
+  std::vector<pb::PairGeometry> geometry(n);
+  for (size_t i = 0; i < n; ++i) {
+    geometry[i] = {ends.calibration_length_m, thickness_m, 0.0, thickness_m + 2.0 * half_gaps[i], 0.0};
+  }
+  ends.stacked_2d_n_per_m.assign(n, 0.0);
+#pragma omp parallel for num_threads(std::max(1, threads)) schedule(dynamic, 1)
+  for (long i = 0; i < static_cast<long>(n); ++i) {
+    const pb::FinitePairProblem problem(fluid, surface, geometry[i]);
+    ends.stacked_2d_n_per_m[i] = pb::solve_pair(problem).on_b.fy_n_per_m;
+  }
+  // The end terms' force is linear in the node ratios: one basis kernel per node.
+  ends.separation_m.resize(n);
+  for (size_t i = 0; i < n; ++i) ends.separation_m[i] = 2.0 * half_gaps[i];
+  Eigen::MatrixXd basis(n, n);
+  Eigen::VectorXd need(n);
+  for (size_t i = 0; i < n; ++i) {
+    const IsolatedLaw pl = pair_law(fluid, surface, geometry[i]);
+    const GapEnergy gap(*pl.law, 0.05e-9, pl.cutoff_m);
+    const double bare = forces_on_b(geometry[i], pl, kernel_model(geometry[i], pl, nullptr)).fy_n_per_m;
+    need[i] = ends.stacked_2d_n_per_m[i] - bare;
+    for (size_t j = 0; j < n; ++j) {
+      std::vector<double> unit(n, 0.0);
+      unit[j] = 1.0;
+      const double with = forces_on_b(geometry[i], pl,
+                                      kernel_model(geometry[i], pl, end_kernel_of(ends.separation_m, unit, gap)))
+                              .fy_n_per_m;
+      basis(i, j) = with - bare;
+    }
+  }
+  const Eigen::VectorXd ratio = basis.fullPivLu().solve(need);
+  ends.ratio_m.assign(ratio.data(), ratio.data() + n);
+  return ends;
 }
 
 }  // namespace claydem::dem

@@ -4,11 +4,21 @@
 // Poisson-Boltzmann solve. The model is the one a case builds: the tabulated exact PB law, the
 // exact (pieces) quadrature, the floor of 0.05 nm, the cutoff where the pressure has fallen
 // below 1e-9 of its value at the pair's closest approach.
+//
+// And the pair-kernel model (DoubleLayer::Pair::kernel) for the same pair, with its end terms
+// calibrated on 2D PB solves of stacked pairs (docs/validation.md, "A pair kernel with end
+// terms").
+#include <memory>
+#include <vector>
+
 #include "pb/electrolyte.hpp"
 #include "pb/finite_pair.hpp"
 #include "pb/surface.hpp"
 
 namespace claydem::dem {
+
+class GapEnergy;
+class PairKernel;
 
 struct DoubleLayerPairForces {
   double fx_n_per_m = 0.0, fy_n_per_m = 0.0, torque_n = 0.0;  // on B, torque about its centre
@@ -16,5 +26,24 @@ struct DoubleLayerPairForces {
 
 DoubleLayerPairForces double_layer_pair(const pb::Fluid& fluid, const pb::Surface& surface,
                                         const pb::PairGeometry& geometry);
+
+// The end terms: the end kernel is the Abel inversion of rho(D) = r(D) Pi(D / 2), with r
+// interpolated linearly in ln D between the nodes (m) and held beyond them.
+struct KernelEnds {
+  std::vector<double> separation_m, ratio_m;
+  double calibration_length_m = 0.0;  // of the stacked pairs that set them
+  std::vector<double> stacked_2d_n_per_m;  // their 2D PB normal forces
+};
+std::shared_ptr<const PairKernel> end_kernel(const KernelEnds& ends, const GapEnergy& gap);
+
+// Nodes at half-gaps of 0.05, 0.1, 0.3, 1 and 3 Debye lengths (none below 0.06 nm), set so
+// that the kernel model's normal force on stacked pairs 5 Debye lengths long (at least 4 t)
+// is the 2D PB's at each (2D solves to 1 %, on up to `threads` cores).
+KernelEnds calibrate_kernel_ends(const pb::Fluid& fluid, const pb::Surface& surface,
+                                 double thickness_m, int threads = 1);
+
+// The kernel model's forces on B, with these end terms (none where ends is empty).
+DoubleLayerPairForces kernel_pair(const pb::Fluid& fluid, const pb::Surface& surface,
+                                  const pb::PairGeometry& geometry, const KernelEnds& ends);
 
 }  // namespace claydem::dem
