@@ -11,3 +11,11 @@ summary() {
   echo "$pass passed, $fail failed"
   [ "$fail" -eq 0 ]
 }
+# expect_rc RC CMD...: runs CMD with its stdout in out.txt and stderr in err.txt (in the current
+# folder), and passes when it exits with RC.
+expect_rc() {
+  local want=$1; shift
+  "$@" >out.txt 2>err.txt
+  local rc=$?
+  [ "$rc" -eq "$want" ] || { echo "  rc $rc, wanted $want: $*"; cat err.txt; return 1; }
+}

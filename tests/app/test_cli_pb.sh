@@ -7,12 +7,6 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cd "$work" || exit 1
 source "$(dirname "$0")/check.sh"
-expect_rc() {  # expect_rc RC CMD...
-  local want=$1; shift
-  "$@" >out.txt 2>err.txt
-  local rc=$?
-  [ "$rc" -eq "$want" ] || { echo "  rc $rc, wanted $want: $*"; cat err.txt; return 1; }
-}
 # bad_batch NAME FILE.csv MESSAGE: the batch exits 2, says MESSAGE, and writes no output.
 bad_batch() {
   check "$1" expect_rc 2 "$exe" pb --input "$2" --output "${2%.csv}_out.csv"

@@ -11,12 +11,6 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 cd "$work" || exit 1
 source "$(dirname "$0")/check.sh"
-expect_rc() {  # expect_rc RC CMD...
-  local want=$1; shift
-  "$@" >out.txt 2>err.txt
-  local rc=$?
-  [ "$rc" -eq "$want" ] || { echo "  rc $rc, wanted $want: $*"; cat err.txt; return 1; }
-}
 {
   echo "electrolyte,conc_molL,epsr,T_K,bc,bc_value,length_nm,thickness_nm,offset_nm,center_distance_nm,angle_deg"
   echo "NaCl,1e-3,78.54,298.15,charge,-0.120607,20,1,0,5,0"
