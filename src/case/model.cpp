@@ -7,6 +7,7 @@
 #include <cmath>
 #include <random>
 
+#include "dem/double_layer_pair.hpp"
 #include "dem/generation.hpp"
 #include "core/error.hpp"
 #include "pb/semi_empirical.hpp"
@@ -403,6 +404,14 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
       ddl.panels = s.double_layer.panels;
       ddl.quadrature = s.double_layer.quadrature;
       ddl.cutoff_half_gap_m = cutoff_half_gap_m(s, m, s.stages_pa.front());
+      ddl.pair = s.double_layer.pair;
+      if (ddl.pair == dem::DoubleLayer::Pair::kernel) {
+        // The end terms for this fluid and surface, from 2D PB solves (seconds).
+        const dem::KernelEnds ends =
+            dem::calibrate_kernel_ends(m.fluid, m.surface, s.clay.thickness_m, threads);
+        ddl.end_separation_m = ends.separation_m;
+        ddl.end_ratio_m = ends.ratio_m;
+      }
       w->set_double_layer(ddl);
     }
     return w;

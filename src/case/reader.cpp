@@ -93,6 +93,11 @@ const std::vector<Key>& schema() {
        "panels: `panels` fixed Gauss panels per face, about 3.5x faster at 2 panels but with "
        "errors of 1 % to a third of the stress in random assemblies at 4 panels "
        "(docs/numerics.md, \"Quadrature error\")"},
+      {"double_layer.pair", Kind::text, "local-gap", 0, 0, false, false,
+       choice_names<dem::DoubleLayer::Pair>(),
+       "the pair model: local-gap, the parallel-plate energy at each local gap; kernel, the "
+       "pair kernel with end terms calibrated on 2D PB solves of stacked pairs (law = \"pb\", "
+       "quadrature = \"panels\"; docs/dem.md, \"Pair kernel\")"},
       {"double_layer.cutoff_pressure_fraction", Kind::number, "1e-3", 0, 0.1, true, false, "",
        "drop gaps whose pressure is below this fraction of the stage stress"},
       {"double_layer.floor_half_gap_nm", Kind::number,
@@ -663,6 +668,20 @@ void read_double_layer(Reader& r, DoubleLayerSpec& dl) {
     reject_unused(r, "double_layer.panels", "with quadrature = \"pieces\" (the exact rule)");
   }
   dl.cutoff_pressure_fraction = r.value("double_layer.cutoff_pressure_fraction");
+  dl.pair = r.choice<dem::DoubleLayer::Pair>("double_layer.pair");
+  if (dl.pair == dem::DoubleLayer::Pair::kernel && !r.swept("double_layer.pair")) {
+    if (dl.law != Law::pb && !r.swept("double_layer.law")) {
+      r.fail_at("double_layer.pair",
+                "pair = \"kernel\" is built on the exact PB law and 2D PB solves: it needs "
+                "law = \"pb\"");
+    }
+    if (dl.quadrature != dem::DoubleLayer::Quadrature::panels &&
+        !r.swept("double_layer.quadrature")) {
+      r.fail_at("double_layer.pair",
+                "pair = \"kernel\" integrates each face by panels: set "
+                "double_layer.quadrature = \"panels\" (and double_layer.panels)");
+    }
+  }
 }
 
 // Stern layer and adsorption: off unless given; each setting needs the one that makes it act
@@ -700,6 +719,12 @@ void read_stern(Reader& r, SternSpec& st) {
 // layer between the faces).
 void read_floor(Reader& r, DoubleLayerSpec& dl, const SternSpec& st) {
   dl.hamaker_j = r.number("double_layer.hamaker_j", 0.0);
+  if (dl.pair == dem::DoubleLayer::Pair::kernel && (dl.hamaker_j > 0.0 || st.thickness_m > 0.0 ||
+                                                    st.sites_per_m2 > 0.0)) {
+    r.fail_at("double_layer.pair",
+              "pair = \"kernel\" calibrates on the 2D PB solver, which has no Stern layer, "
+              "adsorption or van der Waals: leave those out, or use pair = \"local-gap\"");
+  }
   const double floor_min_nm = 0.05 + st.thickness_m * 1e9;
   dl.floor_half_gap_m = r.number("double_layer.floor_half_gap_nm",
                                  (dl.hamaker_j > 0.0 ? 0.15 : 0.05) + st.thickness_m * 1e9) *

@@ -59,6 +59,12 @@ struct Choices<dem::DoubleLayer::Quadrature> {
       {dem::DoubleLayer::Quadrature::pieces, "pieces"},
       {dem::DoubleLayer::Quadrature::panels, "panels"}};
 };
+template <>
+struct Choices<dem::DoubleLayer::Pair> {
+  static constexpr Choice<dem::DoubleLayer::Pair> list[] = {
+      {dem::DoubleLayer::Pair::local_gap, "local-gap"},
+      {dem::DoubleLayer::Pair::kernel, "kernel"}};
+};
 enum class Generation { random, stack, csv };
 template <>
 struct Choices<Generation> {
@@ -139,6 +145,7 @@ struct DoubleLayerSpec {
   std::string fit;  // the u-Kd formula for law = fit
   int panels = 0;
   dem::DoubleLayer::Quadrature quadrature = dem::DoubleLayer::Quadrature::pieces;
+  dem::DoubleLayer::Pair pair = dem::DoubleLayer::Pair::local_gap;
   double cutoff_pressure_fraction = 0.0;
   double floor_half_gap_m = 0.0;
   double hamaker_j = 0.0;  // van der Waals between the platelets; 0: none

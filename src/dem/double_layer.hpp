@@ -102,7 +102,10 @@ struct DoubleLayer {
   Pair pair = Pair::local_gap;
   double kernel_fringe_m = 0.0;                   // 0: the kernel's range
   std::shared_ptr<const PairKernel> kernel;       // built by DoubleLayerField from energy
-  std::shared_ptr<const PairKernel> end_kernel;   // optional: the end terms' kernel
+  std::shared_ptr<const PairKernel> end_kernel;   // optional: the end terms' kernel, or
+  // built (by DoubleLayerField) from these nodes: rho(D) / Pi(D / 2) at separations D
+  // (dem/double_layer_pair.hpp, KernelEnds)
+  std::vector<double> end_separation_m, end_ratio_m;
   // Largest segment distance at which it acts: t + 2 cutoff.
   double range_m(double thickness_m) const { return thickness_m + 2.0 * cutoff_half_gap_m; }
 };

@@ -32,9 +32,17 @@ void DoubleLayerField::set_model(DoubleLayer model) {
   model_.energy = std::make_shared<GapEnergy>(*model_.law, model_.floor_half_gap_m,
                                               model_.cutoff_half_gap_m);
   if (model_.pair == DoubleLayer::Pair::kernel) {
+    // Both kernels follow the table (its cutoff changes between stages).
     model_.kernel = std::make_shared<PairKernel>(PairKernel::of_gap_energy(*model_.energy));
-    if (!(model_.kernel_fringe_m > 0.0)) model_.kernel_fringe_m = model_.kernel->range_m();
+    if (!model_.end_separation_m.empty()) {
+      model_.end_kernel = PairKernel::end_terms(model_.end_separation_m, model_.end_ratio_m,
+                                                *model_.energy);
+    }
   }
+}
+
+double DoubleLayerField::kernel_fringe_m() const {
+  return model_.kernel_fringe_m > 0.0 ? model_.kernel_fringe_m : model_.kernel->range_m();
 }
 
 void DoubleLayerField::clear_held() {
@@ -67,7 +75,7 @@ void DoubleLayerField::build_candidates(const Platelets& p, const PeriodicCell& 
   const double skin = list.skin_m, height = list.reference_height_m;
   const double cos_off = model_.inclination_cos_off;
   // The pair kernel meets a platelet within its fringe beyond each end too.
-  const double fringe = model_.pair == DoubleLayer::Pair::kernel ? model_.kernel_fringe_m : 0.0;
+  const double fringe = model_.pair == DoubleLayer::Pair::kernel ? kernel_fringe_m() : 0.0;
   std::vector<Vec2> axis(n);
   for (size_t i = 0; i < n; ++i) axis[i] = axis_of(ref_angle[i]);
   // Until the rebuild every material point stays within D_i of its affinely moved reference,

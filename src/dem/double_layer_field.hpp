@@ -136,6 +136,8 @@ class DoubleLayerField {
                          std::vector<double>& torque, double& vxx, double& vyy, double& vxy,
                          double* energy = nullptr) const;
 
+  // The kernel's fringe: as given, or the kernel's range.
+  double kernel_fringe_m() const;
   // evaluate_source for the pair kernel (dem/double_layer_kernel.cpp).
   double evaluate_kernel(const DoubleLayerScene& scene, long a, int panels,
                          std::vector<Vec2>& force, std::vector<double>& torque, double& vxx,

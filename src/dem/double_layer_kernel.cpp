@@ -53,7 +53,7 @@ double DoubleLayerField::evaluate_kernel(const DoubleLayerScene& scene, long a, 
   const PairKernel& face_kernel = *ddl.kernel;
   const PairKernel* end_kernel = ddl.end_kernel.get();
   const GapEnergy& gap = *ddl.energy;
-  const double fringe = ddl.kernel_fringe_m;
+  const double fringe = kernel_fringe_m();
   const double taper = ddl.end_taper_m > 0.0 ? ddl.end_taper_m : 0.5 * t;
   const double cos_off = ddl.inclination_cos_off, cos_span = ddl.inclination_cos_on - cos_off;
   const double reach = t + face_kernel.range_m();

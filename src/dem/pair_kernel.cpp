@@ -1,6 +1,7 @@
 #include "dem/pair_kernel.hpp"
 
 #include <algorithm>
+#include <memory>
 #include <cmath>
 #include <numbers>
 
@@ -126,6 +127,43 @@ PairKernel::Line PairKernel::line(double distance_m, double tau1_m, double tau2_
   out.d_tau2 = d_ub * dub_dtau;
   out.d_distance = held ? 0.0 : scale * s_d + d_ua * dua_dd + d_ub * dub_dd;
   return out;
+}
+
+namespace {
+// The hat of node j in ln D (held beyond the end nodes) and its slope in D.
+struct Hat {
+  double value, slope;
+};
+Hat hat(const std::vector<double>& node, size_t j, double d) {
+  const size_t n = node.size();
+  if (n == 1) return {1.0, 0.0};
+  if (d <= node.front()) return {j == 0 ? 1.0 : 0.0, 0.0};
+  if (d >= node.back()) return {j == n - 1 ? 1.0 : 0.0, 0.0};
+  size_t i = 0;
+  while (i + 2 < n && d > node[i + 1]) ++i;
+  const double x = std::log(d), x0 = std::log(node[i]), x1 = std::log(node[i + 1]);
+  const double t = (x - x0) / (x1 - x0), dt_dd = 1.0 / ((x1 - x0) * d);
+  if (j == i) return {1.0 - t, -dt_dd};
+  if (j == i + 1) return {t, dt_dd};
+  return {0.0, 0.0};
+}
+
+}  // namespace
+
+std::shared_ptr<const PairKernel> PairKernel::end_terms(const std::vector<double>& node,
+                                                       const std::vector<double>& ratio,
+                                                       const GapEnergy& gap) {
+  auto rho = [&](double d) {
+    const GapEnergy::Point e = gap.at(0.5 * d);
+    double r = 0.0, dr = 0.0;
+    for (size_t j = 0; j < node.size(); ++j) {
+      const Hat h = hat(node, j, d);
+      r += ratio[j] * h.value;
+      dr += ratio[j] * h.slope;
+    }
+    return pb::PressureSample{r * e.pressure_pa, dr * e.pressure_pa + 0.5 * r * e.dpressure_dh_pa_per_m};
+  };
+  return std::make_shared<PairKernel>(rho, 2.0 * gap.floor_half_gap_m(), 2.0 * gap.cutoff_half_gap_m());
 }
 
 }  // namespace claydem::dem

@@ -17,6 +17,7 @@
 // derivatives are those of the rule itself, so forces built from it are the exact gradient of
 // the discrete energy.
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "pb/pressure_law.hpp"
@@ -40,6 +41,13 @@ class PairKernel {
   };
   Value at(double r_m) const;
   double range_m() const { return range_m_; }
+
+  // The end terms' kernel: the Abel inversion of rho(D) = r(D) Pi(D / 2), Pi from the gap
+  // table (to its cutoff), with r interpolated linearly in ln D between the nodes (separations
+  // in m) and held beyond them.
+  static std::shared_ptr<const PairKernel> end_terms(const std::vector<double>& separation_m,
+                                                     const std::vector<double>& ratio_m,
+                                                     const GapEnergy& gap);
 
   // int_{tau1}^{tau2} k(sqrt(D^2 + t^2)) dt (J/m^2) over a straight segment at distance D from
   // the point, tau along it from the foot of the perpendicular, and its partial derivatives.

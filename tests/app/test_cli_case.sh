@@ -91,6 +91,13 @@ bad unused_quadrature 's/^\[contact\]/[double_layer]\nlaw = "none"\nquadrature =
   'double_layer.quadrature: not used with double_layer.law = "none"'
 bad unused_panels 's/^\[contact\]/[double_layer]\npanels = 8\n[contact]/' \
   'double_layer.panels: not used with quadrature = "pieces"'
+# The pair kernel needs what it is calibrated with (docs/dem.md, "Pair kernel").
+bad kernel_pieces 's/^\[contact\]/[double_layer]\npair = "kernel"\n[contact]/' \
+  'double_layer.pair: pair = "kernel" integrates each face by panels'
+bad kernel_fit 's/^\[contact\]/[double_layer]\npair = "kernel"\nquadrature = "panels"\nlaw = "weak-overlap"\n[contact]/' \
+  'it needs law = "pb"'
+bad kernel_vdw 's/^\[contact\]/[double_layer]\npair = "kernel"\nquadrature = "panels"\nhamaker_j = 2e-20\n[contact]/' \
+  'has no Stern layer, adsorption or van der Waals'
 bad unused_damping 's/^check_every = 250/check_every = 250\ndamping = "none"\ndamping_coefficient = 0.5/' \
   'numerics.damping_coefficient: not used with damping = "none"'
 # ... but not where the key that makes it act is swept.
