@@ -15,7 +15,8 @@ MAP_DIR holds the 1 mM NaCl outputs of `scripts/pair_map.py CLAYDEM MAP_DIR --fu
   pressure, so that an infinite plate pair has exactly the PB energy; raw, scaled by the
   stacked pairs' 2D / kernel force ratio at the same kernel energy, and with end terms: a
   second kernel q(r) between each platelet's two face ends and the other face, calibrated so
-  that the longest stacked pairs of the map have the 2D PB's normal force at each half-gap.
+  that the map's stacked pairs 5 Debye lengths long have the 2D PB's normal force at each
+  half-gap (as `claydem pb pair --kernel-model` does, with its own 2D solves).
 
 Forces and torque are central differences of the energy. For the pairs at least 2 Debye lengths
 long it prints how often the lateral force and the torque have the 2D PB's sign, and how often
@@ -277,11 +278,13 @@ def main():
     others = [r for r in pairs if r["kind"] != "stacked"]
     print(f"| pair kernel, scaled on the stacked pairs (the {len(others)} others scored) | "
           f"{score(others, scaled)} |")
-    # The kernel with end terms, calibrated on the stacked pairs of the longest length that has
-    # all five half-gaps: one calibration for every length, as a DEM would use it.
+    # The kernel with end terms, calibrated on the stacked pairs 5 Debye lengths long (or the
+    # nearest length with all five half-gaps), as claydem's calibrate_kernel_ends: one
+    # calibration for every length. (On longer pairs the end terms are a smaller part of the
+    # force, and the 2D solve's 1 % error weighs more in what they must add.)
     full = [x for x in lengths
             if len([r for r in pairs if r["kind"] == "stacked" and float(r["L_debye"]) == x]) >= 5]
-    cal = max(full)
+    cal = min(full, key=lambda x: abs(math.log(x / 5.0)))
     q, sep, node_ratio = calibrate_ends(
         k, p_of, [r for r in pairs if r["kind"] == "stacked" and float(r["L_debye"]) == cal])
     ends = functools.partial(kernel_with_ends, k, q)
