@@ -51,6 +51,61 @@ PairKernel::PairKernel(const std::function<pb::PressureSample(double)>& pressure
     dk_[i] = 0.5 * du * dk / std::numbers::pi;
   }
   dk_[nodes - 1] = (k_[nodes - 1] - k_[nodes - 2]) / (r_[nodes - 1] - r_[nodes - 2]);
+  // The table of G(D, z): along each row, u = z U with U = acosh(range / D), G the running
+  // integral of f(u) = k(D cosh u) D cosh u (6-point Gauss per interval), d/dD at fixed z the
+  // running integral of f_D plus f(u) z dU/dD, and the z-slopes f U, exact for the kernel table.
+  // Rows at even steps of x = ln D + D / l_x: logarithmic where D is small (where Pi varies on
+  // the scale of D itself), linear beyond l_x (where it decays on a length of its own).
+  g_scale_m_ = range_m_ / 40.0;
+  g_x0_ = x_of(min_r_m_);
+  g_step_x_ = (x_of(range_m_) - g_x0_) / (kDNodes - 1);
+  g_.assign(static_cast<size_t>(kDNodes) * kZNodes, Node{0, 0, 0, 0});
+  double d = min_r_m_;
+  for (int i = 0; i + 1 < kDNodes; ++i) {
+    const double target = g_x0_ + i * g_step_x_;
+    for (int it = 0; it < 60; ++it) {  // Newton on x(D) = target, from the previous row
+      const double step = (x_of(d) - target) / (1.0 / d + 1.0 / g_scale_m_);
+      d = std::max(0.5 * d, d - step);
+      if (std::abs(step) < 1e-15 * d) break;
+    }
+    const double dx_dd = 1.0 / d + 1.0 / g_scale_m_;
+    const double big_u = std::acosh(range_m_ / d);
+    const double du_dd = -range_m_ / (d * std::sqrt(range_m_ * range_m_ - d * d));
+    auto f_of = [&](double u, double& f, double& f_d, double& f_u) {
+      const double ch = std::cosh(u), sh = std::sinh(u);
+      const Value kv = at(d * ch);
+      const double inner = kv.dk_dr * d * ch + kv.k;
+      f = kv.k * d * ch;
+      f_d = inner * ch;
+      f_u = inner * d * sh;
+    };
+    double g = 0.0, g_d = 0.0;
+    for (int j = 0; j < kZNodes; ++j) {
+      const double z = static_cast<double>(j) / (kZNodes - 1);
+      if (j > 0) {
+        const double z0 = static_cast<double>(j - 1) / (kZNodes - 1);
+        const double du = (z - z0) * big_u;
+        for (int q = 0; q < 6; ++q) {
+          const double zz = z0 + (z - z0) * (0.5 + 0.5 * gauss::kNode6[q]);
+          double f, f_d, f_u;
+          f_of(zz * big_u, f, f_d, f_u);
+          // d/dD at fixed z of int_0^{zU} f du = int_0^{zU} f_D du + f(zU) z U': the second
+          // term is added below at the node, the integrand here is f_D plus the moving nodes'
+          // share, f_u z' U' (u = z' U inside the integral).
+          g += 0.5 * du * gauss::kWeight6[q] * f;
+          g_d += 0.5 * du * gauss::kWeight6[q] * (f_d + f_u * zz * du_dd) +
+                 0.5 * (z - z0) * du_dd * gauss::kWeight6[q] * f;
+        }
+      }
+      double f, f_d, f_u;
+      f_of(z * big_u, f, f_d, f_u);
+      Node& n = g_[static_cast<size_t>(i) * kZNodes + j];
+      n.g = g;
+      n.gx = g_d / dx_dd;
+      n.gz = big_u * f;
+      n.gxz = (du_dd * f + big_u * (f_d + f_u * z * du_dd)) / dx_dd;
+    }
+  }
 }
 
 PairKernel PairKernel::of_gap_energy(const GapEnergy& gap, int nodes) {
@@ -79,7 +134,7 @@ PairKernel::Value PairKernel::at(double r_m) const {
   return {k, r_m < min_r_m_ ? 0.0 : dk_dt * inv_step_ / r};
 }
 
-PairKernel::Line PairKernel::line(double distance_m, double tau1_m, double tau2_m) const {
+PairKernel::Line PairKernel::line_by_rule(double distance_m, double tau1_m, double tau2_m) const {
   Line out;
   if (distance_m >= range_m_ || !(tau2_m > tau1_m)) return out;
   const bool held = distance_m < min_r_m_;  // at contact the kernel is held: so is the line
@@ -126,6 +181,64 @@ PairKernel::Line PairKernel::line(double distance_m, double tau1_m, double tau2_
   out.d_tau1 = d_ua * dua_dtau;
   out.d_tau2 = d_ub * dub_dtau;
   out.d_distance = held ? 0.0 : scale * s_d + d_ua * dua_dd + d_ub * dub_dd;
+  return out;
+}
+
+PairKernel::Half PairKernel::half_line(double d, double tau) const {
+  const double big_u = std::acosh(range_m_ / d);
+  const double root = std::hypot(d, tau);
+  double z = std::asinh(tau / d) / big_u, dz_dtau = 1.0 / (big_u * root);
+  const double du_big_dd = -range_m_ / (d * std::sqrt(range_m_ * range_m_ - d * d));
+  double dz_dd = (-tau / (d * root) * big_u - std::asinh(tau / d) * du_big_dd) / (big_u * big_u);
+  if (z >= 1.0) {
+    z = 1.0;
+    dz_dtau = dz_dd = 0.0;
+  }
+  const double x = (x_of(d) - g_x0_) / g_step_x_;
+  const int i = std::clamp(static_cast<int>(x), 0, kDNodes - 2);
+  const double zs = z * (kZNodes - 1);
+  const int j = std::clamp(static_cast<int>(zs), 0, kZNodes - 2);
+  const double tx = x - i, tz = zs - j, hx = g_step_x_, hz = 1.0 / (kZNodes - 1);
+  auto basis = [](double t, double* h, double* dh) {  // h0, h1, hbar0, hbar1 and slopes
+    const double t2 = t * t, t3 = t2 * t;
+    h[0] = 2 * t3 - 3 * t2 + 1, h[1] = -2 * t3 + 3 * t2, h[2] = t3 - 2 * t2 + t, h[3] = t3 - t2;
+    dh[0] = 6 * t2 - 6 * t, dh[1] = -6 * t2 + 6 * t, dh[2] = 3 * t2 - 4 * t + 1, dh[3] = 3 * t2 - 2 * t;
+  };
+  double bx[4], dbx[4], bz[4], dbz[4];
+  basis(tx, bx, dbx);
+  basis(tz, bz, dbz);
+  double g = 0.0, g_tx = 0.0, g_tz = 0.0;
+  for (int a = 0; a < 2; ++a) {
+    for (int b = 0; b < 2; ++b) {
+      const Node& n = g_[static_cast<size_t>(i + a) * kZNodes + (j + b)];
+      const double c[4] = {n.g, hx * n.gx, hz * n.gz, hx * hz * n.gxz};
+      const double wx[2] = {bx[a], bx[2 + a]}, wz[2] = {bz[b], bz[2 + b]};
+      const double dwx[2] = {dbx[a], dbx[2 + a]}, dwz[2] = {dbz[b], dbz[2 + b]};
+      g += wx[0] * wz[0] * c[0] + wx[1] * wz[0] * c[1] + wx[0] * wz[1] * c[2] + wx[1] * wz[1] * c[3];
+      g_tx += dwx[0] * wz[0] * c[0] + dwx[1] * wz[0] * c[1] + dwx[0] * wz[1] * c[2] + dwx[1] * wz[1] * c[3];
+      g_tz += wx[0] * dwz[0] * c[0] + wx[1] * dwz[0] * c[1] + wx[0] * dwz[1] * c[2] + wx[1] * dwz[1] * c[3];
+    }
+  }
+  const double g_x = g_tx / hx, g_z = g_tz / hz;  // per x, per z
+  return {g, g_x * (1.0 / d + 1.0 / g_scale_m_) + g_z * dz_dd, g_z * dz_dtau};
+}
+
+PairKernel::Line PairKernel::line(double distance_m, double tau1_m, double tau2_m) const {
+  Line out;
+  if (distance_m >= range_m_ || !(tau2_m > tau1_m)) return out;
+  const bool held = distance_m < min_r_m_;
+  const double d = held ? min_r_m_ : distance_m;
+  // G is odd in tau: G(D, -tau) = -G(D, tau), with the same tau-slope.
+  auto signed_half = [&](double tau) {
+    Half h = half_line(d, std::abs(tau));
+    if (tau < 0.0) h.value = -h.value, h.d_distance = -h.d_distance;
+    return h;
+  };
+  const Half a = signed_half(tau1_m), b = signed_half(tau2_m);
+  out.value = b.value - a.value;
+  out.d_tau1 = -a.d_tau;
+  out.d_tau2 = b.d_tau;
+  out.d_distance = held ? 0.0 : b.d_distance - a.d_distance;
   return out;
 }
 

@@ -16,6 +16,7 @@
 // the line integral over a straight face is a fixed Gauss rule in u (t = D sinh u) whose
 // derivatives are those of the rule itself, so forces built from it are the exact gradient of
 // the discrete energy.
+#include <cmath>
 #include <functional>
 #include <memory>
 #include <vector>
@@ -54,11 +55,28 @@ class PairKernel {
   struct Line {
     double value = 0.0, d_distance = 0.0, d_tau1 = 0.0, d_tau2 = 0.0;
   };
+  // From a table of G(D, tau) = int_0^tau k(sqrt(D^2 + t^2)) dt, bicubic Hermite in
+  // x = ln D + 40 D / range and z = asinh(tau / D) / acosh(range / D), so line = G(D, tau2) - G(D, tau1) costs two lookups;
+  // the derivatives are the interpolant's own.
   Line line(double distance_m, double tau1_m, double tau2_m) const;
+  // The same by the 72-point rule in u that builds the table (and checks it).
+  Line line_by_rule(double distance_m, double tau1_m, double tau2_m) const;
 
  private:
   double min_r_m_, range_m_, log_min_, inv_step_;
   std::vector<double> r_, k_, dk_;  // nodes, k and dk/dr there
+  // G at (ln D_i, z_j): value, d/dlnD, d/dz, d2/dlnD dz; rows of kZNodes.
+  struct Node {
+    double g, gx, gz, gxz;
+  };
+  static constexpr int kDNodes = 512, kZNodes = 64;
+  double g_scale_m_ = 0.0, g_x0_ = 0.0, g_step_x_ = 0.0;
+  double x_of(double d) const { return std::log(d) + d / g_scale_m_; }
+  std::vector<Node> g_;
+  struct Half {
+    double value, d_distance, d_tau;
+  };
+  Half half_line(double d, double tau) const;  // G(D, tau), tau >= 0, D in the table
 };
 
 }  // namespace claydem::dem
