@@ -184,17 +184,16 @@ PairKernel::Line PairKernel::line_by_rule(double distance_m, double tau1_m, doub
   return out;
 }
 
-PairKernel::Half PairKernel::half_line(double d, double tau) const {
-  const double big_u = std::acosh(range_m_ / d);
-  const double root = std::hypot(d, tau);
-  double z = std::asinh(tau / d) / big_u, dz_dtau = 1.0 / (big_u * root);
-  const double du_big_dd = -range_m_ / (d * std::sqrt(range_m_ * range_m_ - d * d));
-  double dz_dd = (-tau / (d * root) * big_u - std::asinh(tau / d) * du_big_dd) / (big_u * big_u);
+PairKernel::Half PairKernel::half_line(const Row& row, double tau) const {
+  const double d = row.d, big_u = row.big_u, du_big_dd = row.du_big_dd;
+  const double root = std::hypot(d, tau), u = std::asinh(tau / d);
+  double z = u / big_u, dz_dtau = 1.0 / (big_u * root);
+  double dz_dd = (-tau / (d * root) * big_u - u * du_big_dd) / (big_u * big_u);
   if (z >= 1.0) {
     z = 1.0;
     dz_dtau = dz_dd = 0.0;
   }
-  const double x = (x_of(d) - g_x0_) / g_step_x_;
+  const double x = row.x;
   const int i = std::clamp(static_cast<int>(x), 0, kDNodes - 2);
   const double zs = z * (kZNodes - 1);
   const int j = std::clamp(static_cast<int>(zs), 0, kZNodes - 2);
@@ -229,8 +228,11 @@ PairKernel::Line PairKernel::line(double distance_m, double tau1_m, double tau2_
   const bool held = distance_m < min_r_m_;
   const double d = held ? min_r_m_ : distance_m;
   // G is odd in tau: G(D, -tau) = -G(D, tau), with the same tau-slope.
+  const Row row{d, std::acosh(range_m_ / d),
+                -range_m_ / (d * std::sqrt(range_m_ * range_m_ - d * d)),
+                (x_of(d) - g_x0_) / g_step_x_};
   auto signed_half = [&](double tau) {
-    Half h = half_line(d, std::abs(tau));
+    Half h = half_line(row, std::abs(tau));
     if (tau < 0.0) h.value = -h.value, h.d_distance = -h.d_distance;
     return h;
   };

@@ -76,7 +76,10 @@ class PairKernel {
   struct Half {
     double value, d_distance, d_tau;
   };
-  Half half_line(double d, double tau) const;  // G(D, tau), tau >= 0, D in the table
+  struct Row {  // what both ends of a line share: D, U = acosh(range / D), dU/dD, x(D) in steps
+    double d, big_u, du_big_dd, x;
+  };
+  Half half_line(const Row& row, double tau) const;  // G(D, tau), tau >= 0, D in the table
 };
 
 }  // namespace claydem::dem
