@@ -376,7 +376,8 @@ dem::Numerics numerics(const CaseSpec& s, int threads) {
 
 }  // namespace
 
-std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int threads) {
+std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int threads,
+                                        bool end_terms) {
   const dem::LengthDistribution lengths = length_distribution(s.clay);
   dem::PeriodicCell cell;
   dem::Platelets p;
@@ -405,7 +406,7 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
       ddl.quadrature = s.double_layer.quadrature;
       ddl.cutoff_half_gap_m = cutoff_half_gap_m(s, m, s.stages_pa.front());
       ddl.pair = s.double_layer.pair;
-      if (ddl.pair == dem::DoubleLayer::Pair::kernel) {
+      if (ddl.pair == dem::DoubleLayer::Pair::kernel && end_terms) {
         // The end terms for this fluid and surface, from 2D PB solves (seconds).
         const dem::KernelEnds ends =
             dem::calibrate_kernel_ends(m.fluid, m.surface, s.clay.thickness_m, threads);

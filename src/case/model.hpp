@@ -32,7 +32,10 @@ Model build_model(const CaseSpec& spec);
 
 // The cell and sample: checked to hold the double layer's reach at every stage (else
 // InputError with the number of platelets that would).
-std::unique_ptr<dem::World> build_world(const CaseSpec& spec, const Model& model, int threads);
+// With double_layer.pair = "kernel" it calibrates the end terms (2D PB solves, seconds) unless
+// end_terms is false: a world built only to check the sample and cell needs none.
+std::unique_ptr<dem::World> build_world(const CaseSpec& spec, const Model& model, int threads,
+                                        bool end_terms = true);
 
 dem::StageControl stage_control(const CaseSpec& spec);
 

@@ -150,7 +150,7 @@ class CaseRun {
       // few platelets for the double layer's reach, say) is bad input, found by `validate` and
       // here alike.
       for (size_t k = 0; k < n_; ++k) {
-        if (selected_[k]) build_world(variants_[k], models_[k], 1);
+        if (selected_[k]) build_world(variants_[k], models_[k], 1, false);
       }
       default_folder_ = o_.out_dir.empty() || fs::weakly_canonical(fs::absolute(out_)) ==
                                                   fs::weakly_canonical(fs::absolute(
@@ -471,6 +471,18 @@ std::string short_platelet_warning(const CaseSpec& v, const Model& m, const dem:
   const double shortest = *std::min_element(lengths.begin(), lengths.end());
   const double debye = m.fluid.debye_length_m();
   if (shortest >= kFivePercentLengthDebye * debye) return "";
+  if (v.double_layer.pair == dem::DoubleLayer::Pair::kernel) {
+    // The pair kernel has the 2D PB's signs on the whole map, but not item 4's accuracy.
+    return fmt::format(
+        "{}{}: platelets as short as {:.3g} nm are {:.2g} Debye lengths ({:.3g} nm) long; below "
+        "{:g} Debye lengths ({:.3g} nm here) the pair kernel's force has the 2D "
+        "Poisson-Boltzmann signs but can be 5-12 % off in offset pairs and 10-35 % in steeply "
+        "tilted pairs at small gaps (docs/validation.md, \"Other pair energies, and the pair "
+        "kernel with end terms\")",
+        v.file, v.variant.empty() ? "" : " [" + v.variant + "]", shortest * 1e9,
+        shortest / debye, debye * 1e9, kFivePercentLengthDebye,
+        kFivePercentLengthDebye * debye * 1e9);
+  }
   return fmt::format(
       "{}{}: platelets as short as {:.3g} nm are {:.2g} Debye lengths ({:.3g} nm) long; below "
       "{:g} Debye lengths ({:.3g} nm here) the DEM's double-layer force between two platelets "
@@ -488,7 +500,7 @@ std::string describe_case(const std::vector<CaseSpec>& variants,
   std::string out;
   for (const auto& v : variants) {
     const Model m = build_model(v);
-    auto w = build_world(v, m, 1);
+    auto w = build_world(v, m, 1, false);
     if (warnings) {
       if (std::string text = short_platelet_warning(v, m, *w); !text.empty()) {
         warnings->push_back(std::move(text));
