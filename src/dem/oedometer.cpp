@@ -148,7 +148,10 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c,
       r.converged = true;
       break;
     }
-    if (monitor) {
+    // The monitor (which may checkpoint or interrupt the stage) only while steps are left: a
+    // stage resumed at its budget would end with no check, and its record without the ratios
+    // above (a SIGTERM in a stage's last check left such a row in stages.csv).
+    if (monitor && steps < c.max_steps) {
       r.steps = steps;  // with the ratios above: the stage so far
       r.double_layer_evaluations = w.double_layer_evaluations() - evaluations0;
       r.sigma_v_pa = w.stress().yy;

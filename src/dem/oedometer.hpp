@@ -116,8 +116,8 @@ struct CutoffCost {
 };
 CutoffCost cutoff_stress_error(const World& w, double wider_pressure_pa, double sigma_pa);
 
-// Called every check_every steps with the stage so far; returning true stops the stage
-// (recorded as interrupted, not converged).
+// Called every check_every steps with the stage so far, while the stage has steps left (not
+// at its budget); returning true stops the stage (recorded as interrupted, not converged).
 using StageMonitor = std::function<bool(const World&, const StageRecord&)>;
 
 // Where a stage interrupted mid-way stands (from the record the monitor last saw): its steps so

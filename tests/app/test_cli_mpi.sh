@@ -92,31 +92,18 @@ for who in one all; do
 done
 
 # SIGTERM to mpirun: every rank running a variant checkpoints it, and the restart ends in the
-# same bits. mpirun SIGKILLs the ranks 1 s after it passes the SIGTERM on (Open MPI's
-# odls_base_sigkill_timeout), which on a loaded machine can cut a rank off inside that
-# checkpoint; about one run in five then restarted into other bits (noticed 2026-12-23, not
-# yet understood; the checkpoint and e_logp.csv were the same bits, a stages.csv row was not).
-# So the SIGTERM case checks the state's bits, and a second job is tried before it judges.
+# same bits, stages.csv too. (A SIGTERM that came in a stage's last check once left a stage
+# resumed at its budget, with a stages.csv row of zero ratios: the monitor is now kept off the
+# budget, test Stage.ResumedAtAnyCheckEndsWithTheRecordOfOneNeverInterrupted.) The timing is
+# the scheduler's: a job that finished before the signal, or had fewer than two variants
+# running, proves nothing, so a second job is tried before the case is judged.
 term_job() {  # term_job OUT: 0 when every check of the SIGTERM case holds
   kill_midway "$1" term
   test "$(cat "$1"/*/e_logp.csv 2>/dev/null | grep -c '^2,')" -lt 4 || { echo "  all finished"; return 1; }
   "${mpi[@]}" "$exe" run "$tmp/case" --out "$1" --restart -q || { echo "  restart failed"; return 1; }
   test "$(cat "$1"/*/run.log | grep -c 'interrupted in stage')" -ge 2 ||
     { echo "  fewer than 2 variants checkpointed on SIGTERM"; return 1; }
-  same_state "$tmp/mpi" "$1" || { echo "  other bits"; return 1; }
-}
-# same_state A B: every variant's final checkpoint and e_logp.csv are the same bits. (Not
-# stages.csv: after a SIGTERM under load one of its rows has differed, see above.)
-same_state() {
-  python3 - "$1" "$2" <<'PY'
-import filecmp, os, sys
-a, b = sys.argv[1:]
-variants = sorted(d for d in os.listdir(a) if os.path.isdir(os.path.join(a, d)))
-assert len(variants) == 4, variants
-for v in variants:
-    for f in ("checkpoint/world.ckpt", "e_logp.csv"):
-        assert filecmp.cmp(os.path.join(a, v, f), os.path.join(b, v, f), shallow=False), (v, f)
-PY
+  same_results "$tmp/mpi" "$1" || { echo "  other bits"; return 1; }
 }
 if ! term_job "$tmp/killed_term_1" >"$tmp/term_1.txt" 2>&1; then
   echo "SIGTERM case, first job: $(tr '\n' ' ' < "$tmp/term_1.txt" | tail -c 300); trying again"

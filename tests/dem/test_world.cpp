@@ -359,7 +359,8 @@ TEST(World, DivergenceStopsWithADiagnostic) {
 
 // A stage that cannot converge (a kinetic-energy bound of zero) spends exactly its budget,
 // checked every check_every steps and at the budget itself: 1000 steps with checks every
-// 300, not 1200. It is reported as not converged, with the steps the world took.
+// 300, not 1200. It is reported as not converged, with the steps the world took. The monitor
+// is not called at the budget, where no step is left to interrupt.
 TEST(Stage, SpendsExactlyItsBudgetWhenItDoesNotConverge) {
   auto w = claydem::dem::contact_benchmark_scene(64, 1);
   claydem::dem::StageControl control;
@@ -377,5 +378,56 @@ TEST(Stage, SpendsExactlyItsBudgetWhenItDoesNotConverge) {
   EXPECT_FALSE(r.converged);
   EXPECT_EQ(r.steps, 1000);
   EXPECT_EQ(w->step_count() - before, 1000);
-  EXPECT_EQ(checks, 4);  // at 300, 600, 900 and 1000
+  EXPECT_EQ(checks, 3);  // at 300, 600 and 900
+}
+
+// A stage interrupted at any check the monitor sees, and resumed from the checkpoint taken
+// there, ends with the record of the stage never interrupted: the same steps, ratios and
+// state. The monitor sees no check at the budget: a stage interrupted there resumed with no
+// step left and recorded zero ratios (a SIGTERM in a stage's last check did that).
+TEST(Stage, ResumedAtAnyCheckEndsWithTheRecordOfOneNeverInterrupted) {
+  claydem::dem::StageControl control;
+  control.max_kinetic_energy_ratio = 0.0;  // runs its whole budget
+  control.min_steps = 0;
+  control.check_every = 300;
+  control.max_steps = 1000;
+  auto scene = [] {  // the contact lattice, stirred: a kinetic energy to report
+    auto w = claydem::dem::contact_benchmark_scene(64, 1);
+    std::mt19937_64 rng(3);
+    std::normal_distribution<double> v(0.0, 1.0);
+    for (auto& x : w->platelets().velocity_m_per_s) x = Vec2(v(rng), v(rng));
+    return w;
+  };
+  auto straight_world = scene();
+  const auto straight = claydem::dem::run_stage(*straight_world, 0, 1e5, control);
+  ASSERT_GT(straight.kinetic_energy_ratio, 0.0);
+  for (int stop_at = 1;; ++stop_at) {
+    SCOPED_TRACE(stop_at);
+    auto w = scene();
+    std::string saved;
+    int checks = 0;
+    const auto first = claydem::dem::run_stage(
+        *w, 0, 1e5, control,
+        [&](const claydem::dem::World& world, const claydem::dem::StageRecord&) {
+          if (++checks < stop_at) return false;
+          saved = world.checkpoint_bytes();
+          return true;
+        });
+    if (!first.interrupted) {
+      EXPECT_EQ(stop_at, 4);  // interrupted at 300, 600 and 900
+      break;
+    }
+    auto resumed_world = scene();
+    resumed_world->load_checkpoint_bytes(saved, "checkpoint");
+    const auto resumed = claydem::dem::run_stage(*resumed_world, 0, 1e5, control, {},
+                                                 claydem::dem::resume_point(first));
+    EXPECT_EQ(resumed.steps, straight.steps);
+    EXPECT_EQ(resumed.unbalanced_force_ratio, straight.unbalanced_force_ratio);
+    EXPECT_EQ(resumed.unbalanced_torque_ratio, straight.unbalanced_torque_ratio);
+    EXPECT_EQ(resumed.max_force_ratio, straight.max_force_ratio);
+    EXPECT_EQ(resumed.kinetic_energy_ratio, straight.kinetic_energy_ratio);
+    EXPECT_EQ(resumed.void_ratio, straight.void_ratio);
+    EXPECT_EQ(resumed.sigma_v_pa, straight.sigma_v_pa);
+    EXPECT_EQ(resumed.converged, straight.converged);
+  }
 }
