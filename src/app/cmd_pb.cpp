@@ -643,16 +643,28 @@ struct PairPoint {
   // fluid, surface and thickness.
   std::shared_ptr<const dem::KernelEnds> ends;
   dem::DoubleLayerPairForces kernel;
+  // With --third: platelet C beside the pair, and both models' forces on A, B and C.
+  std::vector<pb::Placement> more;
+  std::vector<dem::DoubleLayerPairForces> dem_all, kernel_all;
 };
 
 void solve_pair_point(PairPoint& p, const pb::PairSolveOptions& options, bool models_only = false) {
-  const pb::FinitePairProblem problem(p.fluid, p.surface, p.geometry);
+  const pb::FinitePairProblem problem(p.fluid, p.surface, p.geometry, p.more);
   if (models_only) {
     const double nan = std::numeric_limits<double>::quiet_NaN();
     p.result.on_b = {nan, nan, nan};
     p.result.error_estimate = nan;
   } else {
     p.result = pb::solve_pair(problem, options);
+  }
+  if (!p.more.empty()) {
+    p.dem_all = dem::double_layer_assembly(p.fluid, p.surface, p.geometry, p.more);
+    p.dem = p.dem_all[1];
+    if (p.ends) {
+      p.kernel_all = dem::kernel_assembly(p.fluid, p.surface, p.geometry, p.more, *p.ends);
+      p.kernel = p.kernel_all[1];
+    }
+    return;
   }
   p.dem = dem::double_layer_pair(p.fluid, p.surface, p.geometry);
   if (p.ends) p.kernel = dem::kernel_pair(p.fluid, p.surface, p.geometry, *p.ends);
@@ -686,6 +698,14 @@ const char* kPairColumns =
     "dem_normal_force_N_per_m,dem_lateral_force_N_per_m,dem_torque_N,converged,levels,nodes";
 const char* kKernelColumns =
     ",kernel_normal_force_N_per_m,kernel_lateral_force_N_per_m,kernel_torque_N";
+// With --third, on C and on A (after the pair's columns, which are B's).
+const char* kThirdColumns =
+    ",c_normal_force_N_per_m,c_lateral_force_N_per_m,c_torque_N,dem_c_normal_force_N_per_m,"
+    "dem_c_lateral_force_N_per_m,dem_c_torque_N,a_normal_force_N_per_m,a_lateral_force_N_per_m,"
+    "a_torque_N,dem_a_normal_force_N_per_m,dem_a_lateral_force_N_per_m,dem_a_torque_N";
+const char* kThirdKernelColumns =
+    ",kernel_c_normal_force_N_per_m,kernel_c_lateral_force_N_per_m,kernel_c_torque_N,"
+    "kernel_a_normal_force_N_per_m,kernel_a_lateral_force_N_per_m,kernel_a_torque_N";
 
 std::string pair_values(const PairPoint& p) {
   const auto& r = p.result;
@@ -696,13 +716,23 @@ std::string pair_values(const PairPoint& p) {
   if (p.ends) {
     line += fmt::format(",{},{},{}", p.kernel.fy_n_per_m, p.kernel.fx_n_per_m, p.kernel.torque_n);
   }
+  if (!p.more.empty()) {
+    auto three = [](const auto& f) {
+      return fmt::format(",{},{},{}", f.fy_n_per_m, f.fx_n_per_m, f.torque_n);
+    };
+    line += three(r.on[2]) + three(p.dem_all[2]) + three(r.on[0]) + three(p.dem_all[0]);
+    if (p.ends) line += three(p.kernel_all[2]) + three(p.kernel_all[0]);
+  }
   return line;
 }
 
 void print_pair(const std::string& format, const PairPoint& p, double seconds) {
   const auto& r = p.result;
+  const bool third = !p.more.empty();
   if (format == "csv") {
-    fmt::print("{}{}\n{}\n", kPairColumns, p.ends ? kKernelColumns : "", pair_values(p));
+    fmt::print("{}{}{}{}\n{}\n", kPairColumns, p.ends ? kKernelColumns : "",
+               third ? kThirdColumns : "", third && p.ends ? kThirdKernelColumns : "",
+               pair_values(p));
     return;
   }
   if (format == "json") {
@@ -712,11 +742,19 @@ void print_pair(const std::string& format, const PairPoint& p, double seconds) {
         "\"dem_normal_force_N_per_m\": {}, \"dem_lateral_force_N_per_m\": {}, "
         "\"dem_torque_N\": {}, \"on_a\": {{\"normal_force_N_per_m\": {}, "
         "\"lateral_force_N_per_m\": {}, \"torque_N\": {}}}, \"levels\": {}, \"nodes\": {}, "
-        "\"newton_iterations\": {}, \"seconds\": {}}}\n",
+        "\"newton_iterations\": {}, \"seconds\": {}{}}}\n",
         r.on_b.fy_n_per_m, r.on_b.fx_n_per_m, r.on_b.torque_n, r.error_estimate, r.mesh_error,
         r.contour_error, r.converged, p.dem.fy_n_per_m, p.dem.fx_n_per_m, p.dem.torque_n,
         r.on_a.fy_n_per_m, r.on_a.fx_n_per_m, r.on_a.torque_n, r.levels, r.nodes,
-        r.newton_iterations, seconds);
+        r.newton_iterations, seconds,
+        third ? fmt::format(", \"on_c\": {{\"normal_force_N_per_m\": {}, "
+                            "\"lateral_force_N_per_m\": {}, \"torque_N\": {}}}, \"dem_on_c\": "
+                            "{{\"normal_force_N_per_m\": {}, \"lateral_force_N_per_m\": {}, "
+                            "\"torque_N\": {}}}",
+                            r.on[2].fy_n_per_m, r.on[2].fx_n_per_m, r.on[2].torque_n,
+                            p.dem_all[2].fy_n_per_m, p.dem_all[2].fx_n_per_m,
+                            p.dem_all[2].torque_n)
+              : std::string());
     return;
   }
   const auto& g = p.geometry;
@@ -748,6 +786,32 @@ void print_pair(const std::string& format, const PairPoint& p, double seconds) {
   }
   fmt::print("on platelet A       fx {:.6e}  fy {:.6e} N/m, torque {:.6e} N (2D PB)\n",
              r.on_a.fx_n_per_m, r.on_a.fy_n_per_m, r.on_a.torque_n);
+  if (third) {
+    const auto& c = p.more[0];
+    fmt::print("platelet C          at ({:.6g}, {:.6g}) nm, turned {:.6g} deg\n", c.x_m * 1e9,
+               c.y_m * 1e9, c.angle_rad * 180.0 / constants::pi);
+    fmt::print("{:<10}{:<11}{:>14}{:>14}{:>14}  (N/m, N/m, N; torque about its centre)\n",
+               "platelet", "model", "Fx", "Fy", "torque");
+    double sum[3] = {0.0, 0.0, 0.0};
+    for (int k = 0; k < 3; ++k) {
+      const char name[2] = {static_cast<char>('A' + k), 0};
+      const auto& f = r.on[k];
+      sum[0] += f.fx_n_per_m;
+      sum[1] += f.fy_n_per_m;
+      fmt::print("{:<10}{:<11}{:>14.5e}{:>14.5e}{:>14.5e}\n", name, "2D PB", f.fx_n_per_m,
+                 f.fy_n_per_m, f.torque_n);
+      const auto& d = p.dem_all[k];
+      fmt::print("{:<10}{:<11}{:>14.5e}{:>14.5e}{:>14.5e}\n", "", "local gap", d.fx_n_per_m,
+                 d.fy_n_per_m, d.torque_n);
+      if (p.ends) {
+        const auto& q = p.kernel_all[k];
+        fmt::print("{:<10}{:<11}{:>14.5e}{:>14.5e}{:>14.5e}\n", "", "kernel", q.fx_n_per_m,
+                   q.fy_n_per_m, q.torque_n);
+      }
+    }
+    fmt::print("2D PB sum of forces  Fx {:.3e}, Fy {:.3e} N/m (zero for an isolated assembly)\n",
+               sum[0], sum[1]);
+  }
   fmt::print("error estimate      {:.3g} % (mesh {:.3g} %, contours {:.3g} %){}\n",
              100 * r.error_estimate, 100 * r.mesh_error, 100 * r.contour_error,
              r.converged ? "" : "  NOT within the tolerance: raise --max-levels");
@@ -833,6 +897,14 @@ void add_pair_command(CLI::App* pb) {
       "--models-only", *models_only,
       "with --input: the DEM's models alone, no 2D solve (its columns are nan), to score a model "
       "on a map already solved");
+  auto third = std::make_shared<std::vector<double>>();
+  auto* third_opt =
+      pair->add_option("--third", *third,
+                       "X_NM,Y_NM,ANGLE_DEG: a third platelet C beside the pair, its centre and "
+                       "angle in A's frame as B's; the 2D solve and the models include it, and "
+                       "the forces on A, B and C are reported")
+          ->expected(3)
+          ->delimiter(',');
   auto format = std::make_shared<std::string>("text");
   auto* fmt_opt = pair->add_option("--format", *format, "output format for one pair")
                       ->check(CLI::IsMember({"text", "json", "csv"}))
@@ -850,6 +922,7 @@ void add_pair_command(CLI::App* pb) {
       for (const char* f : {"--thickness-nm", "--offset-nm", "--angle-deg"})
         if (pair->get_option(f)->count())
           throw InputError(fmt::format("{}: with --input the geometry comes from the file's columns; leave the flag out", f));
+      if (third_opt->count()) throw InputError("--third applies to one configuration, not to --input");
       if (output->empty()) throw InputError("--input needs --output FILE");
       run_pair_batch(*input, *output, *options, *kernel_model, *models_only);
       return;
@@ -863,6 +936,9 @@ void add_pair_command(CLI::App* pb) {
     p.surface = args->surface();
     const auto& g = *geometry;
     p.geometry = {g[0] * 1e-9, g[1] * 1e-9, g[2] * 1e-9, g[3] * 1e-9, g[4] * constants::pi / 180.0};
+    if (!third->empty()) {
+      p.more.push_back({(*third)[0] * 1e-9, (*third)[1] * 1e-9, (*third)[2] * constants::pi / 180.0});
+    }
     const auto start = std::chrono::steady_clock::now();
     if (*kernel_model) {
       std::vector<PairPoint> one{p};

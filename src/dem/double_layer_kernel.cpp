@@ -93,7 +93,7 @@ double DoubleLayerField::evaluate_kernel(const DoubleLayerScene& scene, long a, 
     const double sg = side == 0 ? -1.0 : 1.0;
     const Vec2 m = sg * na;
     // The hits of the ray at s, nearest first, up to the first that shields fully.
-    auto chain = [&](double s, KernelHit* hits) {
+    auto chain = [&](double s, KernelHit* hits, bool end_sample) {
       thread_local std::vector<KernelHit> met;
       met.clear();
       for (const auto& c : list) {
@@ -108,7 +108,11 @@ double DoubleLayerField::evaluate_kernel(const DoubleLayerScene& scene, long a, 
         h.w = smoothstep(zf) * wi;
         h.dw_dmu = -smoothstep_slope(zf) * sign_mu / (0.5 * fringe) * wi;
         h.dw_ddet = smoothstep(zf) * dwi;
-        const double te = std::min(taper, c.half), zs = (c.half - std::abs(mu)) / te;
+        // The shield fades over the end taper inside b's end; for an end sample, over the
+        // taper outside it (a platelet whose end is in line with the face end still hides
+        // what lies behind it).
+        const double te = std::min(taper, c.half);
+        const double zs = (c.half + (end_sample ? te : 0.0) - std::abs(mu)) / te;
         h.sh = smoothstep(zs) * wi;
         h.dsh_dmu = -smoothstep_slope(zs) * sign_mu / te * wi;
         h.dsh_ddet = smoothstep(zs) * dwi;
@@ -126,9 +130,9 @@ double DoubleLayerField::evaluate_kernel(const DoubleLayerScene& scene, long a, 
       }
       return n;
     };
-    auto sample = [&](double s, double w, const PairKernel& kern) {
+    auto sample = [&](double s, double w, const PairKernel& kern, bool end_sample) {
       KernelHit hits[kMaxHits];
-      const int n = chain(s, hits);
+      const int n = chain(s, hits, end_sample);
       if (n == 0) return;
       const Vec2 x = ca + s * ua + (0.5 * t) * m;  // the point on a's face
       PairKernel::Line line[kMaxHits];
@@ -190,12 +194,12 @@ double DoubleLayerField::evaluate_kernel(const DoubleLayerScene& scene, long a, 
     for (int q = 0; q < panels; ++q) {
       for (int g = 0; g < 4; ++g) {
         sample(-0.5 * la + panel * (q + 0.5 + 0.5 * gauss::kNode4[g]),
-               0.5 * 0.5 * panel * gauss::kWeight4[g], face_kernel);
+               0.5 * 0.5 * panel * gauss::kWeight4[g], face_kernel, false);
       }
     }
     if (end_kernel) {
-      sample(-0.5 * la, 0.5, *end_kernel);
-      sample(0.5 * la, 0.5, *end_kernel);
+      sample(-0.5 * la, 0.5, *end_kernel, true);
+      sample(0.5 * la, 0.5, *end_kernel, true);
     }
   }
   if (energy) *energy += e_sum;

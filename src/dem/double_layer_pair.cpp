@@ -24,9 +24,10 @@ struct IsolatedLaw {
   double cutoff_m = 0.0, min_face_gap_m = 0.0;
 };
 
-IsolatedLaw pair_law(const pb::Fluid& fluid, const pb::Surface& surface, const pb::PairGeometry& g) {
+IsolatedLaw pair_law(const pb::Fluid& fluid, const pb::Surface& surface, const pb::PairGeometry& g,
+                     const std::vector<pb::Placement>& more = {}) {
   auto law = std::make_shared<pb::TabulatedPressureLaw>(pb::TabulatedPressureLaw::exact(fluid, surface));
-  const pb::FinitePairProblem problem(fluid, surface, g);
+  const pb::FinitePairProblem problem(fluid, surface, g, more);
   const double gap = problem.min_gap() / problem.kappa_per_m();
   const double h_close = std::max(0.5 * gap, law->min_half_gap_m());
   const double p_close = law->pressure_pa(h_close);
@@ -36,17 +37,24 @@ IsolatedLaw pair_law(const pb::Fluid& fluid, const pb::Surface& surface, const p
   return {law, cutoff, gap};
 }
 
-// The forces on B of the pair in a world of its own with the double layer `ddl` (its law and
-// cutoff set here).
-DoubleLayerPairForces forces_on_b(const pb::PairGeometry& g, const IsolatedLaw& pl, DoubleLayer ddl) {
+// The forces on A, B and the further platelets in a world of their own with the double layer
+// `ddl` (its law and cutoff set here).
+std::vector<DoubleLayerPairForces> forces_on_all(const pb::PairGeometry& g,
+                                                 const std::vector<pb::Placement>& more,
+                                                 const IsolatedLaw& pl, DoubleLayer ddl) {
+  std::vector<pb::Placement> placed{{0.0, 0.0, 0.0}, {g.offset_m, g.center_distance_m, g.angle_rad}};
+  placed.insert(placed.end(), more.begin(), more.end());
   const double reach = g.length_m + g.thickness_m + 2.0 * pl.cutoff_m;
-  const double cell = 4.0 * (reach + std::hypot(g.offset_m, g.center_distance_m));
+  double spread = 0.0;
+  for (const auto& m : placed) spread = std::max(spread, std::hypot(m.x_m, m.y_m));
+  const double cell = 4.0 * (reach + spread);
   Platelets p;
-  p.resize(2);
-  p.position_m = {Vec2(0.5 * cell, 0.5 * cell),
-                  Vec2(0.5 * cell + g.offset_m, 0.5 * cell + g.center_distance_m)};
-  p.angle_rad = {0.0, g.angle_rad};
-  p.length_m = {g.length_m, g.length_m};
+  p.resize(placed.size());
+  for (size_t i = 0; i < placed.size(); ++i) {
+    p.position_m[i] = Vec2(0.5 * cell + placed[i].x_m, 0.5 * cell + placed[i].y_m);
+    p.angle_rad[i] = placed[i].angle_rad;
+    p.length_m[i] = g.length_m;
+  }
   World w(p, PeriodicCell{cell, cell}, g.thickness_m, 2750.0, ContactLaw{}, Numerics{});
   ddl.law = pl.law;
   ddl.cutoff_half_gap_m = pl.cutoff_m;
@@ -54,7 +62,22 @@ DoubleLayerPairForces forces_on_b(const pb::PairGeometry& g, const IsolatedLaw& 
   w.set_double_layer(ddl);
   // set_double_layer evaluated every source afresh: the held sums are the forces now.
   const auto& held = w.double_layer_field()->held();
-  return {held.force[1].x(), held.force[1].y(), held.torque[1]};
+  std::vector<DoubleLayerPairForces> on(placed.size());
+  for (size_t i = 0; i < placed.size(); ++i) {
+    on[i] = {held.force[i].x(), held.force[i].y(), held.torque[i]};
+  }
+  return on;
+}
+
+DoubleLayerPairForces forces_on_b(const pb::PairGeometry& g, const IsolatedLaw& pl, DoubleLayer ddl) {
+  return forces_on_all(g, {}, pl, std::move(ddl))[1];
+}
+
+DoubleLayer local_gap_model() {
+  DoubleLayer ddl;
+  ddl.panels = 4;
+  ddl.quadrature = DoubleLayer::Quadrature::pieces;
+  return ddl;
 }
 
 // The kernel model for the pair: panels fine enough to follow the kernel's line integral at
@@ -72,10 +95,24 @@ DoubleLayer kernel_model(const pb::PairGeometry& g, const IsolatedLaw& pl,
 
 DoubleLayerPairForces double_layer_pair(const pb::Fluid& fluid, const pb::Surface& surface,
                                         const pb::PairGeometry& g) {
-  DoubleLayer ddl;
-  ddl.panels = 4;
-  ddl.quadrature = DoubleLayer::Quadrature::pieces;
-  return forces_on_b(g, pair_law(fluid, surface, g), ddl);
+  return forces_on_b(g, pair_law(fluid, surface, g), local_gap_model());
+}
+
+std::vector<DoubleLayerPairForces> double_layer_assembly(const pb::Fluid& fluid,
+                                                         const pb::Surface& surface,
+                                                         const pb::PairGeometry& g,
+                                                         const std::vector<pb::Placement>& more) {
+  return forces_on_all(g, more, pair_law(fluid, surface, g, more), local_gap_model());
+}
+
+std::vector<DoubleLayerPairForces> kernel_assembly(const pb::Fluid& fluid,
+                                                   const pb::Surface& surface,
+                                                   const pb::PairGeometry& g,
+                                                   const std::vector<pb::Placement>& more,
+                                                   const KernelEnds& ends) {
+  const IsolatedLaw pl = pair_law(fluid, surface, g, more);
+  const GapEnergy gap(*pl.law, 0.05e-9, pl.cutoff_m);
+  return forces_on_all(g, more, pl, kernel_model(g, pl, end_kernel(ends, gap)));
 }
 
 std::shared_ptr<const PairKernel> end_kernel(const KernelEnds& ends, const GapEnergy& gap) {

@@ -46,4 +46,17 @@ KernelEnds calibrate_kernel_ends(const pb::Fluid& fluid, const pb::Surface& surf
 DoubleLayerPairForces kernel_pair(const pb::Fluid& fluid, const pb::Surface& surface,
                                   const pb::PairGeometry& geometry, const KernelEnds& ends);
 
+// Both models with further platelets beside the pair (placed as for the 2D solve,
+// pb::FinitePairProblem): the forces on every platelet, A, B, C, ... (the local gap, then the
+// kernel with these end terms).
+std::vector<DoubleLayerPairForces> double_layer_assembly(const pb::Fluid& fluid,
+                                                         const pb::Surface& surface,
+                                                         const pb::PairGeometry& geometry,
+                                                         const std::vector<pb::Placement>& more);
+std::vector<DoubleLayerPairForces> kernel_assembly(const pb::Fluid& fluid,
+                                                   const pb::Surface& surface,
+                                                   const pb::PairGeometry& geometry,
+                                                   const std::vector<pb::Placement>& more,
+                                                   const KernelEnds& ends);
+
 }  // namespace claydem::dem

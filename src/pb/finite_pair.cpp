@@ -182,7 +182,7 @@ Point2 Rect::corner(int k) const {
 }
 
 FinitePairProblem::FinitePairProblem(const Fluid& fluid, const Surface& surface,
-                                     const PairGeometry& g) {
+                                     const PairGeometry& g, const std::vector<Placement>& more) {
   validate(fluid);
   validate(surface);
   if (surface.stern.active()) {
@@ -199,6 +199,11 @@ FinitePairProblem::FinitePairProblem(const Fluid& fluid, const Surface& surface,
       !std::isfinite(g.angle_rad)) {
     throw InputError("offset, center distance and angle must be finite");
   }
+  for (const Placement& m : more) {
+    if (!std::isfinite(m.x_m) || !std::isfinite(m.y_m) || !std::isfinite(m.angle_rad)) {
+      throw InputError("the further platelets' positions and angles must be finite");
+    }
+  }
   reduced_ = reduce(fluid, surface);
   kappa_per_m_ = fluid.debye_kappa_per_m();
   thermal_voltage_v_ = fluid.thermal_energy_j() / constants::elementary_charge_c;
@@ -207,14 +212,17 @@ FinitePairProblem::FinitePairProblem(const Fluid& fluid, const Surface& surface,
                        ? reduced_.sign * reduced_.surface_value
                        : reduced_.surface_value;
   const double k = kappa_per_m_;
-  for (int i = 0; i < 2; ++i) {
+  std::vector<Placement> placed{{0.0, 0.0, 0.0}, {g.offset_m, g.center_distance_m, g.angle_rad}};
+  placed.insert(placed.end(), more.begin(), more.end());
+  rects_.resize(placed.size());
+  for (size_t i = 0; i < placed.size(); ++i) {
     Rect& r = rects_[i];
     r.half_length = 0.5 * g.length_m * k;
     r.half_thickness = 0.5 * g.thickness_m * k;
-    if (i == 1) {
-      r.c = {g.offset_m * k, g.center_distance_m * k};
-      r.ux = std::cos(g.angle_rad);
-      r.uy = std::sin(g.angle_rad);
+    if (i > 0) {
+      r.c = {placed[i].x_m * k, placed[i].y_m * k};
+      r.ux = std::cos(placed[i].angle_rad);
+      r.uy = std::sin(placed[i].angle_rad);
     }
   }
   const double length_debye = g.length_m * k;
@@ -232,6 +240,16 @@ FinitePairProblem::FinitePairProblem(const Fluid& fluid, const Surface& surface,
         g.thickness_m * 1e9));
   }
   min_gap_ = rect_gap(rects_[0], rects_[1]);
+  for (size_t i = 2; i < rects_.size(); ++i) {
+    for (size_t j = 0; j < i; ++j) {
+      if (!separated(rects_[i], rects_[j])) {
+        throw InputError(fmt::format("platelet {} (centre {:.6g}, {:.6g} nm) overlaps platelet {}",
+                                     char('A' + i), placed[i].x_m * 1e9, placed[i].y_m * 1e9,
+                                     char('A' + j)));
+      }
+      min_gap_ = std::min(min_gap_, rect_gap(rects_[i], rects_[j]));
+    }
+  }
   if (min_gap_ * 0.5 / k < min_supported_half_gap_m()) {
     throw InputError(fmt::format(
         "the platelets come within {:.4g} nm of each other; the 2D solve needs a gap of at "
@@ -252,8 +270,16 @@ FinitePairField FinitePairProblem::solve(const PairMeshOptions& o) const {
       r * std::min({o.surface_size_debye, 0.5 / std::max(1.0, surface_field), min_gap_ / 6.0});
   const double s_far = std::max(r * o.far_size_debye, 2.0 * s0);
   const double grading = r * o.grading;  // the whole size function scales with r
+  // The distance from p to the nearest platelet but `skip`.
+  auto nearest = [&](const Point2& p, int skip = -1) {
+    double d = HUGE_VAL;
+    for (size_t i = 0; i < rects_.size(); ++i) {
+      if (static_cast<int>(i) != skip) d = std::min(d, rects_[i].distance(p));
+    }
+    return d;
+  };
   auto size_at = [&](const Point2& p, double* dmin = nullptr) {
-    const double d = std::min(rects_[0].distance(p), rects_[1].distance(p));
+    const double d = nearest(p);
     if (dmin) *dmin = d;
     return std::min(s_far, s0 + grading * d);
   };
@@ -272,7 +298,9 @@ FinitePairField FinitePairProblem::solve(const PairMeshOptions& o) const {
 
   // The outer box, anticlockwise.
   double half = 0.0;
-  const Point2 mid{0.5 * (rects_[0].c.x + rects_[1].c.x), 0.5 * (rects_[0].c.y + rects_[1].c.y)};
+  Point2 mid{0.0, 0.0};  // the centres' mean
+  for (const auto& rc : rects_) mid = {mid.x + rc.c.x, mid.y + rc.c.y};
+  mid = {mid.x * (1.0 / rects_.size()), mid.y * (1.0 / rects_.size())};
   for (const auto& rc : rects_)
     half = std::max(half, norm(sub(rc.c, mid)) + rc.half_length + rc.half_thickness);
   half += o.margin_debye;
@@ -301,7 +329,7 @@ FinitePairField FinitePairProblem::solve(const PairMeshOptions& o) const {
     add_polyline(box, count, -1, basal);
   }
   // Each platelet clockwise (the fluid on the left): left end, upper face, right end, lower face.
-  for (int i = 0; i < 2; ++i) {
+  for (int i = 0; i < static_cast<int>(rects_.size()); ++i) {
     const Rect& rc = rects_[i];
     const Point2 c[4] = {rc.corner(0), rc.corner(3), rc.corner(2), rc.corner(1)};
     const int n_face = static_cast<int>(std::ceil(2.0 * rc.half_length / s0));
@@ -333,14 +361,14 @@ FinitePairField FinitePairProblem::solve(const PairMeshOptions& o) const {
     }
     for (size_t k = 0; k < layer_d.size(); ++k) {
       const double d = layer_d[k], s = s0 + grading * d;
-      for (int i = 0; i < 2; ++i) {
+      for (int i = 0; i < static_cast<int>(rects_.size()); ++i) {
         const Rect& rc = rects_[i];
         const double perimeter =
             4.0 * (rc.half_length + rc.half_thickness) + 2.0 * constants::pi * d;
         const int n = static_cast<int>(std::ceil(perimeter / s));
         for (int j = 0; j < n; ++j) {
           const Point2 p = offset_point(rc, d, (j + 0.5 * (k % 2)) * perimeter / n);
-          if (rc.distance(p) <= rects_[1 - i].distance(p)) try_add(p);
+          if (rc.distance(p) <= nearest(p, i)) try_add(p);
         }
       }
       last_layer = d;
@@ -352,7 +380,7 @@ FinitePairField FinitePairProblem::solve(const PairMeshOptions& o) const {
     for (int j = 1; j < ny; ++j) {
       for (int i = 0; i <= nx; ++i) {
         const Point2 p{mid.x - half + (i + 0.5 * (j % 2)) * s_far, mid.y - half + j * dy};
-        if (std::min(rects_[0].distance(p), rects_[1].distance(p)) > last_layer + 0.6 * s_far)
+        if (nearest(p) > last_layer + 0.6 * s_far)
           try_add(p);
       }
     }
@@ -371,7 +399,8 @@ FinitePairField FinitePairProblem::solve(const PairMeshOptions& o) const {
   for (const auto& t : tris) {
     const Point2 g{(pts[t[0]].x + pts[t[1]].x + pts[t[2]].x) / 3.0,
                    (pts[t[0]].y + pts[t[1]].y + pts[t[2]].y) / 3.0};
-    if (rects_[0].contains(g) || rects_[1].contains(g)) continue;
+    if (std::any_of(rects_.begin(), rects_.end(), [&](const Rect& rc) { return rc.contains(g); }))
+      continue;
     if (!(orient(pts[t[0]], pts[t[1]], pts[t[2]]) > 0.0))
       throw SolverError("finite pair mesh: a degenerate triangle");
     f.tris_.push_back(t);
@@ -390,7 +419,7 @@ FinitePairField FinitePairProblem::solve(const PairMeshOptions& o) const {
         throw SolverError(fmt::format(
             "finite pair mesh: the boundary of {} is not recovered near ({:.6g}, {:.6g}) "
             "Debye lengths",
-            s.platelet < 0 ? "the box" : s.platelet == 0 ? "platelet A" : "platelet B",
+            s.platelet < 0 ? std::string("the box") : fmt::format("platelet {}", char('A' + s.platelet)),
             pts[s.a].x, pts[s.a].y));
       }
     }
@@ -407,7 +436,7 @@ FinitePairField FinitePairProblem::solve(const PairMeshOptions& o) const {
                         : surface_value_;
   f.phi_.resize(pts.size());
   for (size_t i = 0; i < pts.size(); ++i) {
-    const double d = std::min(rects_[0].distance(pts[i]), rects_[1].distance(pts[i]));
+    const double d = nearest(pts[i]);
     f.phi_[i] = f.dirichlet_[i] ? ys : 4.0 * std::atanh(std::tanh(0.25 * ys) * std::exp(-d));
   }
   f.newton();
@@ -583,13 +612,17 @@ std::vector<Point2> FinitePairField::motion_field(int body, int component, int c
   // middle of the gap, where the stress is smooth, and in a shell rho..2 rho out (eq. F4).
   static constexpr double band[contours] = {0.25, 0.15, 0.35};
   static constexpr double reach[contours] = {1.0, 2.0, 3.0};
-  const Rect& b = problem_->rects()[body];
-  const Rect& o = problem_->rects()[1 - body];
+  const auto& rects = problem_->rects();
+  const Rect& b = rects[body];
   const double a = band[contour], rho = reach[contour];
   std::vector<Point2> theta(nodes_.size());
   for (size_t i = 0; i < nodes_.size(); ++i) {
     const Point2& x = nodes_[i];
-    const double db = b.distance(x), dof = o.distance(x);
+    double dof = HUGE_VAL;  // to the nearest other platelet
+    for (size_t k = 0; k < rects.size(); ++k) {
+      if (static_cast<int>(k) != body) dof = std::min(dof, rects[k].distance(x));
+    }
+    const double db = b.distance(x);
     const double zeta = db / (db + dof);  // 0 on body, 1 on the other
     const double chi = (1.0 - quintic_step((zeta - a) / (1.0 - 2.0 * a))) *
                        (1.0 - quintic_step((db - rho) / rho));
@@ -669,30 +702,39 @@ PairSolution solve_pair(const FinitePairProblem& problem, const PairSolveOptions
     return magnitude({a.fx_n_per_m - b.fx_n_per_m, a.fy_n_per_m - b.fy_n_per_m,
                       a.torque_n - b.torque_n});
   };
-  PairForces previous;
+  const int bodies = static_cast<int>(problem.rects().size());
+  std::vector<PairForces> previous;
   for (int level = 0; level < options.max_levels; ++level) {
     PairMeshOptions mesh = options.mesh;
     mesh.refinement *= std::pow(0.5, 0.5 * level);
     const FinitePairField field = problem.solve(mesh);
-    const PairForces f = field.forces(1, 0);
-    const double scale = std::max(magnitude(f), 1e-300);
-    double spread = 0.0;
-    for (int c = 1; c < FinitePairField::contours; ++c)
-      spread = std::max(spread, distance(field.forces(1, c), f) / scale);
-    out.on_b = f;
-    out.on_a = field.forces(0, 0);
+    std::vector<PairForces> on(bodies);
+    for (int k = 0; k < bodies; ++k) on[k] = field.forces(k, 0);
+    // Judged: every platelet but A (for a pair, B alone), over the largest |F| among them.
+    double scale = 1e-300;
+    for (int k = 1; k < bodies; ++k) scale = std::max(scale, magnitude(on[k]));
+    double spread = 0.0, moved = 0.0;
+    for (int k = 1; k < bodies; ++k) {
+      for (int c = 1; c < FinitePairField::contours; ++c)
+        spread = std::max(spread, distance(field.forces(k, c), on[k]) / scale);
+      if (level > 0) moved = std::max(moved, distance(on[k], previous[k]) / scale);
+    }
+    out.on = on;
+    out.on_b = on[1];
+    out.on_a = on[0];
     out.levels = level + 1;
     out.nodes = static_cast<int>(field.nodes().size());
     out.triangles = static_cast<int>(field.triangles().size());
     out.newton_iterations = field.newton_iterations();
     out.contour_error = spread;
-    out.mesh_error = level > 0 ? distance(f, previous) / scale : HUGE_VAL;
+    out.mesh_error = level > 0 ? moved : HUGE_VAL;
     out.error_estimate = std::max(out.mesh_error, out.contour_error);
     const Point2 m{0.5 * problem.rects()[1].c.x, 0.5 * problem.rects()[1].c.y};
-    out.midpoint_potential_v = problem.rects()[0].distance(m) > 0.0 && problem.rects()[1].distance(m) > 0.0
+    out.midpoint_potential_v = std::all_of(problem.rects().begin(), problem.rects().end(),
+                                           [&](const Rect& rc) { return rc.distance(m) > 0.0; })
                                    ? field.potential_at(m) * problem.thermal_voltage_v()
                                    : 0.0;
-    previous = f;
+    previous = on;
     if (level > 0 && out.error_estimate <= options.tolerance) {
       out.converged = true;
       break;

@@ -6,7 +6,8 @@
 // Geometry (the contract of `claydem pb pair`): platelet A is centred at the origin and lies
 // along x; platelet B has the same length and thickness, its centre at (offset, center distance),
 // rotated anticlockwise by the angle about its centre. Both are rectangles with charged basal
-// faces and uncharged ends; the field does not enter them.
+// faces and uncharged ends; the field does not enter them. More platelets of the same size may
+// be placed beside the pair (a third one, to check how the DEM's pair force is shielded).
 //
 // Reduced variables as in the 1D solve (plate_pair.hpp): phi = e psi / k_B T, lengths in 1/K.
 // The discrete problem minimises the convex functional (eq. F1)
@@ -29,6 +30,12 @@ namespace claydem::pb {
 struct PairGeometry {
   double length_m = 0.0, thickness_m = 0.0;
   double offset_m = 0.0, center_distance_m = 0.0, angle_rad = 0.0;
+};
+
+// A further platelet beside A and B: its centre (x, y) and its anticlockwise angle, in A's
+// frame as B's.
+struct Placement {
+  double x_m = 0.0, y_m = 0.0, angle_rad = 0.0;
 };
 
 struct PairMeshOptions {
@@ -54,16 +61,18 @@ class FinitePairField;
 // The problem of one pair, reduced; its mesh at any refinement.
 class FinitePairProblem {
  public:
-  // Throws InputError for a non-positive length or thickness, platelets that overlap, or a
-  // fluid or surface outside what the 1D module verifies.
-  FinitePairProblem(const Fluid& fluid, const Surface& surface, const PairGeometry& geometry);
+  // Throws InputError for a non-positive length or thickness, platelets that overlap or come
+  // too close, or a fluid or surface outside what the 1D module verifies. `more`: platelets
+  // beside A and B (C, D, ...), of their length and thickness.
+  FinitePairProblem(const Fluid& fluid, const Surface& surface, const PairGeometry& geometry,
+                    const std::vector<Placement>& more = {});
   const ReducedProblem& reduced() const { return reduced_; }
-  const std::array<Rect, 2>& rects() const { return rects_; }
+  const std::vector<Rect>& rects() const { return rects_; }
   double kappa_per_m() const { return kappa_per_m_; }
   // eps (k_B T/e)^2: J to J per metre of depth (times K for a force, alone for a torque).
   double energy_scale_j_per_m() const { return energy_scale_; }
   double thermal_voltage_v() const { return thermal_voltage_v_; }
-  // The closest approach of the two platelets' surfaces, in 1/K.
+  // The closest approach of two platelets' surfaces, in 1/K.
   double min_gap() const { return min_gap_; }
   // Signed reduced surface charge s (dphi/dn into the solid), or the surface potential.
   double surface_value() const { return surface_value_; }
@@ -71,7 +80,7 @@ class FinitePairProblem {
 
  private:
   ReducedProblem reduced_;
-  std::array<Rect, 2> rects_;
+  std::vector<Rect> rects_;
   double kappa_per_m_ = 0.0, energy_scale_ = 0.0, thermal_voltage_v_ = 0.0, min_gap_ = 0.0;
   double surface_value_ = 0.0;
 };
@@ -86,7 +95,7 @@ class FinitePairField {
  public:
   struct Segment {
     int a, b;      // node indices, the fluid on the left of a -> b
-    int platelet;  // 0 or 1; -1 for the outer box
+    int platelet;  // 0 (A), 1 (B), 2 (C), ...; -1 for the outer box
     bool basal;
   };
   const std::vector<Point2>& nodes() const { return nodes_; }
@@ -100,8 +109,8 @@ class FinitePairField {
   // the discrete minimum where theta vanishes on the outer box (eq. F2).
   double shape_derivative(const std::vector<Point2>& theta) const;
   // The motion field of a rigid motion of platelet `body` (component 0: x, 1: y, 2: rotation
-  // about its centre), blended to zero at the other platelet and the box by contour k (0..2):
-  // chi = d_o^p / (d_o^p + d_b^p) x taper(d_b / rho), eq. F4.
+  // about its centre), blended to zero at the other platelets (d_o: the distance to the
+  // nearest) and the box by contour k (0..2), eq. F4.
   std::vector<Point2> motion_field(int body, int component, int contour) const;
   static constexpr int contours = 3;
   // The force and torque on `body` (SI) through contour k.
@@ -128,9 +137,11 @@ class FinitePairField {
 };
 
 // What `claydem pb pair` reports: the forces on B on the finest mesh, refined by sqrt 2 in size
-// until the estimate is below the tolerance.
+// until the estimate is below the tolerance. With more platelets the estimate covers every one
+// but A (each over the largest |F| among them), and `on` holds the forces on all (A, B, C, ...).
 struct PairSolution {
   PairForces on_b, on_a;
+  std::vector<PairForces> on;
   double error_estimate = 0.0;   // relative, max of the two below
   double mesh_error = 0.0;       // |F_k - F_k-1| over |F|, with |F| of (Fx, Fy, torque / (L/2))
   double contour_error = 0.0;    // largest spread of the contours over |F|

@@ -171,6 +171,22 @@ check "pair batch names the line" grep -q "bad_pairs.csv:2" err.txt
 check "pair batch writes nothing" test ! -e bad_out.csv
 check "pair batch refuses a geometry flag" expect_rc 2 "$exe" pb pair --input pairs.csv --output o.csv --angle-deg 3
 
+# A third platelet C (--third X,Y,ANGLE): stacked symmetrically above B, it leaves B balanced
+# in the 2D solve and in the local-gap model, and C's normal force is A's, reversed (2D PB:
+# the sum of the three forces is printed, zero for an isolated assembly).
+check "pair third csv" expect_rc 0 "$exe" pb pair --length-nm 10 --center-distance-nm 4 --third 0,8,0 --format csv --tolerance 0.05
+check "pair third csv values" python3 -c "
+import csv; r=next(csv.DictReader(open('out.txt')))
+c=float(r['c_normal_force_N_per_m']); assert c > 0, r
+assert abs(float(r['normal_force_N_per_m'])) < 1e-3 * c, r
+assert abs(float(r['dem_normal_force_N_per_m'])) < 1e-9 * c and float(r['dem_c_normal_force_N_per_m']) > 0, r"
+check "pair third text" expect_rc 0 "$exe" pb pair --length-nm 10 --center-distance-nm 4 --third 3,8,10 --tolerance 0.05
+check "pair third text sums" grep -q "^2D PB sum of forces" out.txt
+check "pair third overlap" expect_rc 2 "$exe" pb pair --length-nm 20 --center-distance-nm 5 --third 2,5.5,0
+check "pair third overlap message" grep -q "platelet C (centre 2, 5.5 nm) overlaps platelet B" err.txt
+check "pair third needs three numbers" expect_rc 2 "$exe" pb pair --length-nm 20 --center-distance-nm 5 --third 2,5.5
+check "pair third is for one configuration" expect_rc 2 "$exe" pb pair --input pairs.csv --output o.csv --third 0,10,0
+
 # A Stern layer and van der Waals (docs/pb.md): the flag and column contract. Constant charge: the
 # diffuse layer is Gouy-Chapman's at h - delta, so at h = 1.5 nm with delta = 0.5 nm the pressure
 # is the plain one at 1 nm; the surface lies sigma delta / (eps0 eps_S) below the OHP; the van

@@ -1329,6 +1329,33 @@ TEST(DoubleLayerKernel, AMiddlePlateletShieldsThePairAcrossIt) {
   EXPECT_GT(facing_double_integral(*w, 0, 2), 1e-3 * neighbours);
 }
 
+// A third platelet C stacked on the pair (A, B, C the same length, in line): B hides it from A,
+// at A's face ends too, where B's own end is in line with A's (an end sample's ray is hidden
+// over the taper outside the hit's end). A's force is the pair's within 1 %: the 2D PB solve
+// gives +0.2 % (`claydem pb pair --length-nm 20 --center-distance-nm 5 --third 0,10,0`); with
+// the end samples shielded by the physical extent alone, C's end terms made it +10 %.
+TEST(DoubleLayerKernel, AStackedThirdPlateletIsHiddenAtTheFaceEndsToo) {
+  auto with_ends = [](std::unique_ptr<World> w) {
+    DoubleLayer d = *w->double_layer();
+    auto end_law = [](double sep) {
+      const double pr = 3e4 * std::exp(-sep / 3e-9);
+      return pb::PressureSample{pr, -pr / 3e-9};
+    };
+    d.end_kernel = std::make_shared<PairKernel>(end_law, 0.1e-9, 30e-9);
+    w->set_double_layer(d);
+    return w;
+  };
+  auto pair = with_ends(kernel_world({Vec2(0, 0), Vec2(0, 5e-9)}, {0.0, 0.0}, {20e-9, 20e-9}));
+  auto stack = with_ends(kernel_world({Vec2(0, 0), Vec2(0, 5e-9), Vec2(0, 10e-9)},
+                                      {0.0, 0.0, 0.0}, {20e-9, 20e-9, 20e-9}));
+  const auto& fp = pair->double_layer_field()->held().force;
+  const auto& fs = stack->double_layer_field()->held().force;
+  ASSERT_LT(fp[0].y(), 0.0);
+  EXPECT_NEAR(fs[0].y() / fp[0].y(), 1.0, 0.01);
+  EXPECT_NEAR(fs[1].norm(), 0.0, 1e-9 * std::abs(fp[0].y()));  // the middle one: balanced
+  EXPECT_NEAR((fs[0] + fs[1] + fs[2]).norm(), 0.0, 1e-9 * std::abs(fp[0].y()));
+}
+
 // Forces and torques are the exact gradient of the kernel model's energy, end terms included,
 // in a random assembly (fringes, shields, inclination windows): every coordinate of the first
 // 24 platelets (6 under the sanitizers), each of which both acts and is acted on.

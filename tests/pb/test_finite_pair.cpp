@@ -130,6 +130,39 @@ TEST(FinitePair, ForcesOnTheTwoPlateletsAreEqualAndOpposite) {
   EXPECT_LT(b.torque_n, 0.0);
 }
 
+// Three platelets (C beside the pair, offset and turned): the forces on all three sum to zero,
+// and so do their moments about A's centre (an isolated assembly: Newton's third law for the
+// three, which the solve does not impose; each force is its own shape derivative). A third
+// platelet stacked symmetrically above B leaves B in equilibrium.
+TEST(FinitePair, ThreePlateletsForcesAndMomentsSumToZero) {
+  const double len = 10e-9;
+  const FinitePairProblem problem(nacl(1e-3), kMontmorillonite, {len, 1e-9, 0.0, 4e-9, 0.0},
+                                  {{3e-9, 8e-9, 10.0 * M_PI / 180.0}});
+  ASSERT_EQ(problem.rects().size(), 3u);
+  const auto field = problem.solve({});
+  const PairForces f[3] = {field.forces(0, 0), field.forces(1, 0), field.forces(2, 0)};
+  const double centre[3][2] = {{0.0, 0.0}, {0.0, 4e-9}, {3e-9, 8e-9}};
+  double scale = 0.0, fx = 0.0, fy = 0.0, moment = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    scale = std::max(scale, std::hypot(f[k].fx_n_per_m, f[k].fy_n_per_m));
+    fx += f[k].fx_n_per_m;
+    fy += f[k].fy_n_per_m;
+    moment += f[k].torque_n + centre[k][0] * f[k].fy_n_per_m - centre[k][1] * f[k].fx_n_per_m;
+  }
+  // Each platelet is pushed: none of the three is in equilibrium.
+  for (int k = 0; k < 3; ++k) EXPECT_GT(std::hypot(f[k].fx_n_per_m, f[k].fy_n_per_m), 0.02 * scale);
+  EXPECT_NEAR(fx, 0.0, 1e-3 * scale);
+  EXPECT_NEAR(fy, 0.0, 1e-3 * scale);
+  EXPECT_NEAR(moment, 0.0, 1e-3 * scale * len);
+
+  const FinitePairProblem stack(nacl(1e-3), kMontmorillonite, {len, 1e-9, 0.0, 4e-9, 0.0},
+                                {{0.0, 8e-9, 0.0}});
+  const auto s = solve_pair(stack, {0.02});
+  ASSERT_EQ(s.on.size(), 3u);
+  EXPECT_LT(std::hypot(s.on[1].fx_n_per_m, s.on[1].fy_n_per_m), 1e-3 * std::abs(s.on[0].fy_n_per_m));
+  EXPECT_NEAR(s.on[2].fy_n_per_m, -s.on[0].fy_n_per_m, 1e-3 * std::abs(s.on[0].fy_n_per_m));
+}
+
 // The force is the derivative of the discrete free energy: the nodes moved by +-eps theta and
 // the problem solved again, (J+ - J-) / 2 eps equals the shape derivative.
 TEST(FinitePair, ForceIsTheDerivativeOfTheDiscreteFreeEnergy) {
@@ -182,4 +215,11 @@ TEST(FinitePair, OverlappingOrShapelessPlateletsAreRefused) {
                claydem::InputError);
   EXPECT_THROW(FinitePairProblem p(f, kMontmorillonite, {20e-9, 1e-9, 0.0, 1.05e-9, 0.0}),
                claydem::InputError);  // a gap of 0.05 nm, below the smallest the 1D module takes
+  // A third platelet on top of B, or too close to A.
+  EXPECT_THROW(FinitePairProblem p(f, kMontmorillonite, {20e-9, 1e-9, 0.0, 5e-9, 0.0},
+                                   {{2e-9, 5.5e-9, 0.0}}),
+               claydem::InputError);
+  EXPECT_THROW(FinitePairProblem p(f, kMontmorillonite, {20e-9, 1e-9, 0.0, 5e-9, 0.0},
+                                   {{0.0, -1.05e-9, 0.0}}),
+               claydem::InputError);
 }
