@@ -182,6 +182,9 @@ assert abs(float(r['normal_force_N_per_m'])) < 1e-3 * c, r
 assert abs(float(r['dem_normal_force_N_per_m'])) < 1e-9 * c and float(r['dem_c_normal_force_N_per_m']) > 0, r"
 check "pair third text" expect_rc 0 "$exe" pb pair --length-nm 10 --center-distance-nm 4 --third 3,8,10 --tolerance 0.05
 check "pair third text sums" grep -q "^2D PB sum of forces" out.txt
+check "pair third json" expect_rc 0 "$exe" pb pair --length-nm 10 --center-distance-nm 4 --third 3,8,10 --format json --tolerance 0.05
+check "pair third json on C" python3 -c "
+import json; d=json.load(open('out.txt')); assert d['on_c']['normal_force_N_per_m'] > 0 and d['dem_on_c']['normal_force_N_per_m'] > 0, d"
 check "pair third overlap" expect_rc 2 "$exe" pb pair --length-nm 20 --center-distance-nm 5 --third 2,5.5,0
 check "pair third overlap message" grep -q "platelet C (centre 2, 5.5 nm) overlaps platelet B" err.txt
 check "pair third needs three numbers" expect_rc 2 "$exe" pb pair --length-nm 20 --center-distance-nm 5 --third 2,5.5
