@@ -643,7 +643,7 @@ struct PairPoint {
   // fluid, surface and thickness.
   std::shared_ptr<const dem::KernelEnds> ends;
   dem::DoubleLayerPairForces kernel;
-  // With --third: platelet C beside the pair, and both models' forces on A, B and C.
+  // With --third: platelet C beside the pair. Both models' forces on every platelet (A, B, C).
   std::vector<pb::Placement> more;
   std::vector<dem::DoubleLayerPairForces> dem_all, kernel_all;
 };
@@ -657,17 +657,12 @@ void solve_pair_point(PairPoint& p, const pb::PairSolveOptions& options, bool mo
   } else {
     p.result = pb::solve_pair(problem, options);
   }
-  if (!p.more.empty()) {
-    p.dem_all = dem::double_layer_assembly(p.fluid, p.surface, p.geometry, p.more);
-    p.dem = p.dem_all[1];
-    if (p.ends) {
-      p.kernel_all = dem::kernel_assembly(p.fluid, p.surface, p.geometry, p.more, *p.ends);
-      p.kernel = p.kernel_all[1];
-    }
-    return;
+  p.dem_all = dem::double_layer_assembly(p.fluid, p.surface, p.geometry, p.more);
+  p.dem = p.dem_all[1];
+  if (p.ends) {
+    p.kernel_all = dem::kernel_assembly(p.fluid, p.surface, p.geometry, p.more, *p.ends);
+    p.kernel = p.kernel_all[1];
   }
-  p.dem = dem::double_layer_pair(p.fluid, p.surface, p.geometry);
-  if (p.ends) p.kernel = dem::kernel_pair(p.fluid, p.surface, p.geometry, *p.ends);
 }
 
 // The end terms of each distinct fluid, surface and thickness of the points, calibrated once.

@@ -42,8 +42,7 @@ IsolatedLaw pair_law(const pb::Fluid& fluid, const pb::Surface& surface, const p
 std::vector<DoubleLayerPairForces> forces_on_all(const pb::PairGeometry& g,
                                                  const std::vector<pb::Placement>& more,
                                                  const IsolatedLaw& pl, DoubleLayer ddl) {
-  std::vector<pb::Placement> placed{{0.0, 0.0, 0.0}, {g.offset_m, g.center_distance_m, g.angle_rad}};
-  placed.insert(placed.end(), more.begin(), more.end());
+  const std::vector<pb::Placement> placed = pb::placements(g, more);
   const double reach = g.length_m + g.thickness_m + 2.0 * pl.cutoff_m;
   double spread = 0.0;
   for (const auto& m : placed) spread = std::max(spread, std::hypot(m.x_m, m.y_m));
@@ -95,7 +94,7 @@ DoubleLayer kernel_model(const pb::PairGeometry& g, const IsolatedLaw& pl,
 
 DoubleLayerPairForces double_layer_pair(const pb::Fluid& fluid, const pb::Surface& surface,
                                         const pb::PairGeometry& g) {
-  return forces_on_b(g, pair_law(fluid, surface, g), local_gap_model());
+  return double_layer_assembly(fluid, surface, g, {})[1];
 }
 
 std::vector<DoubleLayerPairForces> double_layer_assembly(const pb::Fluid& fluid,
@@ -118,13 +117,6 @@ std::vector<DoubleLayerPairForces> kernel_assembly(const pb::Fluid& fluid,
 std::shared_ptr<const PairKernel> end_kernel(const KernelEnds& ends, const GapEnergy& gap) {
   if (ends.separation_m.empty()) return nullptr;
   return PairKernel::end_terms(ends.separation_m, ends.ratio_m, gap);
-}
-
-DoubleLayerPairForces kernel_pair(const pb::Fluid& fluid, const pb::Surface& surface,
-                                  const pb::PairGeometry& g, const KernelEnds& ends) {
-  const IsolatedLaw pl = pair_law(fluid, surface, g);
-  const GapEnergy gap(*pl.law, 0.05e-9, pl.cutoff_m);
-  return forces_on_b(g, pl, kernel_model(g, pl, end_kernel(ends, gap)));
 }
 
 KernelEnds calibrate_kernel_ends(const pb::Fluid& fluid, const pb::Surface& surface,

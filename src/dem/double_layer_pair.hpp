@@ -42,13 +42,9 @@ std::shared_ptr<const PairKernel> end_kernel(const KernelEnds& ends, const GapEn
 KernelEnds calibrate_kernel_ends(const pb::Fluid& fluid, const pb::Surface& surface,
                                  double thickness_m, int threads = 1);
 
-// The kernel model's forces on B, with these end terms (none where ends is empty).
-DoubleLayerPairForces kernel_pair(const pb::Fluid& fluid, const pb::Surface& surface,
-                                  const pb::PairGeometry& geometry, const KernelEnds& ends);
-
-// Both models with further platelets beside the pair (placed as for the 2D solve,
+// Both models for the pair and any further platelets beside it (placed as for the 2D solve,
 // pb::FinitePairProblem): the forces on every platelet, A, B, C, ... (the local gap, then the
-// kernel with these end terms).
+// kernel with these end terms, none where ends is empty).
 std::vector<DoubleLayerPairForces> double_layer_assembly(const pb::Fluid& fluid,
                                                          const pb::Surface& surface,
                                                          const pb::PairGeometry& geometry,

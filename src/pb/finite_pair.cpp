@@ -181,6 +181,20 @@ Point2 Rect::corner(int k) const {
   return {c.x + a * ux - b * uy, c.y + a * uy + b * ux};
 }
 
+std::vector<Placement> placements(const PairGeometry& g, const std::vector<Placement>& more) {
+  std::vector<Placement> placed{{0.0, 0.0, 0.0}, {g.offset_m, g.center_distance_m, g.angle_rad}};
+  placed.insert(placed.end(), more.begin(), more.end());
+  return placed;
+}
+
+double FinitePairProblem::nearest_distance(const Point2& p, int skip) const {
+  double d = HUGE_VAL;
+  for (size_t i = 0; i < rects_.size(); ++i) {
+    if (static_cast<int>(i) != skip) d = std::min(d, rects_[i].distance(p));
+  }
+  return d;
+}
+
 FinitePairProblem::FinitePairProblem(const Fluid& fluid, const Surface& surface,
                                      const PairGeometry& g, const std::vector<Placement>& more) {
   validate(fluid);
@@ -212,8 +226,7 @@ FinitePairProblem::FinitePairProblem(const Fluid& fluid, const Surface& surface,
                        ? reduced_.sign * reduced_.surface_value
                        : reduced_.surface_value;
   const double k = kappa_per_m_;
-  std::vector<Placement> placed{{0.0, 0.0, 0.0}, {g.offset_m, g.center_distance_m, g.angle_rad}};
-  placed.insert(placed.end(), more.begin(), more.end());
+  const std::vector<Placement> placed = placements(g, more);
   rects_.resize(placed.size());
   for (size_t i = 0; i < placed.size(); ++i) {
     Rect& r = rects_[i];
@@ -270,16 +283,8 @@ FinitePairField FinitePairProblem::solve(const PairMeshOptions& o) const {
       r * std::min({o.surface_size_debye, 0.5 / std::max(1.0, surface_field), min_gap_ / 6.0});
   const double s_far = std::max(r * o.far_size_debye, 2.0 * s0);
   const double grading = r * o.grading;  // the whole size function scales with r
-  // The distance from p to the nearest platelet but `skip`.
-  auto nearest = [&](const Point2& p, int skip = -1) {
-    double d = HUGE_VAL;
-    for (size_t i = 0; i < rects_.size(); ++i) {
-      if (static_cast<int>(i) != skip) d = std::min(d, rects_[i].distance(p));
-    }
-    return d;
-  };
   auto size_at = [&](const Point2& p, double* dmin = nullptr) {
-    const double d = nearest(p);
+    const double d = nearest_distance(p);
     if (dmin) *dmin = d;
     return std::min(s_far, s0 + grading * d);
   };
@@ -368,7 +373,7 @@ FinitePairField FinitePairProblem::solve(const PairMeshOptions& o) const {
         const int n = static_cast<int>(std::ceil(perimeter / s));
         for (int j = 0; j < n; ++j) {
           const Point2 p = offset_point(rc, d, (j + 0.5 * (k % 2)) * perimeter / n);
-          if (rc.distance(p) <= nearest(p, i)) try_add(p);
+          if (rc.distance(p) <= nearest_distance(p, i)) try_add(p);
         }
       }
       last_layer = d;
@@ -380,7 +385,7 @@ FinitePairField FinitePairProblem::solve(const PairMeshOptions& o) const {
     for (int j = 1; j < ny; ++j) {
       for (int i = 0; i <= nx; ++i) {
         const Point2 p{mid.x - half + (i + 0.5 * (j % 2)) * s_far, mid.y - half + j * dy};
-        if (nearest(p) > last_layer + 0.6 * s_far)
+        if (nearest_distance(p) > last_layer + 0.6 * s_far)
           try_add(p);
       }
     }
@@ -436,7 +441,7 @@ FinitePairField FinitePairProblem::solve(const PairMeshOptions& o) const {
                         : surface_value_;
   f.phi_.resize(pts.size());
   for (size_t i = 0; i < pts.size(); ++i) {
-    const double d = nearest(pts[i]);
+    const double d = nearest_distance(pts[i]);
     f.phi_[i] = f.dirichlet_[i] ? ys : 4.0 * std::atanh(std::tanh(0.25 * ys) * std::exp(-d));
   }
   f.newton();
@@ -612,17 +617,12 @@ std::vector<Point2> FinitePairField::motion_field(int body, int component, int c
   // middle of the gap, where the stress is smooth, and in a shell rho..2 rho out (eq. F4).
   static constexpr double band[contours] = {0.25, 0.15, 0.35};
   static constexpr double reach[contours] = {1.0, 2.0, 3.0};
-  const auto& rects = problem_->rects();
-  const Rect& b = rects[body];
+  const Rect& b = problem_->rects()[body];
   const double a = band[contour], rho = reach[contour];
   std::vector<Point2> theta(nodes_.size());
   for (size_t i = 0; i < nodes_.size(); ++i) {
     const Point2& x = nodes_[i];
-    double dof = HUGE_VAL;  // to the nearest other platelet
-    for (size_t k = 0; k < rects.size(); ++k) {
-      if (static_cast<int>(k) != body) dof = std::min(dof, rects[k].distance(x));
-    }
-    const double db = b.distance(x);
+    const double db = b.distance(x), dof = problem_->nearest_distance(x, body);
     const double zeta = db / (db + dof);  // 0 on body, 1 on the other
     const double chi = (1.0 - quintic_step((zeta - a) / (1.0 - 2.0 * a))) *
                        (1.0 - quintic_step((db - rho) / rho));

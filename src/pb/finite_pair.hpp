@@ -37,6 +37,9 @@ struct PairGeometry {
 struct Placement {
   double x_m = 0.0, y_m = 0.0, angle_rad = 0.0;
 };
+// Every platelet's placement: A at the origin, B from the geometry, then `more`.
+std::vector<Placement> placements(const PairGeometry& geometry,
+                                  const std::vector<Placement>& more);
 
 struct PairMeshOptions {
   double refinement = 1.0;        // multiplies every element size
@@ -74,6 +77,8 @@ class FinitePairProblem {
   double thermal_voltage_v() const { return thermal_voltage_v_; }
   // The closest approach of two platelets' surfaces, in 1/K.
   double min_gap() const { return min_gap_; }
+  // The distance from p to the nearest platelet other than `skip` (-1: any), in 1/K.
+  double nearest_distance(const Point2& p, int skip = -1) const;
   // Signed reduced surface charge s (dphi/dn into the solid), or the surface potential.
   double surface_value() const { return surface_value_; }
   FinitePairField solve(const PairMeshOptions& options) const;
