@@ -7,7 +7,9 @@
     scripts/pair_map.py CLAYDEM OUT_DIR --full --no-run   # redraw from OUT_DIR/map_out.csv
 
 Each pair goes through `claydem pb pair --input` (the 2D solve and the DEM's own model for the
-same isolated pair). Montmorillonite platelets: constant charge -0.1206 C/m^2, t = 1 nm.
+same isolated pair). With --full the figures also draw the pair kernel with end terms, whose
+columns each chunk gets once from `--kernel-model --models-only` (with_kernel). Montmorillonite
+platelets: constant charge -0.1206 C/m^2, t = 1 nm.
 """
 import csv
 import math
@@ -89,17 +91,44 @@ def read(res):
     return list(csv.DictReader(open(res)))
 
 
+KERNEL_COLS = ("kernel_normal_force_N_per_m", "kernel_lateral_force_N_per_m", "kernel_torque_N")
+
+
+def with_kernel(exe, base):
+    """The rows of chunk BASE (BASE_out.csv: the 2D solve and the local gap) with the pair
+    kernel's columns beside them, from BASE_kernel.csv: `claydem pb pair --input BASE.csv
+    --kernel-model --models-only` (the end terms calibrated for the chunk's fluid), run once if
+    missing and kept beside the chunk."""
+    kernel_file = base + "_kernel.csv"
+    if not os.path.exists(kernel_file):
+        subprocess.run([exe, "pb", "pair", "--input", base + ".csv", "--output", kernel_file,
+                        "--kernel-model", "--models-only"], check=True,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    pairs, kernel = read(base + "_out.csv"), read(kernel_file)
+    if len(kernel) != len(pairs):
+        sys.exit(f"{kernel_file}: {len(kernel)} rows, {base}_out.csv: {len(pairs)}")
+    key = lambda r: tuple(float(r[c]) for c in ("length_nm", "offset_nm", "angle_deg",
+                                                "center_distance_nm"))
+    for r, k in zip(pairs, kernel):  # the same input rows, in order
+        if key(r) != key(k):
+            sys.exit(f"{kernel_file} and {base}_out.csv do not hold the same pairs")
+        r.update({c: k[c] for c in KERNEL_COLS})
+    return pairs
+
+
 def ratio(r, dem, pb, scale):
     d, p = float(r[dem]), float(r[pb])
     return None if abs(p) < 1e-3 * scale else d / p  # below: zero by symmetry, but for the mesh
 
 
-def ratios(r):
+def ratios(r, model="dem"):
+    """Model / 2D PB for the normal force, the lateral force and the torque; model "dem" (the
+    local gap) or "kernel" (the pair kernel with end terms)."""
     fy = abs(float(r["normal_force_N_per_m"]))
     scale_t = fy * float(r["length_nm"]) * 1e-9
-    return (ratio(r, "dem_normal_force_N_per_m", "normal_force_N_per_m", fy),
-            ratio(r, "dem_lateral_force_N_per_m", "lateral_force_N_per_m", fy),
-            ratio(r, "dem_torque_N", "torque_N", scale_t))
+    return (ratio(r, f"{model}_normal_force_N_per_m", "normal_force_N_per_m", fy),
+            ratio(r, f"{model}_lateral_force_N_per_m", "lateral_force_N_per_m", fy),
+            ratio(r, f"{model}_torque_N", "torque_N", scale_t))
 
 
 def fluid_name(r):
@@ -164,6 +193,7 @@ def five_percent_length(rows):
 
 
 def figures(rows, img_dir):
+    from pair_gap_measures import resolved
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -174,16 +204,29 @@ def figures(rows, img_dir):
                                  sharex=True, squeeze=False)
         for j, (kind, _, _) in enumerate(MAP_KINDS):
             for h in MAP_H:
-                sel = sorted((r for r in rows if fluid_name(r) == fluid and r["kind"] == kind
-                              and float(r["h_debye"]) == h), key=lambda r: float(r["L_debye"]))
+                # one pair per length (the stacked pairs of 5-20 Debye lengths are in both
+                # the map and its longer stacked set)
+                by_length = {}
+                for r in rows:
+                    if fluid_name(r) == fluid and r["kind"] == kind and float(r["h_debye"]) == h:
+                        by_length.setdefault(float(r["L_debye"]), r)
+                sel = [by_length[x] for x in sorted(by_length)]
                 if not sel:
                     continue
                 L = [float(r["L_debye"]) for r in sel]
+                color = f"C{MAP_H.index(h)}"
                 for i in range(3):
-                    y = [ratios(r)[i] for r in sel]
-                    pts = [(a, b) for a, b in zip(L, y) if b is not None]
-                    if pts:
-                        axes[i][j].plot(*zip(*pts), "o-", ms=3, label=f"h = {h} Debye")
+                    for model, style, label in (("dem", "o--", f"h = {h}, local gap"),
+                                                ("kernel", "s-", f"h = {h}, kernel")):
+                        # the lateral force and torque where the 2D solve resolves them (the
+                        # rule the scores use: scripts/pair_gap_measures.py)
+                        y = [ratios(r, model)[i] if i == 0 or resolved(r)[i - 1] else None
+                             for r in sel]
+                        pts = [(a, b) for a, b in zip(L, y) if b is not None]
+                        if pts:
+                            axes[i][j].plot(*zip(*pts), style, ms=3, color=color, label=label,
+                                            lw=0.8 if model == "dem" else 1.4,
+                                            mfc="none" if model == "dem" else color)
             titles = ("normal force", "lateral force", "torque")
             for i in range(3):
                 ax = axes[i][j]
@@ -200,14 +243,16 @@ def figures(rows, img_dir):
                     ax.axhspan(0.8, 1.2, color="g", alpha=0.15)
                     ax.set_ylim(-3, 3)
                 if j == 0:
-                    ax.set_ylabel(f"{titles[i]}: DEM / 2D PB")
+                    ax.set_ylabel(f"{titles[i]}: model / 2D PB")
                 if i == 2:
                     ax.set_xlabel("L / Debye length")
-        axes[0][0].legend(fontsize=7)
-        fig.suptitle(f"The DEM's pair force against the 2D PB solve: {fluid} (green: the targets)")
+        axes[0][0].legend(fontsize=6, ncol=1)
+        fig.suptitle(f"The DEM's pair models against the 2D PB solve: {fluid} (half-gap h in "
+                     "Debye lengths; dashed, open: the local gap; solid: the pair kernel with "
+                     "end terms; green: the targets)", fontsize=10)
         fig.tight_layout()
         name = "pair_map_" + fluid.replace(" ", "_").replace("-", "m") + ".png"
-        fig.savefig(os.path.join(img_dir, name), dpi=90)
+        fig.savefig(os.path.join(img_dir, name), dpi=80, pil_kwargs={"optimize": True})
         plt.close(fig)
         names.append(name)
     return names
@@ -237,7 +282,7 @@ def main():
         if "--no-run" not in flags and not os.path.exists(res):
             res = solve(exe, out, chunk, name)
         if os.path.exists(res):
-            rows += read(res)
+            rows += with_kernel(exe, res[: -len("_out.csv")])
     root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..")
     names = figures(rows, os.path.join(root, "docs", "img"))
     print(f"{len(rows)} pairs; largest error estimate "

@@ -11,15 +11,14 @@ beside the chunk; the end terms are calibrated for each fluid). Both models are 
 scripts/pair_gap_measures.py scores (the same rules: a lateral force or torque only where the
 2D solve resolves it), one row per fluid, length and model.
 """
-import csv
 import glob
 import os
 import re
-import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from pair_gap_measures import score, values  # noqa: E402
+from pair_map import with_kernel  # noqa: E402
 
 
 def main():
@@ -37,22 +36,7 @@ def main():
           "normal within 5 % | lateral within 20 % | torque within 20 % |")
     print("|---|---|---|---|---|---|---|---|")
     for salt, conc, length, f in sorted(chunks):
-        base = f[: -len("_out.csv")]
-        kernel_file = base + "_kernel.csv"
-        if not os.path.exists(kernel_file):
-            subprocess.run([exe, "pb", "pair", "--input", base + ".csv", "--output", kernel_file,
-                            "--kernel-model", "--models-only"], check=True,
-                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        pairs = list(csv.DictReader(open(f)))
-        kernel = list(csv.DictReader(open(kernel_file)))
-        if len(kernel) != len(pairs):
-            sys.exit(f"{kernel_file}: {len(kernel)} rows, {f}: {len(pairs)}")
-        for r, k in zip(pairs, kernel):  # the same input rows, in order
-            if values(r, "length_nm", "offset_nm", "angle_deg") != values(
-                    k, "length_nm", "offset_nm", "angle_deg"):
-                sys.exit(f"{kernel_file} and {f} do not hold the same pairs")
-            r.update({c: k[c] for c in ("kernel_normal_force_N_per_m",
-                                        "kernel_lateral_force_N_per_m", "kernel_torque_N")})
+        pairs = with_kernel(exe, f[: -len("_out.csv")])
         label = f"{conc * 1e3:g} mM {salt}, L = {length:g}"
         local = lambda r: values(r, "dem_normal_force_N_per_m", "dem_lateral_force_N_per_m",
                                  "dem_torque_N")
