@@ -102,7 +102,6 @@ class CaseRun {
     choose_threads();
     request_stop_on_signals();
     prepare_folder_on_rank0();
-    check_restart_threads();
     Ranks::start_heartbeat(heartbeat_dir());
     run_variants();
     restore_signals();
@@ -287,27 +286,6 @@ class CaseRun {
       }
     }
     write_manifest(out_, manifest);
-  }
-
-  // A restart on other threads is not bit-identical to the run it continues: refused, unless
-  // --threads asks for it, and then said.
-  void check_restart_threads() const {
-    for (size_t k = 0; o_.restart && k < n_; ++k) {
-      if (!selected_[k] || !begun_[k]) continue;
-      const Progress pr = load_progress(progress_file(k));
-      if (pr.threads == 0 || pr.threads == each_ || !unfinished(k, pr)) continue;
-      if (o_.threads <= 0) {
-        throw InputError(fmt::format(
-            "{}: the checkpoint was written by a run on {} thread(s), and this restart would "
-            "use {}; give --threads {} to go on to the same bits, or --threads {} to go on on {} "
-            "(no longer bit-identical to an uninterrupted run)",
-            dir(k), pr.threads, each_, pr.threads * workers_, threads_, each_));
-      }
-      fmt::print(stderr,
-                 "claydem: warning: {} was run on {} thread(s) and goes on on {}: the "
-                 "continuation is no longer bit-identical to an uninterrupted run\n",
-                 dir(k), pr.threads, each_);
-    }
   }
 
   // Variant k, unless it is finished (a restart of a run killed after its last checkpoint but

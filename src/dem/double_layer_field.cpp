@@ -160,17 +160,7 @@ void DoubleLayerField::update(const DoubleLayerScene& scene, bool all, int threa
       src = Source{};
       src.stiffness_over_mass = evaluate_source(scene, a, model_.panels, model_.quadrature, sf,
                                                 st, src.vxx, src.vyy, src.vxy);
-      auto& mine = shares[a];
-      mine.clear();
-      auto take = [&](std::uint32_t b) {
-        if (!sf[b].isZero(0.0) || st[b] != 0.0) mine.push_back({sf[b], st[b], b});
-        sf[b] = Vec2::Zero();
-        st[b] = 0.0;
-      };
-      take(a);
-      for (std::uint32_t e = adjacency_offset_[a]; e < adjacency_offset_[a + 1]; ++e) {
-        take(adjacency_[e]);
-      }
+      take_shares(a, sf, st, shares[a]);
     }
   }
   held_.force.assign(n, Vec2::Zero());
@@ -202,6 +192,22 @@ void DoubleLayerField::update(const DoubleLayerScene& scene, bool all, int threa
   held_.interval = 1;
   for (const auto& src : sources) held_.interval = std::max(held_.interval, src.interval);
   held_.evaluations += due;
+}
+
+void DoubleLayerField::take_shares(std::uint32_t a, std::vector<Vec2>& force,
+                                   std::vector<double>& torque, std::vector<Share>& out) const {
+  // What source a put into the zeroed scratch (on itself and on the candidates its rays can
+  // hit), taken out and the scratch zeroed again.
+  out.clear();
+  auto take = [&](std::uint32_t b) {
+    if (!force[b].isZero(0.0) || torque[b] != 0.0) out.push_back({force[b], torque[b], b});
+    force[b] = Vec2::Zero();
+    torque[b] = 0.0;
+  };
+  take(a);
+  for (std::uint32_t e = adjacency_offset_[a]; e < adjacency_offset_[a + 1]; ++e) {
+    take(adjacency_[e]);
+  }
 }
 
 namespace {
@@ -657,26 +663,30 @@ double DoubleLayerField::evaluate_all(const DoubleLayerScene& scene, int panels,
                                       std::vector<Vec2>& f, std::vector<double>& t) const {
   threads = std::max(1, threads);
   const long n = static_cast<long>(scene.platelets.size());
-  // Per-thread buffers summed in thread order.
-  std::vector<std::vector<Vec2>> tf(threads, std::vector<Vec2>(n, Vec2::Zero()));
-  std::vector<std::vector<double>> tt(threads, std::vector<double>(n, 0.0));
-  std::vector<double> yy(threads, 0.0);
+  // As update: each source into zeroed scratch, its shares taken out, and the shares summed
+  // in source order (the same bits for any thread count).
+  std::vector<std::vector<Share>> shares(n);
+  std::vector<double> yy(n, 0.0);
 #pragma omp parallel num_threads(threads)
   {
-    const int tid = omp_get_thread_num();
-    double xx = 0.0, xy = 0.0;
-#pragma omp for schedule(static)
-    for (long a = 0; a < n; ++a) evaluate_source(scene, a, panels, rule, tf[tid], tt[tid], xx, yy[tid], xy);
+    std::vector<Vec2> sf(n, Vec2::Zero());
+    std::vector<double> st(n, 0.0);
+#pragma omp for schedule(dynamic, 8)
+    for (long a = 0; a < n; ++a) {
+      double xx = 0.0, xy = 0.0;
+      evaluate_source(scene, a, panels, rule, sf, st, xx, yy[a], xy);
+      take_shares(static_cast<std::uint32_t>(a), sf, st, shares[a]);
+    }
   }
   f.assign(n, Vec2::Zero());
   t.assign(n, 0.0);
   double sum_yy = 0.0;
-  for (int k = 0; k < threads; ++k) {
-    for (long i = 0; i < n; ++i) {
-      f[i] += tf[k][i];
-      t[i] += tt[k][i];
+  for (long a = 0; a < n; ++a) {
+    for (const auto& sh : shares[a]) {
+      f[sh.target] += sh.force;
+      t[sh.target] += sh.torque;
     }
-    sum_yy += yy[k];
+    sum_yy += yy[a];
   }
   return sum_yy / scene.cell.area_m2();
 }

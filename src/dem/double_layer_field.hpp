@@ -136,6 +136,11 @@ class DoubleLayerField {
                          std::vector<double>& torque, double& vxx, double& vyy, double& vxy,
                          double* energy = nullptr) const;
 
+  // Source a's shares, taken out of the zeroed scratch it was evaluated into (which is zeroed
+  // again).
+  void take_shares(std::uint32_t a, std::vector<Vec2>& force, std::vector<double>& torque,
+                   std::vector<Share>& out) const;
+
   // The kernel's fringe: as given, or the kernel's range.
   double kernel_fringe_m() const;
   // evaluate_source for the pair kernel (dem/double_layer_kernel.cpp).

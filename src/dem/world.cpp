@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "dem/ordered_sum.hpp"
 #include "io/atomic_file.hpp"
 #include "io/binary.hpp"
 #include "core/error.hpp"
@@ -114,6 +115,22 @@ void World::build_candidates() {
       pairs[k].history = ContactHistory{};
     }
   }
+  // Each platelet's candidates, in candidate order (entry 2k + 0 if it is pair k's i, + 1 if
+  // its j): compute_forces sums each platelet's pair forces in that order.
+  const size_t n = p_.size();
+  incidence_offset_.assign(n + 1, 0);
+  for (std::uint32_t k : contact_candidates_) {
+    ++incidence_offset_[pairs[k].i + 1];
+    ++incidence_offset_[pairs[k].j + 1];
+  }
+  for (size_t i = 0; i < n; ++i) incidence_offset_[i + 1] += incidence_offset_[i];
+  incidence_.resize(incidence_offset_[n]);
+  std::vector<std::uint32_t> fill(incidence_offset_.begin(), incidence_offset_.end() - 1);
+  for (size_t k = 0; k < contact_candidates_.size(); ++k) {
+    const auto& pr = pairs[contact_candidates_[k]];
+    incidence_[fill[pr.i]++] = static_cast<std::uint32_t>(2 * k);
+    incidence_[fill[pr.j]++] = static_cast<std::uint32_t>(2 * k + 1);
+  }
   if (ddl_) ddl_->build_candidates(p_, cell_, neighbors_, numerics_.candidate_filter);
   candidates_build_ = neighbors_.builds;
 }
@@ -153,18 +170,6 @@ void World::kick_one(long i, double half_dt) {
   }
   v += (half_dt / p_.mass_kg_per_m[i]) * f;
   w += (half_dt / p_.inertia_kg_m[i]) * tq;
-}
-
-std::array<double, 3> World::kinetic_part(long lo, long hi) const {
-  std::array<double, 3> k{0.0, 0.0, 0.0};
-  for (long i = lo; i < hi; ++i) {
-    const Vec2& v = p_.velocity_m_per_s[i];
-    const double m = p_.mass_kg_per_m[i];
-    k[0] += m * v.x() * v.x();
-    k[1] += m * v.y() * v.y();
-    k[2] += m * v.x() * v.y();
-  }
-  return k;
 }
 
 void World::step() {
@@ -211,29 +216,23 @@ void World::drift(double dt, double stretch, bool kick_first) {
 }
 
 void World::step_dynamics() {
-  // Three parallel regions a step: kick + drift, forces, kick + observe. Per-thread sums use
-  // fixed chunks combined in thread order, so a run is reproducible for a thread count.
+  // Parallel regions a step: kick + drift, forces, kick, observe. Every sum adds its terms in
+  // a fixed order, so a run is the same bits on any thread count (docs/numerics.md, "Threads").
   const int threads = std::max(1, numerics_.threads);
   const double stretch =
       control_ != HeightControl::fixed ? 1.0 + cell_.strain_rate_per_s * dt_ : 1.0;
   drift(dt_, stretch, true);
   const long n = static_cast<long>(p_.size());
   compute_forces(false);  // the double layer of the sources whose hold is over
-  std::vector<std::array<double, 3>> part(threads, {0.0, 0.0, 0.0});
   long bad = -1;  // a platelet with a non-finite state
-#pragma omp parallel num_threads(threads) reduction(max : bad)
-  {
-    const int tid = omp_get_thread_num(), nt = omp_get_num_threads();
-    const long lo = n * tid / nt, hi = n * (tid + 1) / nt;
-    for (long i = lo; i < hi; ++i) {
-      kick_one(i, 0.5 * dt_);
-      if (!finite_state(i)) bad = std::max(bad, i);
-    }
-    part[tid] = kinetic_part(lo, hi);
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(max : bad)
+  for (long i = 0; i < n; ++i) {
+    kick_one(i, 0.5 * dt_);
+    if (!finite_state(i)) bad = std::max(bad, i);
   }
   ++step_;
   time_s_ += dt_;
-  finish_stress(part);
+  observe();
   if (control_ == HeightControl::stress_servo) {
     cell_.strain_rate_per_s = servo_.update(stress_.yy, dt_);
   }
@@ -281,9 +280,10 @@ void World::step_fire() {
   auto& w = p_.angular_velocity_rad_per_s;
   const auto& f = p_.force_n_per_m;
   const auto& tq = p_.torque_n;
-  double power = 0.0;
-#pragma omp parallel for num_threads(threads) schedule(static) reduction(+ : power)
-  for (long i = 0; i < n; ++i) power += f[i].dot(v[i]) + tq[i] * w[i];
+  // (sums in a fixed order: the same bits for any thread count)
+  const double power = ordered_sum<1>(n, threads, [&](long i) {
+    return std::array<double, 1>{f[i].dot(v[i]) + tq[i] * w[i]};
+  })[0];
   if (power > 0.0) {
     if (++fire_.positive_steps > fp.delay) {
       fire_.dt_factor = std::min(fire_.dt_factor * fp.dt_grow, fp.dt_max_factor);
@@ -297,9 +297,7 @@ void World::step_fire() {
   }
   dt_ = fire_.dt_factor * dt_contact_;
   const double dt = dt_;
-  double v2 = 0.0, f2 = 0.0;
-#pragma omp parallel for num_threads(threads) schedule(static) reduction(+ : v2, f2)
-  for (long i = 0; i < n; ++i) {
+  const auto [v2, f2] = ordered_sum<2>(n, threads, [&](long i) {
     const double m = fire_mass_[i], inertia = fire_inertia_[i];
     if (power > 0.0) {
       v[i] += (dt / m) * f[i];
@@ -308,9 +306,9 @@ void World::step_fire() {
       v[i] = (dt / m) * f[i];
       w[i] = (dt / inertia) * tq[i];
     }
-    v2 += m * v[i].squaredNorm() + inertia * w[i] * w[i];
-    f2 += f[i].squaredNorm() / m + tq[i] * tq[i] / inertia;
-  }
+    return std::array<double, 2>{m * v[i].squaredNorm() + inertia * w[i] * w[i],
+                                 f[i].squaredNorm() / m + tq[i] * tq[i] / inertia};
+  });
   const double mix = power > 0.0 && f2 > 0.0 ? fire_.alpha * std::sqrt(v2 / f2) : 0.0;
   const double keep = power > 0.0 ? 1.0 - fire_.alpha : 1.0;
   const double max_move = fp.max_move_fraction * thickness_m_;
@@ -339,7 +337,7 @@ void World::step_fire() {
   ++step_;
   time_s_ += dt;
   // The static stress: FIRE's velocities are not a physical motion, so no kinetic part.
-  finish_stress({});
+  finish_stress({0.0, 0.0, 0.0});
   if (control_ == HeightControl::stress_servo) {
     cell_.strain_rate_per_s = servo_.update(stress_.yy, dt);
   }
@@ -356,37 +354,28 @@ void World::compute_forces(bool evaluate_double_layer) {
   const int threads = std::max(1, numerics_.threads);
   const size_t n = p_.size();
   axes_.resize(n);
-  thread_force_.resize(threads);
-  thread_torque_.resize(threads);
-  std::vector<double> vxx(threads, 0), vyy(threads, 0), vxy(threads, 0), overlap(threads, 0),
-      normal(threads, 0);
-  std::vector<long> touching(threads, 0);
   if (candidates_build_ != neighbors_.builds) build_candidates();
   auto& pairs = neighbors_.pairs;
   const long npairs = static_cast<long>(contact_candidates_.size());
   const double law_range = pair_law_range_m();
   const long count = static_cast<long>(n);
-  // One parallel region for the pair laws: axes, pairs, reduction.
+  pair_force_.resize(npairs);
+  // The pair laws in parallel, each pair's force kept; then summed in pair order, so the
+  // forces and the virial are the same bits for any thread count (docs/numerics.md, "Threads").
 #pragma omp parallel num_threads(threads)
   {
     // Axes once per platelet per step, not once per pair.
 #pragma omp for schedule(static)
     for (long i = 0; i < count; ++i) axes_[i] = axis_of(p_.angle_rad[i]);
-    const int tid = omp_get_thread_num();
-    // One thread accumulates straight into the platelets; more use private buffers.
-    auto& tf = threads == 1 ? p_.force_n_per_m : thread_force_[tid];
-    auto& tt = threads == 1 ? p_.torque_n : thread_torque_[tid];
-    tf.assign(n, Vec2::Zero());
-    tt.assign(n, 0.0);
-    // Thread-local sums, stored once: per-pair writes to shared arrays would false-share.
-    double sxx = 0, syy = 0, sxy = 0, normal_local = 0, overlap_local = 0;
-    long touching_local = 0;
 #pragma omp for schedule(static)
     for (long k = 0; k < npairs; ++k) {
       NeighborPair& pair = pairs[contact_candidates_[k]];
       const size_t i = pair.i, j = pair.j;
+      PairForce& f = pair_force_[k].force;
+      f = PairForce{};
       const Vec2 branch =
           minimum_image(p_.position_m[j] - p_.position_m[i], cell_.width_m, cell_.height_m);
+      pair_force_[k].branch = branch;
       // Pairs listed for the double layer's longer reach, beyond every pair law's: nothing acts.
       const double reach = 0.5 * (p_.length_m[i] + p_.length_m[j]) + law_range;
       if (branch.squaredNorm() >= reach * reach) {
@@ -403,51 +392,46 @@ void World::compute_forces(bool evaluate_double_layer) {
       s.omega_b = p_.angular_velocity_rad_per_s[j];
       s.mass_a = p_.mass_kg_per_m[i];
       s.mass_b = p_.mass_kg_per_m[j];
-      PairForce f;
       for (const auto& law : laws_) law->add(s, dt_, pair.history, f);
-      if (f.force_on_a.isZero(0.0) && f.torque_a == 0.0 && f.torque_b == 0.0) continue;
-      tf[i] += f.force_on_a;
-      tf[j] -= f.force_on_a;
-      tt[i] += f.torque_a;
-      tt[j] += f.torque_b;
-      // Love-Weber: sum of f (on a) x (c_a - c_b), compression positive.
-      sxx -= f.force_on_a.x() * branch.x();
-      syy -= f.force_on_a.y() * branch.y();
-      sxy -= 0.5 * (f.force_on_a.x() * branch.y() + f.force_on_a.y() * branch.x());
-      if (f.contact_points > 0) ++touching_local;
-      normal_local += f.normal_force_n_per_m;
-      overlap_local = std::max(overlap_local, f.max_overlap_m);
     }
-    vxx[tid] = sxx;
-    vyy[tid] = syy;
-    vxy[tid] = sxy;
-    normal[tid] = normal_local;
-    overlap[tid] = overlap_local;
-    touching[tid] = touching_local;
-    if (threads > 1) {
-#pragma omp for schedule(static)
-      for (long i = 0; i < count; ++i) {
-        Vec2 f = Vec2::Zero();
-        double t = 0.0;
-        for (int k = 0; k < threads; ++k) {  // fixed order: deterministic for a thread count
-          f += thread_force_[k][i];
-          t += thread_torque_[k][i];
-        }
-        p_.force_n_per_m[i] = f;
-        p_.torque_n[i] = t;
+  }
+  // Each platelet's forces in candidate order, and the virial in blocks of candidates: the same
+  // bits as summing pair by pair, for any thread count.
+  p_.force_n_per_m.resize(n);
+  p_.torque_n.resize(n);
+  double overlap = 0.0;
+#pragma omp parallel for num_threads(threads) schedule(static) reduction(max : overlap)
+  for (long i = 0; i < count; ++i) {
+    Vec2 f = Vec2::Zero();
+    double t = 0.0;
+    for (std::uint32_t e = incidence_offset_[i]; e < incidence_offset_[i + 1]; ++e) {
+      const PairForce& pf = pair_force_[incidence_[e] >> 1].force;
+      if (incidence_[e] & 1u) {
+        f -= pf.force_on_a;
+        t += pf.torque_b;
+      } else {
+        f += pf.force_on_a;
+        t += pf.torque_a;
+        overlap = std::max(overlap, pf.max_overlap_m);
       }
     }
+    p_.force_n_per_m[i] = f;
+    p_.torque_n[i] = t;
   }
-  virial_xx_ = virial_yy_ = virial_xy_ = max_overlap_m_ = sum_normal_force_ = 0.0;
-  long contacts = 0;
-  for (int k = 0; k < threads; ++k) {
-    virial_xx_ += vxx[k];
-    virial_yy_ += vyy[k];
-    virial_xy_ += vxy[k];
-    contacts += touching[k];
-    sum_normal_force_ += normal[k];
-    max_overlap_m_ = std::max(max_overlap_m_, overlap[k]);
-  }
+  // Love-Weber: sum of f (on a) x (c_a - c_b), compression positive.
+  const auto sums = ordered_sum<5>(npairs, threads, [&](long k) {
+    const PairForce& f = pair_force_[k].force;
+    const Vec2& b = pair_force_[k].branch;
+    return std::array<double, 5>{-f.force_on_a.x() * b.x(), -f.force_on_a.y() * b.y(),
+                                 -0.5 * (f.force_on_a.x() * b.y() + f.force_on_a.y() * b.x()),
+                                 f.normal_force_n_per_m, f.contact_points > 0 ? 1.0 : 0.0};
+  });
+  virial_xx_ = sums[0];
+  virial_yy_ = sums[1];
+  virial_xy_ = sums[2];
+  sum_normal_force_ = sums[3];
+  max_overlap_m_ = overlap;
+  const long contacts = std::lround(sums[4]);
   contact_virial_yy_ = virial_yy_;
   contacts_ = contacts;
   coordination_ = 2.0 * static_cast<double>(contacts) / static_cast<double>(n);
@@ -519,27 +503,20 @@ World::QuadratureError World::double_layer_quadrature_error(int reference_panels
   return q;
 }
 
-void World::observe() {
-  const int threads = std::max(1, numerics_.threads);
-  std::vector<std::array<double, 3>> part(threads, {0.0, 0.0, 0.0});
-  const long n = static_cast<long>(p_.size());
-#pragma omp parallel num_threads(threads)
-  {
-    const int tid = omp_get_thread_num(), nt = omp_get_num_threads();
-    part[tid] = kinetic_part(n * tid / nt, n * (tid + 1) / nt);
-  }
-  finish_stress(part);
+void World::observe() { finish_stress(kinetic_sum()); }
+
+std::array<double, 3> World::kinetic_sum() const {
+  return ordered_sum<3>(static_cast<long>(p_.size()), numerics_.threads, [&](long i) {
+    const Vec2& v = p_.velocity_m_per_s[i];
+    const double m = p_.mass_kg_per_m[i];
+    return std::array<double, 3>{m * v.x() * v.x(), m * v.y() * v.y(), m * v.x() * v.y()};
+  });
 }
 
-void World::finish_stress(const std::vector<std::array<double, 3>>& kinetic) {
-  double kxx = 0, kyy = 0, kxy = 0;
-  for (const auto& k : kinetic) {  // thread order: deterministic
-    kxx += k[0];
-    kyy += k[1];
-    kxy += k[2];
-  }
+void World::finish_stress(const std::array<double, 3>& kinetic) {
   const double a = cell_.area_m2();
-  stress_ = {(virial_xx_ + kxx) / a, (virial_yy_ + kyy) / a, (virial_xy_ + kxy) / a};
+  stress_ = {(virial_xx_ + kinetic[0]) / a, (virial_yy_ + kinetic[1]) / a,
+             (virial_xy_ + kinetic[2]) / a};
 }
 
 void World::check_divergence(long bad) const {

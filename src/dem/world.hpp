@@ -229,9 +229,9 @@ class World {
   // The masses FIRE moves the platelets with: each platelet as heavy as keeps its own stiffness
   // (contact, as the lightest platelet's, plus its double layer) stable at dt0.
   void relaxation_masses(std::vector<double>& mass, std::vector<double>& inertia) const;
-  std::array<double, 3> kinetic_part(long lo, long hi) const;  // sum m v v over [lo, hi)
+  std::array<double, 3> kinetic_sum() const;  // sum m v v (xx, yy, xy), in a fixed order
   void observe();
-  void finish_stress(const std::vector<std::array<double, 3>>& kinetic);
+  void finish_stress(const std::array<double, 3>& kinetic);
   bool finite_state(long i) const;
   void check_divergence(long bad_platelet) const;  // bad_platelet < 0: none
 
@@ -262,9 +262,13 @@ class World {
   FireState fire_;
   std::vector<double> fire_mass_, fire_inertia_;  // scratch of step_fire
   std::vector<Vec2> axes_;  // unit axis of each platelet at the current step
-  // Per-thread force buffers, reduced in thread order (deterministic for a fixed count).
-  std::vector<std::vector<Vec2>> thread_force_;
-  std::vector<std::vector<double>> thread_torque_;
+  // Each contact candidate's force this step (and its branch), summed in pair order.
+  struct PairRecord {
+    PairForce force;
+    Vec2 branch;
+  };
+  std::vector<PairRecord> pair_force_;
+  std::vector<std::uint32_t> incidence_offset_, incidence_;  // each platelet's candidates
 };
 
 }  // namespace claydem::dem

@@ -3,8 +3,8 @@
 # a run replaces only what its own manifest says it wrote; a kill -9 at any step of a checkpoint
 # leaves a pair that --restart continues to the same bits; a damaged checkpoint is exit 2 (or,
 # where the damage is in bytes no one reads, the same bits), never a crash or another result;
-# one process at a time in a result folder; a restart on other threads is refused unless asked
-# for; SIGTERM checkpoints like Ctrl-C. Usage: test_cli_reliability.sh CLAYDEM SOURCE_DIR
+# one process at a time in a result folder; a restart on other threads goes on to the same bits;
+# SIGTERM checkpoints like Ctrl-C. Usage: test_cli_reliability.sh CLAYDEM SOURCE_DIR
 # [STRIDE]: with STRIDE k (the sanitizer build's pass), every k-th fault point and flip only.
 set -u
 exe=$1
@@ -205,15 +205,17 @@ check "no damaged checkpoint restarts into other results" test "$silent" -eq 0
 check "damaged checkpoints are refused" test "$clean" -eq "$flips"
 
 # ---- 5. a restart on other threads ----------------------------------------------------------
+# The thread count changes no bit of a run (docs/numerics.md, "Threads"): a run killed on one
+# thread goes on on the case's three to the bits of one never interrupted, on two.
 small "$tmp/thr" "threads = 3"
-rm -rf "$tmp/t"
+rm -rf "$tmp/t" "$tmp/t2"
+"$exe" run "$tmp/thr" --out "$tmp/t2" -q --threads 2
 CLAYDEM_FAULT_KILL_AT=$first3 "$exe" run "$tmp/thr" --out "$tmp/t" -q --threads 1 2>/dev/null
+check "the run on one thread was killed" test $? -eq 137
 err=$("$exe" run "$tmp/thr" --out "$tmp/t" -q --restart 2>&1)
-check "a restart on other threads is refused" test $? -eq 2
-check "... saying how to go on" contains "$err" "give --threads 1 to go on to the same bits"
-err=$("$exe" run "$tmp/thr" --out "$tmp/t" -q --restart --threads 3 2>&1)
-check "--threads makes it go on" test $? -eq 0
-check "... with a warning" contains "$err" "no longer bit-identical"
+check "a restart on other threads goes on" test $? -eq 0
+check "... without a warning" test -z "$err"
+check "... to the bits of an uninterrupted run on two threads" cmp -s "$tmp/t2/e_logp.csv" "$tmp/t/e_logp.csv"
 
 # ---- 4 and 6. one process per folder; SIGTERM checkpoints -----------------------------------
 "$exe" run "$src/cases/quickstart" --out "$tmp/long" -q --threads 1 2>"$tmp/long.err" &

@@ -776,7 +776,8 @@ TEST(DoubleLayerMultipleTimeSteps, RefreshGivesTheFreshDoubleLayer) {
 }
 
 // Each platelet's double layer is computed on its own and the shares are summed in platelet
-// order, so its forces are the same bits on any thread count (no contact acts here).
+// order, so its forces are the same bits on any thread count (no contact acts here; with
+// contacts: World.ThreadCountChangesNoBit).
 TEST(DoubleLayerMultipleTimeSteps, ForcesDoNotDependOnTheThreadCount) {
   auto one = random_ddl_world(5, 1.5, nacl_table(1e-3), Damping::local, true, 0.0, 32, 1);
   auto two = random_ddl_world(5, 1.5, nacl_table(1e-3), Damping::local, true, 0.0, 32, 2);
@@ -787,6 +788,13 @@ TEST(DoubleLayerMultipleTimeSteps, ForcesDoNotDependOnTheThreadCount) {
   EXPECT_EQ(std::memcmp(a.force_n_per_m.data(), b.force_n_per_m.data(), a.size() * sizeof(Vec2)),
             0);
   EXPECT_EQ(std::memcmp(a.torque_n.data(), b.torque_n.data(), a.size() * sizeof(double)), 0);
+  // ... and so are those of the fresh evaluation the quadrature-error report makes (it summed
+  // per-thread buffers before).
+  const auto q1 = one->double_layer_quadrature_error(16), q2 = two->double_layer_quadrature_error(16);
+  EXPECT_EQ(q1.sigma_yy_pa, q2.sigma_yy_pa);
+  EXPECT_EQ(q1.reference_sigma_yy_pa, q2.reference_sigma_yy_pa);
+  EXPECT_EQ(q1.force_rms_error_n_per_m, q2.force_rms_error_n_per_m);
+  EXPECT_EQ(q1.torque_rms_error_n, q2.torque_rms_error_n);
 }
 
 // A restart in the middle of a hold continues bit for bit: the held forces, the hold's age and

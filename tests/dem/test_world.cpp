@@ -251,36 +251,53 @@ TEST(World, ServoCompressesParallelStackToTarget) {
   for (double a : w.platelets().angle_rad) EXPECT_NEAR(a, 0.0, 1e-6);
 }
 
-// 2N steps equal N steps, checkpoint, restart in a fresh world, N steps: bit for bit.
-TEST(World, RestartIsBitIdentical) {
-  for (int run = 0; run < 4; ++run) {
-    const int threads = 1 + run % 2;
-    const Solver solver = run < 2 ? Solver::dynamics : Solver::fire;
-    std::mt19937_64 rng(5);
-    PeriodicCell cell{120e-9, 120e-9};
-    LengthDistribution lengths;
-    lengths.kind = LengthDistribution::Kind::uniform;
-    lengths.a = 8e-9;
-    lengths.b = 12e-9;
-    auto p = random_sequential(120, cell, kT, lengths, Orientation{}, rng);
-    std::normal_distribution<double> v(0.0, 1.0);
-    for (auto& x : p.velocity_m_per_s) x = Vec2(v(rng), v(rng));
-    ContactLaw law = frictionless(0.2);
-    law.friction = 0.5;
+namespace {
+// A random sample of 8-12 nm platelets with random velocities, frictional contacts (mu 0.5),
+// local damping and the stress servo at 100 kPa (rate limit and gain `servo_rate_per_s`).
+struct ServoScene {
+  Platelets platelets;
+  PeriodicCell cell;
+  ContactLaw law;
+  World make(int threads, Solver solver, double servo_rate_per_s) const {
     Numerics num;
     num.threads = threads;
     num.damping = Damping::local;
     num.damping_coefficient = 0.1;
     num.solver = solver;
-    auto make = [&] {
-      World w(p, cell, kT, kRho, law, num);
-      w.set_height_control(HeightControl::stress_servo);
-      w.servo().target_sigma_yy_pa = 1e5;
-      w.servo().proportional_per_s = 1e7;
-      w.servo().integral_per_s2 = 1e16;
-      w.servo().max_strain_rate_per_s = 1e7;
-      return w;
-    };
+    World w(platelets, cell, kT, kRho, law, num);
+    w.set_height_control(HeightControl::stress_servo);
+    w.servo().target_sigma_yy_pa = 1e5;
+    w.servo().proportional_per_s = servo_rate_per_s;
+    w.servo().integral_per_s2 = 1e16;
+    w.servo().max_strain_rate_per_s = servo_rate_per_s;
+    return w;
+  }
+};
+
+ServoScene servo_scene(int n, double side_m, unsigned seed) {
+  std::mt19937_64 rng(seed);
+  ServoScene s;
+  s.cell = {side_m, side_m};
+  LengthDistribution lengths;
+  lengths.kind = LengthDistribution::Kind::uniform;
+  lengths.a = 8e-9;
+  lengths.b = 12e-9;
+  s.platelets = random_sequential(n, s.cell, kT, lengths, Orientation{}, rng);
+  std::normal_distribution<double> v(0.0, 1.0);
+  for (auto& x : s.platelets.velocity_m_per_s) x = Vec2(v(rng), v(rng));
+  s.law = frictionless(0.2);
+  s.law.friction = 0.5;
+  return s;
+}
+}  // namespace
+
+// 2N steps equal N steps, checkpoint, restart in a fresh world, N steps: bit for bit.
+TEST(World, RestartIsBitIdentical) {
+  const ServoScene scene = servo_scene(120, 120e-9, 5);
+  for (int run = 0; run < 4; ++run) {
+    const int threads = 1 + run % 2;
+    const Solver solver = run < 2 ? Solver::dynamics : Solver::fire;
+    auto make = [&] { return scene.make(threads, solver, 1e7); };
     World straight = make();
     straight.run(3000);
     World first = make();
@@ -318,6 +335,34 @@ TEST(World, RestartIsBitIdentical) {
       EXPECT_EQ(straight.fire_state().dt_factor, resumed.fire_state().dt_factor);
       EXPECT_EQ(straight.fire_state().resets, resumed.fire_state().resets);
       EXPECT_GT(straight.fire_state().resets, 0);
+    }
+  }
+}
+
+// The thread count changes no bit of a run (docs/numerics.md, "Threads"): 400 platelets (two
+// blocks of the fixed-order sums) with friction, the servo and either solver, on 1, 2 and 3
+// threads, end in the same state. (The contacts' per-thread buffers and OpenMP reductions
+// moved the quickstart's e by up to 6 % between 1 and 2 threads.)
+TEST(World, ThreadCountChangesNoBit) {
+  const ServoScene scene = servo_scene(400, 125e-9, 7);
+  for (const Solver solver : {Solver::dynamics, Solver::fire}) {
+    auto run = [&](int threads) {
+      World w = scene.make(threads, solver, 1e10);
+      w.run(2000);
+      return w;
+    };
+    const auto one = run(1);
+    EXPECT_GT(one.coordination(), 0.3);  // the contacts are engaged
+    for (int threads : {2, 3}) {
+      const auto other = run(threads);
+      const auto& a = one.platelets();
+      const auto& b = other.platelets();
+      ASSERT_EQ(a.size(), b.size());
+      EXPECT_EQ(std::memcmp(a.position_m.data(), b.position_m.data(), a.size() * sizeof(Vec2)), 0)
+          << threads << " threads";
+      EXPECT_EQ(std::memcmp(a.angle_rad.data(), b.angle_rad.data(), a.size() * sizeof(double)), 0);
+      EXPECT_EQ(one.cell().height_m, other.cell().height_m);
+      EXPECT_EQ(one.stress().yy, other.stress().yy);
     }
   }
 }
