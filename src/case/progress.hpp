@@ -40,7 +40,8 @@ struct Progress {
   double stage_wall_s = 0.0;
   std::vector<StageResult> stages;
   std::vector<Snapshot> snapshots;
-  // Version 5: the threads the run used (a restart on others is not bit-identical), and the
+  // Version 5: the threads the run used (for the record: a run is the same bits on any
+  // thread count, docs/numerics.md "Threads"), and the
   // world.ckpt this progress goes with: its size and FNV-1a hash, checked by a restart.
   int threads = 0;
   std::uint64_t world_size = 0, world_hash = 0;
