@@ -3,8 +3,6 @@
 // "Threads"): the terms are added in blocks of a fixed size, the blocks in parallel, and the
 // blocks' sums in block order. A thread count then changes only the wall time of a run, not
 // its path (a loose random sample amplifies the last bit of a sum into per-cent changes of e).
-#include <omp.h>
-
 #include <algorithm>
 #include <array>
 #include <cstddef>

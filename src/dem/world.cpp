@@ -1,7 +1,6 @@
 #include "dem/world.hpp"
 
 #include <fmt/format.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <array>
