@@ -45,7 +45,7 @@ void report(dem::World& world, const char* scene, int n, long steps, int threads
 // The stage benchmark's sample: the quickstart's clay and fluid (10-20 nm platelets, 1 mM
 // NaCl, exact PB law, the pieces rule), a random sample of n platelets made for the stage.
 std::string stage_case_text(int n, double stage_kpa, const std::string& solver, unsigned seed,
-                            int max_interval) {
+                            int max_interval, double hold_force_fraction) {
   return fmt::format(R"(title = "bench stage"
 [clay]
 length_distribution = "uniform"
@@ -66,11 +66,14 @@ stages_kpa = [{}]
 [numerics]
 solver = "{}"
 double_layer_max_interval = {}
-max_steps_per_stage = 400000
+{}max_steps_per_stage = 400000
 [output]
 plots = false
 )",
-                     n, seed, stage_kpa, solver, max_interval);
+                     n, seed, stage_kpa, solver, max_interval,
+                     solver == "fire" ? fmt::format("double_layer_hold_force_fraction = {}\n",
+                                                    hold_force_fraction)
+                                      : std::string());
 }
 
 struct StageTiming {
@@ -79,9 +82,11 @@ struct StageTiming {
 };
 
 StageTiming time_stage(int n, double stage_kpa, const std::string& solver, unsigned seed,
-                       int max_interval, int threads, long trace_every) {
-  const auto specs = cases::parse_case(stage_case_text(n, stage_kpa, solver, seed, max_interval),
-                                       "bench-stage.toml", ".");
+                       int max_interval, double hold_force_fraction, int threads,
+                       long trace_every) {
+  const auto specs = cases::parse_case(
+      stage_case_text(n, stage_kpa, solver, seed, max_interval, hold_force_fraction),
+      "bench-stage.toml", ".");
   const cases::CaseSpec& spec = specs.front();
   // The stage is seen every check interval: a trace between two checks would print nothing.
   const long check_every = spec.numerics.stage.check_every;
@@ -203,6 +208,12 @@ void add_bench_command(CLI::App& app) {
                     "numerics.double_layer_max_interval (1: every step)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
+  auto sforce = std::make_shared<double>(0.3);
+  stage->add_option("--hold-force-fraction", *sforce,
+                    "fire, with holds: as numerics.double_layer_hold_force_fraction (0: the "
+                    "time rule)")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   auto strace = std::make_shared<long>(0);
   stage->add_option("--trace", *strace,
                     "print the stage's convergence measures every this many steps (0: none; a "
@@ -222,7 +233,7 @@ void add_bench_command(CLI::App& app) {
     }
     StageTiming last;
     for (const auto& solver : solvers) {
-      last = time_stage(*sn, *skpa, solver, *sseed, *shold, *sthreads, *strace);
+      last = time_stage(*sn, *skpa, solver, *sseed, *shold, *sforce, *sthreads, *strace);
       const auto& r = last.record;
       fmt::print(
           "solver {}: {} platelets, stage {} kPa, {} thread(s): {}, {} steps, {:.3f} s, "

@@ -369,6 +369,7 @@ dem::Numerics numerics(const CaseSpec& s, int threads) {
   num.damping = s.numerics.damping;
   num.damping_coefficient = s.numerics.damping_coefficient;
   num.double_layer_max_interval = s.numerics.double_layer_max_interval;
+  num.double_layer_hold_force_fraction = s.numerics.double_layer_hold_force_fraction;
   num.solver = s.numerics.solver;
   num.threads = threads;
   return num;

@@ -180,7 +180,13 @@ const std::vector<Key>& schema() {
        "local: alpha in [0, 1); viscous: 1/s"},
       {"numerics.double_layer_max_interval", Kind::integer, "1", 1, 1000, false, false, "",
        "multiple time steps: hold each platelet's double layer for up to this many steps, "
-       "within its stability limit (1: every step; see docs/numerics.md before raising it)"},
+       "within its stability limit (dynamics) or its force tolerance (fire: "
+       "double_layer_hold_force_fraction) (1: every step; see docs/numerics.md before raising "
+       "it)"},
+      {"numerics.double_layer_hold_force_fraction", Kind::number, "0.3", 0, 1, false, false, "",
+       "fire, with holds: a platelet's double layer is held while its estimated force error "
+       "stays within this fraction of the stage's force tolerance (0: by its stability limit, "
+       "as under dynamics)"},
       {"numerics.inertial_number", Kind::number, "0.1", 0, 100, true, false, "",
        "loading rate: largest strain rate = I sqrt(sigma_v/rho_s) / mean L"},
       {"numerics.servo_band", Kind::number, "0.05", 0, 1, true, false, "",
@@ -661,7 +667,8 @@ void read_double_layer(Reader& r, DoubleLayerSpec& dl) {
     reject_unused(r,
                   {"double_layer.panels", "double_layer.quadrature",
                    "double_layer.cutoff_pressure_fraction", "double_layer.floor_half_gap_nm",
-                   "numerics.double_layer_max_interval", "numerics.quadrature_reference_panels"},
+                   "numerics.double_layer_max_interval", "numerics.double_layer_hold_force_fraction",
+                   "numerics.quadrature_reference_panels"},
                   "with double_layer.law = \"none\"");
   } else if (dl.quadrature == dem::DoubleLayer::Quadrature::pieces &&
              !r.swept("double_layer.quadrature")) {
@@ -858,7 +865,9 @@ void read_numerics(Reader& r, NumericsSpec& n) {
                     "with solver = \"fire\" (it scales each platelet's mass itself, has no "
                     "damping and checks balance, not kinetic energy)");
     } else {
-      reject_unused(r, {"numerics.max_void_ratio_drift", "numerics.drift_window"},
+      reject_unused(r,
+                    {"numerics.max_void_ratio_drift", "numerics.drift_window",
+                     "numerics.double_layer_hold_force_fraction"},
                     "with solver = \"dynamics\" (a fire setting)");
     }
   }
@@ -875,6 +884,7 @@ void read_numerics(Reader& r, NumericsSpec& n) {
     r.fail_at("numerics.damping_coefficient", "local damping needs alpha in [0, 1)");
   }
   n.double_layer_max_interval = static_cast<int>(r.value("numerics.double_layer_max_interval"));
+  n.double_layer_hold_force_fraction = r.value("numerics.double_layer_hold_force_fraction");
   dem::StageControl& st = n.stage;
   st.inertial_number = r.value("numerics.inertial_number");
   st.servo_band = r.value("numerics.servo_band");

@@ -190,6 +190,7 @@ struct NumericsSpec {
   dem::Damping damping = dem::Damping::local;
   double damping_coefficient = 0.0;
   int double_layer_max_interval = 0;  // multiple time steps: hold the double layer this long
+  double double_layer_hold_force_fraction = 0.0;  // fire: the motion rule's share of the tolerance
   // The stage's servo, convergence test and step budget: the numerics.* keys of the same
   // names (max_steps and min_steps: max_steps_per_stage, min_steps_per_stage). The settings
   // that come from other sections (the criterion, the solid density, the contact stiffness,

@@ -128,11 +128,27 @@ void DoubleLayerField::update(const DoubleLayerScene& scene, bool all, int threa
     shares.assign(n, {});
     all = true;
   }
+  // The motion rule weighs each source's motion since its evaluation (docs/numerics.md,
+  // "Holds under FIRE"); a source with no record yet is due.
+  const bool by_motion = hold.force_tolerance_n_per_m > 0.0;
+  auto& places = held_.places;
+  auto& motions = held_.motions;
+  if (by_motion && (places.size() != n || motions.size() != n)) {
+    places.assign(n, {});
+    motions.assign(n, {});
+    all = true;
+  }
+  moved_m_.assign(n, 0.0);
+  if (by_motion) {
+    for (size_t a = 0; a < n; ++a) moved_m_[a] = motion_since_evaluation(scene, a);
+  }
   // Due: every source whose hold is over (docs/numerics.md, "Multiple time steps").
   due_.clear();
   for (size_t a = 0; a < n; ++a) {
     Source& src = sources[a];
-    if (all || src.age + 1 >= src.interval) {
+    const bool moved =
+        by_motion && moved_m_[a] * motions[a].stiffness_n_per_m2 > hold.force_tolerance_n_per_m;
+    if (all || moved || src.age + 1 >= src.interval) {
       due_.push_back(static_cast<std::uint32_t>(a));
     } else {
       ++src.age;
@@ -140,6 +156,7 @@ void DoubleLayerField::update(const DoubleLayerScene& scene, bool all, int threa
   }
   thread_force_.resize(threads);
   thread_torque_.resize(threads);
+  thread_shares_.resize(threads);
   const long due = static_cast<long>(due_.size());
   // Each source is evaluated on its own into a zeroed scratch array, and its shares (on itself
   // and on the candidates its rays can hit) are taken out: what a source holds does not depend
@@ -160,7 +177,18 @@ void DoubleLayerField::update(const DoubleLayerScene& scene, bool all, int threa
       src = Source{};
       src.stiffness_over_mass = evaluate_source(scene, a, model_.panels, model_.quadrature, sf,
                                                 st, src.vxx, src.vyy, src.vxy);
-      take_shares(a, sf, st, shares[a]);
+      if (!by_motion) {
+        take_shares(a, sf, st, shares[a]);
+        continue;
+      }
+      // The stiffness this refresh measures: how much the shares changed over the motion.
+      auto& fresh_shares = thread_shares_[tid];
+      take_shares(a, sf, st, fresh_shares);
+      if (moved_m_[a] > 0.0) {
+        motions[a].measured_stiffness_n_per_m2 =
+            share_change_n_per_m(shares[a], fresh_shares) / moved_m_[a];
+      }
+      shares[a].swap(fresh_shares);
     }
   }
   held_.force.assign(n, Vec2::Zero());
@@ -188,10 +216,65 @@ void DoubleLayerField::update(const DoubleLayerScene& scene, bool all, int threa
     const double n_hold = std::floor(hold.hold_fraction * hold.step.step_s(k) / dt);
     src.interval = static_cast<int>(std::clamp(n_hold, 1.0, max_interval));
     src.age = 0;
+    if (by_motion) {
+      // The motion rule: the time rule is off, max_interval caps the hold; record where the
+      // platelets a acts on are now.
+      src.interval = static_cast<int>(max_interval);
+      Held::Motion& m = motions[a];
+      m.angle_rad = p.angle_rad[a];
+      m.stiffness_n_per_m2 =
+          std::max(src.stiffness_over_mass * p.mass_kg_per_m[a], m.measured_stiffness_n_per_m2);
+      places[a].clear();
+      for (const auto& sh : shares[a]) {
+        if (sh.target == a) continue;
+        places[a].push_back(
+            {minimum_image(p.position_m[sh.target] - p.position_m[a], scene.cell.width_m,
+                           scene.cell.height_m),
+             p.angle_rad[sh.target], sh.target});
+      }
+    }
   }
   held_.interval = 1;
   for (const auto& src : sources) held_.interval = std::max(held_.interval, src.interval);
   held_.evaluations += due;
+}
+
+double DoubleLayerField::motion_since_evaluation(const DoubleLayerScene& scene, size_t a) const {
+  // The largest motion of an end of a against an end of a platelet its shares act on: the
+  // change of their branch vector (the cell's strain included) plus both turns times the
+  // half-lengths.
+  const Platelets& p = scene.platelets;
+  const double turn_a =
+      0.5 * p.length_m[a] * std::abs(p.angle_rad[a] - held_.motions[a].angle_rad);
+  double largest = 0.0;
+  for (const Held::Place& place : held_.places[a]) {
+    const size_t b = place.target;
+    const Vec2 branch = minimum_image(p.position_m[b] - p.position_m[a], scene.cell.width_m,
+                                      scene.cell.height_m);
+    largest = std::max(largest, (branch - place.branch_m).norm() + turn_a +
+                                    0.5 * p.length_m[b] * std::abs(p.angle_rad[b] - place.angle_rad));
+  }
+  return largest;
+}
+
+double DoubleLayerField::share_change_n_per_m(const std::vector<Share>& before,
+                                              const std::vector<Share>& after) {
+  // Sum over the platelets either list acts on of |F_after - F_before| (a few to a few tens
+  // of entries: a scan per entry).
+  auto force_in = [](const std::vector<Share>& list, std::uint64_t target) {
+    for (const Share& s : list) {
+      if (s.target == target) return s.force;
+    }
+    return Vec2(Vec2::Zero());
+  };
+  double change = 0.0;
+  for (const Share& s : after) change += (s.force - force_in(before, s.target)).norm();
+  for (const Share& s : before) {
+    const bool kept = std::any_of(after.begin(), after.end(),
+                                  [&](const Share& x) { return x.target == s.target; });
+    if (!kept) change += s.force.norm();
+  }
+  return change;
 }
 
 void DoubleLayerField::take_shares(std::uint32_t a, std::vector<Vec2>& force,

@@ -58,6 +58,11 @@ struct DoubleLayerHoldRule {
   double contact_step_s = 0.0;  // the step never exceeds the contact law's
   int max_interval = 1;
   double hold_fraction = 0.25;
+  // The motion rule (docs/numerics.md, "Holds under FIRE"): with a force tolerance (N/m), a
+  // source is held while its stiffness times the largest relative motion since its evaluation
+  // (of it against each platelet its shares act on) stays within it, and for at most
+  // max_interval steps; the time rule above is then off. 0: the time rule.
+  double force_tolerance_n_per_m = 0.0;
 };
 
 class DoubleLayerField {
@@ -103,6 +108,22 @@ class DoubleLayerField {
     double virial_xx = 0.0, virial_yy = 0.0, virial_xy = 0.0, stiffness_over_mass = 0.0;
     int interval = 1;       // the longest hold of any source now
     long evaluations = 0;   // source evaluations so far
+    // The motion rule's record of each source at its evaluation: where each platelet its
+    // shares act on then was (relative to the source, minimum image), the source's own angle,
+    // and the stiffness its motion is weighed with: the larger of the evaluation's own and
+    // the one its last refresh measured (the change of its shares over the motion). Empty
+    // under the time rule.
+    struct Place {
+      Vec2 branch_m;
+      double angle_rad;
+      std::uint64_t target;
+    };
+    struct Motion {
+      double angle_rad = 0.0;
+      double stiffness_n_per_m2 = 0.0, measured_stiffness_n_per_m2 = 0.0;
+    };
+    std::vector<std::vector<Place>> places;  // per source
+    std::vector<Motion> motions;
     // What checkpoint version 5 added (the world writes virial_yy and stiffness_over_mass
     // earlier, where versions 3 and 4 had them; World::serialize_state).
     template <class Archive>
@@ -115,6 +136,12 @@ class DoubleLayerField {
       ar.value(virial_xy);
       ar.value(interval);
       ar.value(evaluations);
+    }
+    // What checkpoint version 7 added.
+    template <class Archive>
+    void serialize_motions(Archive& ar) {
+      ar.sequence(places, [&](std::vector<Place>& s) { ar.array(s); });
+      ar.array(motions);
     }
   };
   const Held& held() const { return held_; }
@@ -141,6 +168,12 @@ class DoubleLayerField {
   void take_shares(std::uint32_t a, std::vector<Vec2>& force, std::vector<double>& torque,
                    std::vector<Share>& out) const;
 
+  // The motion rule: source a's largest relative motion since its evaluation (m), and the
+  // change between two evaluations of a source's shares (N/m).
+  double motion_since_evaluation(const DoubleLayerScene& scene, size_t a) const;
+  static double share_change_n_per_m(const std::vector<Share>& before,
+                                     const std::vector<Share>& after);
+
   // The kernel's fringe: as given, or the kernel's range.
   double kernel_fringe_m() const;
   // evaluate_source for the pair kernel (dem/double_layer_kernel.cpp).
@@ -152,6 +185,8 @@ class DoubleLayerField {
   std::vector<std::uint32_t> adjacency_offset_, adjacency_;  // candidates of each platelet
   Held held_;
   std::vector<std::uint32_t> due_;
+  std::vector<double> moved_m_;  // each source's motion since its evaluation (motion rule)
+  std::vector<std::vector<Share>> thread_shares_;
   // Per-thread scratch (each source is evaluated into zeros and taken out).
   std::vector<std::vector<Vec2>> thread_force_;
   std::vector<std::vector<double>> thread_torque_;

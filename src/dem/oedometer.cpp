@@ -62,6 +62,9 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c,
   // A stage resumed mid-way: the state is a checkpoint's, taken with this stage's settings, so
   // they are set again without touching its forces, and the servo keeps its integral.
   const bool fresh = resume.steps == 0;
+  // Under FIRE the holds weigh their estimated errors against the force this stage is judged
+  // by (docs/numerics.md, "Holds under FIRE"); set before the refresh below evaluates them.
+  w.set_stage_force_tolerance(c.max_unbalanced_force_ratio * target * mean_length(w.platelets()));
   if (const DoubleLayer* ddl = w.double_layer()) {
     // Cut the double layer where it no longer matters at this stage's stress.
     DoubleLayer cut = *ddl;

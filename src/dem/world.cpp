@@ -80,7 +80,10 @@ DoubleLayerHoldRule World::double_layer_hold_rule() const {
   return {{numerics_.time_step_factor, max_length_, min_mass_, min_inertia_},
           dt_contact_,
           numerics_.double_layer_max_interval,
-          numerics_.double_layer_hold_fraction};
+          numerics_.double_layer_hold_fraction,
+          numerics_.solver == Solver::fire
+              ? numerics_.double_layer_hold_force_fraction * stage_force_tolerance_n_per_m_
+              : 0.0};
 }
 
 void World::update_time_step() {
@@ -576,11 +579,13 @@ double World::unbalanced_force_ratio() const {
 
 // ---- checkpoints ------------------------------------------------------------------------
 namespace {
-constexpr char kMagic[16] = "claydem-ckpt-v6";
-// Older versions are still read: version 5 (before FIRE) with FIRE at rest, version 3 (before
+constexpr char kMagic[16] = "claydem-ckpt-v7";
+// Older versions are still read: version 6 (before the motion rule of the holds) with every
+// source due at the next step under that rule, version 5 (before FIRE) with FIRE at rest, version 3 (before
 // the servo's stiffness estimate) with a fresh servo, versions 3 and 4 (before multiple time
 // steps) with the double layer evaluated
 // at the next step.
+constexpr char kMagicV6[16] = "claydem-ckpt-v6";
 constexpr char kMagicV5[16] = "claydem-ckpt-v5";
 constexpr char kMagicV4[16] = "claydem-ckpt-v4";
 constexpr char kMagicV3[16] = "claydem-ckpt-v3";
@@ -646,6 +651,7 @@ void World::serialize_state(Archive& ar, int version) {
     held.serialize_holds(ar);
   }
   if (version >= 6) ar.value(fire_);
+  if (version >= 7) held.serialize_motions(ar);
 }
 
 std::string World::checkpoint_bytes() const {
@@ -674,9 +680,9 @@ void World::load_checkpoint_bytes(const std::string& bytes, const std::string& n
   std::istringstream in(bytes, std::ios::binary);
   in.seekg(16);
   const int version = io::magic_version(
-      bytes, {{kMagic, 6}, {kMagicV5, 5}, {kMagicV4, 4}, {kMagicV3, 3}});
+      bytes, {{kMagic, 7}, {kMagicV6, 6}, {kMagicV5, 5}, {kMagicV4, 4}, {kMagicV3, 3}});
   if (version == 0) {
-    throw InputError(fmt::format("{}: not a claydem checkpoint (version 3 to 6)", name));
+    throw InputError(fmt::format("{}: not a claydem checkpoint (version 3 to 7)", name));
   }
   // Read into a copy and check it before anything of this world changes: a damaged file leaves
   // the world as it was.
@@ -749,6 +755,21 @@ void World::check_loaded_state(size_t n) const {
          "bad double-layer holds");
     for (const auto& list : held.shares) {
       for (const auto& share : list) need(share.target < n, "a double-layer share names no platelet");
+    }
+    need((held.places.empty() && held.motions.empty()) ||
+             (held.places.size() == n && held.motions.size() == n),
+         "bad double-layer motion records");
+    for (const auto& list : held.places) {
+      for (const auto& place : list) {
+        need(place.target < n && std::isfinite(place.branch_m.x()) &&
+                 std::isfinite(place.branch_m.y()) && std::isfinite(place.angle_rad),
+             "a double-layer motion record names no platelet or is not finite");
+      }
+    }
+    for (const auto& m : held.motions) {
+      need(std::isfinite(m.angle_rad) && m.stiffness_n_per_m2 >= 0.0 &&
+               m.measured_stiffness_n_per_m2 >= 0.0,
+           "a double-layer motion record is not finite");
     }
   }
   need(static_cast<int>(control_) >= 0 && static_cast<int>(control_) <= 2, "bad height control");

@@ -94,6 +94,10 @@ struct Numerics {
   // 1: every step.
   int double_layer_max_interval = 1;
   double double_layer_hold_fraction = 0.25;  // n dt omega <= 0.25 with the default factor 0.5
+  // Under FIRE within a stage (docs/numerics.md, "Holds under FIRE"): a source is held while
+  // its estimated force error stays within this fraction of the stage's force tolerance (the
+  // motion rule, in place of the time rule above). 0: the time rule under FIRE too.
+  double double_layer_hold_force_fraction = 0.3;
   Solver solver = Solver::dynamics;
   FireParams fire;
 };
@@ -146,6 +150,12 @@ class World {
 
   void set_height_control(HeightControl mode) { control_ = mode; }
   StressServo& servo() { return servo_; }
+  // The force a stage is judged by (N/m: its largest mean unbalanced force); under FIRE the
+  // holds keep their estimated errors within double_layer_hold_force_fraction of it. 0 (the
+  // default, and outside stages): the time rule.
+  void set_stage_force_tolerance(double force_n_per_m) {
+    stage_force_tolerance_n_per_m_ = force_n_per_m;
+  }
   void step();  // one step of the configured solver
   void run(long steps) {
     for (long k = 0; k < steps; ++k) step();
@@ -217,7 +227,7 @@ class World {
   DoubleLayerScene double_layer_scene() const { return {p_, cell_, axes_, thickness_m_}; }
   DoubleLayerHoldRule double_layer_hold_rule() const;
   template <class Archive>
-  void serialize_state(Archive& ar, int version = 6);  // everything a checkpoint holds
+  void serialize_state(Archive& ar, int version = 7);  // everything a checkpoint holds
   void check_loaded_state(size_t platelets) const;  // a loaded checkpoint is consistent
   void update_time_step();
   void kick_one(long i, double half_dt);
@@ -243,6 +253,7 @@ class World {
   NeighborList neighbors_;
   HeightControl control_ = HeightControl::fixed;
   StressServo servo_;
+  double stage_force_tolerance_n_per_m_ = 0.0;
   ContactLaw contact_;
   std::optional<DoubleLayerField> ddl_;
   double dt_contact_ = 0.0, min_mass_ = 0.0, min_inertia_ = 0.0, max_length_ = 0.0;

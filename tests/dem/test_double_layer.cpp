@@ -561,7 +561,8 @@ std::unique_ptr<World> random_ddl_world(unsigned seed, double clearance_fraction
                                         Damping damping = Damping::none,
                                         bool candidate_filter = true, double friction = 0.0,
                                         int max_interval = 1, int threads = 1,
-                                        double skin_fraction = 0.3) {
+                                        double skin_fraction = 0.3,
+                                        Solver solver = Solver::dynamics) {
   const int n = 120;
   LengthDistribution lengths;
   lengths.kind = LengthDistribution::Kind::uniform;
@@ -581,6 +582,7 @@ std::unique_ptr<World> random_ddl_world(unsigned seed, double clearance_fraction
   num.double_layer_skin_fraction = skin_fraction;  // 0.3: the filters' tests want rebuilds
   num.double_layer_max_interval = max_interval;
   num.threads = threads;
+  num.solver = solver;
   auto w = std::make_unique<World>(p, cell, kT, kRho, contact, num);
   DoubleLayer ddl;
   ddl.law = std::move(law);
@@ -799,10 +801,16 @@ TEST(DoubleLayerMultipleTimeSteps, ForcesDoNotDependOnTheThreadCount) {
 
 // A restart in the middle of a hold continues bit for bit: the held forces, the hold's age and
 // length are in the checkpoint.
+// Under FIRE the motion rule's records (where each source's targets were) are in it too.
 TEST(DoubleLayerMultipleTimeSteps, RestartMidHoldIsBitIdentical) {
-  for (int threads : {1, 2}) {
+  for (int run = 0; run < 3; ++run) {
+    const int threads = 1 + run % 2;
+    const Solver solver = run < 2 ? Solver::dynamics : Solver::fire;
     auto make = [&] {
-      auto w = random_ddl_world(5, 1.5, nacl_table(1e-3), Damping::local, true, 0.0, 64, threads);
+      auto w = random_ddl_world(5, solver == Solver::fire ? 3.0 : 1.5, nacl_table(1e-3),
+                                solver == Solver::fire ? Damping::none : Damping::local, true,
+                                0.0, 64, threads, 0.3, solver);
+      if (solver == Solver::fire) w->set_stage_force_tolerance(0.01 * 2e5 * 35 * kT);
       w->set_height_control(HeightControl::stress_servo);
       w->servo().target_sigma_yy_pa = 2e5;
       w->servo().proportional_per_s = 1e7;
@@ -823,10 +831,70 @@ TEST(DoubleLayerMultipleTimeSteps, RestartMidHoldIsBitIdentical) {
     std::filesystem::remove(path);
     EXPECT_EQ(resumed->double_layer_evaluations(), straight->double_layer_evaluations());
     // Fewer than half the platelet-steps evaluated the double layer.
-    EXPECT_LT(straight->double_layer_evaluations(), straight->step_count() * 120 / 2);
+    // (Under FIRE this servo squeezes the sample at full rate: most sources move too far.)
+    EXPECT_LT(straight->double_layer_evaluations(),
+              straight->step_count() * 120 / (solver == Solver::fire ? 1.2 : 2.0))
+        << (solver == Solver::fire ? "fire" : "dynamics");
     ASSERT_NO_FATAL_FAILURE(run_side_by_side(*straight, *resumed, 0));
     EXPECT_EQ(straight->stress().yy, resumed->stress().yy);
   }
+}
+
+// Under FIRE the motion rule holds a source while its stiffness times the largest motion,
+// relative to it, of a platelet it acts on stays within a fraction of the stage's force
+// tolerance (docs/numerics.md, "Holds under FIRE"): the held forces differ from fresh ones by
+// about that much. The time
+// rule, which does not see how far FIRE moves the platelets in a hold, lets them differ by
+// far more. A free assembly relaxing under FIRE with a servo, compared every few steps with
+// a fresh evaluation of a copy of itself.
+TEST(DoubleLayerMultipleTimeSteps, MotionRuleBoundsTheHeldForceError) {
+  struct Seen {
+    double worst = 0.0;  // the largest mean |F_held - F_fresh| over the platelets, / tolerance
+    double evaluations = 0.0;  // per platelet-step
+  };
+  const double tolerance = 0.01 * 2e5 * 35 * kT;  // a stage's, at 200 kPa
+  auto follow = [&](double fraction) {
+    auto w = random_ddl_world(5, 3.0, nacl_table(1e-3), Damping::none, true, 0.0, 64, 1, 0.3,
+                              Solver::fire);
+    // (the rule's fraction is the world's, 0.3: the tolerance scaled for another)
+    const double own = Numerics{}.double_layer_hold_force_fraction;
+    w->set_stage_force_tolerance(fraction > 0.0 ? tolerance * fraction / own : 0.0);
+    w->set_height_control(HeightControl::stress_servo);
+    w->servo().target_sigma_yy_pa = 2e5;
+    w->servo().proportional_per_s = 1e7;
+    w->servo().max_strain_rate_per_s = 1e7;
+    w->refresh_forces();
+    w->run(1000);  // under way: the servo near its target, the platelets still moving
+    Seen seen;
+    const long evaluations0 = w->double_layer_evaluations(), steps0 = w->step_count();
+    for (int k = 0; k < 150; ++k) {
+      w->run(7);
+      World fresh = *w;
+      fresh.refresh_double_layer();
+      double sum = 0.0;
+      for (size_t i = 0; i < w->platelets().size(); ++i) {
+        sum += (w->platelets().force_n_per_m[i] - fresh.platelets().force_n_per_m[i]).norm();
+      }
+      seen.worst = std::max(seen.worst, sum / static_cast<double>(w->platelets().size()) / tolerance);
+    }
+    seen.evaluations = static_cast<double>(w->double_layer_evaluations() - evaluations0) /
+                       static_cast<double>((w->step_count() - steps0) * w->platelets().size());
+    return seen;
+  };
+  const Seen tight = follow(0.1), loose = follow(0.3), time = follow(0.0);
+  std::printf("held-force error / tolerance (evaluations per platelet-step): motion rule at "
+              "0.1 %.3g (%.3g), at 0.3 %.3g (%.3g); time rule %.3g (%.3g)\n",
+              tight.worst, tight.evaluations, loose.worst, loose.evaluations, time.worst,
+              time.evaluations);
+  // Each platelet takes shares from several sources, and the rule's estimate is linear: the
+  // error within 2.5 times the fraction (measured 0.22 and 0.51). The time rule's errors
+  // exceed the tolerance itself (4.2), so a stage judged on fresh forces sees them as
+  // unbalanced force.
+  EXPECT_LT(tight.worst, 0.25);
+  EXPECT_LT(loose.worst, 0.75);
+  EXPECT_LT(loose.evaluations, tight.evaluations);  // a looser rule holds longer
+  EXPECT_LT(tight.evaluations, 0.9);                // and the holds are used (0.70, 0.42)
+  EXPECT_GT(time.worst, 1.0);
 }
 
 // The double layer's candidate filter (World::build_adjacency) leaves out listed neighbours
