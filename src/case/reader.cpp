@@ -667,7 +667,8 @@ void read_double_layer(Reader& r, DoubleLayerSpec& dl) {
     reject_unused(r,
                   {"double_layer.panels", "double_layer.quadrature",
                    "double_layer.cutoff_pressure_fraction", "double_layer.floor_half_gap_nm",
-                   "numerics.double_layer_max_interval", "numerics.double_layer_hold_force_fraction",
+                   "numerics.double_layer_max_interval",
+                   "numerics.double_layer_hold_force_fraction",
                    "numerics.quadrature_reference_panels"},
                   "with double_layer.law = \"none\"");
   } else if (dl.quadrature == dem::DoubleLayer::Quadrature::pieces &&

@@ -251,8 +251,8 @@ double DoubleLayerField::motion_since_evaluation(const DoubleLayerScene& scene, 
     const size_t b = place.target;
     const Vec2 branch = minimum_image(p.position_m[b] - p.position_m[a], scene.cell.width_m,
                                       scene.cell.height_m);
-    largest = std::max(largest, (branch - place.branch_m).norm() + turn_a +
-                                    0.5 * p.length_m[b] * std::abs(p.angle_rad[b] - place.angle_rad));
+    const double turn_b = 0.5 * p.length_m[b] * std::abs(p.angle_rad[b] - place.angle_rad);
+    largest = std::max(largest, (branch - place.branch_m).norm() + turn_a + turn_b);
   }
   return largest;
 }

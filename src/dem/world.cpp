@@ -581,10 +581,9 @@ double World::unbalanced_force_ratio() const {
 namespace {
 constexpr char kMagic[16] = "claydem-ckpt-v7";
 // Older versions are still read: version 6 (before the motion rule of the holds) with every
-// source due at the next step under that rule, version 5 (before FIRE) with FIRE at rest, version 3 (before
-// the servo's stiffness estimate) with a fresh servo, versions 3 and 4 (before multiple time
-// steps) with the double layer evaluated
-// at the next step.
+// source due at the next step under that rule, version 5 (before FIRE) with FIRE at rest,
+// version 3 (before the servo's stiffness estimate) with a fresh servo, versions 3 and 4
+// (before multiple time steps) with the double layer evaluated at the next step.
 constexpr char kMagicV6[16] = "claydem-ckpt-v6";
 constexpr char kMagicV5[16] = "claydem-ckpt-v5";
 constexpr char kMagicV4[16] = "claydem-ckpt-v4";

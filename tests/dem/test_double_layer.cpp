@@ -875,7 +875,8 @@ TEST(DoubleLayerMultipleTimeSteps, MotionRuleBoundsTheHeldForceError) {
       for (size_t i = 0; i < w->platelets().size(); ++i) {
         sum += (w->platelets().force_n_per_m[i] - fresh.platelets().force_n_per_m[i]).norm();
       }
-      seen.worst = std::max(seen.worst, sum / static_cast<double>(w->platelets().size()) / tolerance);
+      const double mean = sum / static_cast<double>(w->platelets().size());
+      seen.worst = std::max(seen.worst, mean / tolerance);
     }
     seen.evaluations = static_cast<double>(w->double_layer_evaluations() - evaluations0) /
                        static_cast<double>((w->step_count() - steps0) * w->platelets().size());
