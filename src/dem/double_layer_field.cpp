@@ -636,8 +636,11 @@ double DoubleLayerField::evaluate_source(const DoubleLayerScene& scene, long a, 
         // search per sample, and mostly no table lookup either (the gaps stay within the
         // interpolant's interval at the middle).
         RayHit at_s[kMaxHits];
-        GapEnergy::Local local[kMaxHits];
-        Share sum[kMaxHits];
+        // (per thread, not per piece: zeroing them cost 4 % of the double layer; each is set
+        // for the piece's n hits before it is read)
+        thread_local GapEnergy::Local local[kMaxHits];
+        thread_local Share sum[kMaxHits];
+        for (int k = 0; k < n; ++k) sum[k] = Share{};
         // (not for a law that solves at every call: it gives Pi at each point)
         const GapEnergy::Local* expansions = per_sample_law ? nullptr : local;
         if (expansions != nullptr) {
@@ -671,10 +674,12 @@ double DoubleLayerField::evaluate_source(const DoubleLayerScene& scene, long a, 
       // those Gauss points, always taken then instead of the local expansion.
       struct Integrals {
         double iv = 0.0, j0 = 0.0, j1 = 0.0, stiff = 0.0;
-      } in[kMaxHits];
+      };
+      thread_local Integrals in[kMaxHits];  // (as local and sum above)
       for (int k = 0; k < n; ++k) {
         const RayHit& hk = hits[k];
         Integrals& q = in[k];
+        q = Integrals{};
         const double hm = 0.5 * (hk.lambda - thickness_m), kh = 0.5 * hk.l1;
         const double h0 = hm - 0.5 * len * kh, h1 = hm + 0.5 * len * kh;
         if (!per_sample_law) {
