@@ -138,8 +138,8 @@ void DoubleLayerField::update(const DoubleLayerScene& scene, bool all, int threa
     motions.assign(n, {});
     all = true;
   }
-  moved_m_.assign(n, 0.0);
   if (by_motion) {
+    moved_m_.resize(n);
     for (size_t a = 0; a < n; ++a) moved_m_[a] = motion_since_evaluation(scene, a);
   }
   // Due: every source whose hold is over (docs/numerics.md, "Multiple time steps").
@@ -212,11 +212,13 @@ void DoubleLayerField::update(const DoubleLayerScene& scene, bool all, int threa
   const double max_interval = std::max(1, hold.max_interval);
   for (std::uint32_t a : due_) {
     Source& src = sources[a];
-    const double k = src.stiffness_over_mass * p.mass_kg_per_m[a] / hold.step.min_mass_kg_per_m;
-    const double n_hold = std::floor(hold.hold_fraction * hold.step.step_s(k) / dt);
-    src.interval = static_cast<int>(std::clamp(n_hold, 1.0, max_interval));
     src.age = 0;
-    if (by_motion) {
+    if (!by_motion) {
+      const double k =
+          src.stiffness_over_mass * p.mass_kg_per_m[a] / hold.step.min_mass_kg_per_m;
+      const double n_hold = std::floor(hold.hold_fraction * hold.step.step_s(k) / dt);
+      src.interval = static_cast<int>(std::clamp(n_hold, 1.0, max_interval));
+    } else {
       // The motion rule: the time rule is off, max_interval caps the hold; record where the
       // platelets a acts on are now.
       src.interval = static_cast<int>(max_interval);

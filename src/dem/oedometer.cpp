@@ -62,9 +62,10 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c,
   // A stage resumed mid-way: the state is a checkpoint's, taken with this stage's settings, so
   // they are set again without touching its forces, and the servo keeps its integral.
   const bool fresh = resume.steps == 0;
+  const double l_mean = mean_length(w.platelets());
   // Under FIRE the holds weigh their estimated errors against the force this stage is judged
   // by (docs/numerics.md, "Holds under FIRE"); set before the refresh below evaluates them.
-  w.set_stage_force_tolerance(c.max_unbalanced_force_ratio * target * mean_length(w.platelets()));
+  w.set_stage_force_tolerance(c.max_unbalanced_force_ratio * target * l_mean);
   if (const DoubleLayer* ddl = w.double_layer()) {
     // Cut the double layer where it no longer matters at this stage's stress.
     DoubleLayer cut = *ddl;
@@ -100,7 +101,6 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c,
   auto& servo = w.servo();
   servo.target_sigma_yy_pa = target;
   if (fresh) servo.integral_error_s = 0.0;
-  const double l_mean = mean_length(w.platelets());
   servo.max_strain_rate_per_s =
       c.inertial_number * std::sqrt(target / c.solid_density_kg_per_m3) / l_mean;
   servo.proportional_per_s = servo.max_strain_rate_per_s / c.servo_band;
