@@ -300,10 +300,10 @@ namespace {
 // b's axis at x + lambda m = c_b + mu u_b; det = m x u_b (|det| = |cos| of the inclination).
 // The gradients of lambda, mu and det with respect to c_b (those with respect to c_a are the
 // negatives), theta_a and theta_b are closed forms of these (docs/dem.md, "Double layer").
-// Only b is initialised (-1: no hit); the rest is set with a hit (arrays of these are made
-// per sample and piece, and zeroing them cost 2 % of the double layer).
+// Nothing is initialised: the chain sets every field of the hits it returns (arrays of these
+// are made per sample and piece, and zeroing them cost 2 % of the double layer).
 struct RayHit {
-  long b = -1;
+  long b;
   Vec2 cb, ub;
   double half, lambda, mu, det;
   double l1, m1;  // d lambda / ds and d mu / ds along a's face
@@ -405,28 +405,6 @@ double DoubleLayerField::evaluate_source(const DoubleLayerScene& scene, long a, 
           -wi * smoothstep_slope(ze) * (hit.mu > 0 ? 1.0 : -1.0) / std::min(taper, hit.half);
       hit.d_window_d_det = we * smoothstep_slope(zi) * (hit.det > 0 ? 1.0 : -1.0) / cos_span;
     };
-    // The nearest hit beyond lambda_min and within the cutoff, excluding platelet `skip`. A
-    // platelet beyond the cutoff would shield only farther ones: no hit then, and no energy.
-    auto nearest = [&](double s, double lambda_min, long skip) {
-      RayHit hit;
-      double best = lambda_max;
-      const Candidate* found = nullptr;
-      for (const auto& c : list) {
-        if (c.d_lo >= best) break;
-        if (c.b == skip || s < c.s_lo || s > c.s_hi) continue;
-        const double lambda = c.l0 + c.l1 * s;
-        if (lambda > lambda_min && lambda < best && std::abs(c.m0 + c.m1 * s) < c.half) {
-          best = lambda;
-          found = &c;
-        }
-      }
-      if (found) {
-        const Candidate& c = *found;
-        hit = {c.b, c.cb, c.ub, c.half, best, c.m0 + c.m1 * s, c.det, c.l1, c.m1, 0.0, 0.0, 0.0};
-        set_window(hit);
-      }
-      return hit;
-    };
     // What one gap sample (or a piece's integral) hit by the ray contributes, as coefficients
     // of the gradients of its lambda, mu and det: de = cl dlambda + cm dmu + cd ddet, with
     // cl_s, cl_lambda, cl_mu and cm_mu the same weighted by s, lambda and mu (along a piece
@@ -465,18 +443,38 @@ double DoubleLayerField::evaluate_source(const DoubleLayerScene& scene, long a, 
     // The hits along a ray, nearest first, for as long as the ones in front let some through
     // (window < 1): e = sum_k P_k W_k V_k with P_k = prod_{j<k} (1 - W_j). So e is continuous
     // wherever a window fades, a platelet ends or two lines cross (with only the nearest two,
-    // a third popped in where the second ended behind a fading first).
+    // a third popped in where the second ended behind a fading first). One pass over the
+    // candidates, nearest bound first: each that the ray at s meets within the cutoff goes in
+    // by its lambda (of two at the same lambda the earlier in the list, the other dropped),
+    // the chain ends at its first opaque hit (window 1) or at kMaxHits, and the pass once the
+    // bound reaches the chain's last lambda there: no candidate beyond can enter. A platelet
+    // beyond the cutoff would shield only farther ones: no hit then, and no energy.
     constexpr int kMaxHits = 8;
     auto chain = [&](double s, RayHit* hits) {
       int n = 0;
-      double lambda_min = 0.0;
-      long skip = -1;
-      while (n < kMaxHits) {
-        hits[n] = nearest(s, lambda_min, skip);
-        if (hits[n].b < 0) break;
-        lambda_min = hits[n].lambda;
-        skip = hits[n].b;
-        if (hits[n++].window >= 1.0) break;
+      double stop = lambda_max;  // lambdas at or beyond this cannot enter the chain
+      for (const auto& c : list) {
+        if (c.d_lo >= stop) break;
+        if (s < c.s_lo || s > c.s_hi) continue;
+        const double lambda = c.l0 + c.l1 * s;
+        if (!(lambda > 0.0 && lambda < stop)) continue;
+        const double mu = c.m0 + c.m1 * s;
+        if (!(std::abs(mu) < c.half)) continue;
+        int k = n;
+        while (k > 0 && hits[k - 1].lambda > lambda) --k;
+        if (k > 0 && hits[k - 1].lambda == lambda) continue;
+        const int kept = std::min(n + 1, kMaxHits);
+        for (int j = kept - 1; j > k; --j) hits[j] = hits[j - 1];
+        hits[k] = {c.b, c.cb, c.ub, c.half, lambda, mu, c.det, c.l1, c.m1, 0.0, 0.0, 0.0};
+        set_window(hits[k]);
+        n = kept;
+        for (int j = 0; j < n; ++j) {
+          if (hits[j].window >= 1.0) {
+            n = j + 1;
+            break;
+          }
+        }
+        if (n == kMaxHits || hits[n - 1].window >= 1.0) stop = hits[n - 1].lambda;
       }
       return n;
     };
