@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "app/commands.hpp"
@@ -45,7 +46,8 @@ void report(dem::World& world, const char* scene, int n, long steps, int threads
 // The stage benchmark's sample: the quickstart's clay and fluid (10-20 nm platelets, 1 mM
 // NaCl, exact PB law, the pieces rule), a random sample of n platelets made for the stage.
 std::string stage_case_text(int n, double stage_kpa, const std::string& solver, unsigned seed,
-                            int max_interval, double hold_force_fraction) {
+                            int max_interval, double hold_force_fraction,
+                            double stiffness_to_stress) {
   return fmt::format(R"(title = "bench stage"
 [clay]
 length_distribution = "uniform"
@@ -57,6 +59,8 @@ concentration_mol_per_l = 1e-3
 [double_layer]
 law = "pb"
 cutoff_pressure_fraction = 1e-2
+[contact]
+stiffness_to_stress = {}
 [sample]
 generation = "random"
 platelets = {}
@@ -70,7 +74,7 @@ double_layer_max_interval = {}
 [output]
 plots = false
 )",
-                     n, seed, stage_kpa, solver, max_interval,
+                     stiffness_to_stress, n, seed, stage_kpa, solver, max_interval,
                      solver == "fire" ? fmt::format("double_layer_hold_force_fraction = {}\n",
                                                     hold_force_fraction)
                                       : std::string());
@@ -79,13 +83,17 @@ plots = false
 struct StageTiming {
   double seconds = 0.0;
   dem::StageRecord record;
+  // With a second stiffness: the same stage continued from that equilibrium at it.
+  std::optional<dem::StageRecord> continued;
+  double continued_seconds = 0.0;
 };
 
 StageTiming time_stage(int n, double stage_kpa, const std::string& solver, unsigned seed,
-                       int max_interval, double hold_force_fraction, int threads,
-                       long trace_every) {
+                       int max_interval, double hold_force_fraction, double stiffness_to_stress,
+                       double then_stiffness_to_stress, int threads, long trace_every) {
   const auto specs = cases::parse_case(
-      stage_case_text(n, stage_kpa, solver, seed, max_interval, hold_force_fraction),
+      stage_case_text(n, stage_kpa, solver, seed, max_interval, hold_force_fraction,
+                      stiffness_to_stress),
       "bench-stage.toml", ".");
   const cases::CaseSpec& spec = specs.front();
   // The stage is seen every check interval: a trace between two checks would print nothing.
@@ -112,9 +120,18 @@ StageTiming time_stage(int n, double stage_kpa, const std::string& solver, unsig
       return false;
     };
   }
-  t.record =
-      dem::run_stage(*world, 0, spec.stages_pa.front(), cases::stage_control(spec), monitor);
+  dem::StageControl control = cases::stage_control(spec);
+  t.record = dem::run_stage(*world, 0, spec.stages_pa.front(), control, monitor);
   t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (then_stiffness_to_stress > 0.0) {
+    // The penalty's own effect on the equilibrium: no new sample, no new path, only the
+    // contacts' stiffness changed and the stage settled again.
+    control.contact_stiffness_to_stress = then_stiffness_to_stress;
+    const auto again = std::chrono::steady_clock::now();
+    t.continued = dem::run_stage(*world, 1, spec.stages_pa.front(), control, monitor);
+    t.continued_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - again).count();
+  }
   return t;
 }
 
@@ -220,6 +237,16 @@ void add_bench_command(CLI::App& app) {
                     "multiple of the check interval, 200)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  auto sstiff = std::make_shared<double>(1000.0), sthen = std::make_shared<double>(0.0);
+  stage->add_option("--stiffness-to-stress", *sstiff,
+                    "the contacts' kn / sigma_v, as contact.stiffness_to_stress")
+      ->check(CLI::Range(1.0, 1e7))
+      ->capture_default_str();
+  stage->add_option("--then-stiffness-to-stress", *sthen,
+                    "then continue the converged stage at this kn / sigma_v and report the "
+                    "change of e (0: not)")
+      ->check(CLI::Range(0.0, 1e7))
+      ->capture_default_str();
   stage->add_option("--threads", *sthreads, "OpenMP threads")
       ->check(CLI::Range(1, 1024))
       ->capture_default_str();
@@ -233,7 +260,8 @@ void add_bench_command(CLI::App& app) {
     }
     StageTiming last;
     for (const auto& solver : solvers) {
-      last = time_stage(*sn, *skpa, solver, *sseed, *shold, *sforce, *sthreads, *strace);
+      last = time_stage(*sn, *skpa, solver, *sseed, *shold, *sforce, *sstiff, *sthen, *sthreads,
+                        *strace);
       const auto& r = last.record;
       fmt::print(
           "solver {}: {} platelets, stage {} kPa, {} thread(s): {}, {} steps, {:.3f} s, "
@@ -248,6 +276,15 @@ void add_bench_command(CLI::App& app) {
           r.sigma_h_pa / r.sigma_v_pa, r.coordination,
           static_cast<double>(r.double_layer_evaluations) /
               (static_cast<double>(*sn) * static_cast<double>(std::max(1L, r.steps))));
+      if (last.continued) {
+        const auto& c = *last.continued;
+        fmt::print(
+            "  continued at kn = {:g} sigma_v: {}, {} more steps, {:.3f} s; e {:.5g} ({:+.3f} %), "
+            "K0 {:.3f}, Z {:.3f}\n",
+            *sthen, c.converged ? "converged" : "NOT converged", c.steps, last.continued_seconds,
+            c.void_ratio, 100.0 * (c.void_ratio / r.void_ratio - 1.0),
+            c.sigma_h_pa / c.sigma_v_pa, c.coordination);
+      }
     }
     fmt::print("seconds_per_stage={:.6g} steps_per_stage={}\n", last.seconds, last.record.steps);
   });

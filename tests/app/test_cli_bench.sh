@@ -42,6 +42,10 @@ check "stage zero stress exits 2" test $? -eq 2
 err=$("$exe" bench stage --trace 300 2>&1 >/dev/null)
 check "stage trace between checks exits 2" test $? -eq 2
 check "stage trace between checks says why" grep -q -- "--trace 300: must be a multiple of the check interval, 200 steps" <<< "$err"
+"$exe" bench stage --stiffness-to-stress 0 >/dev/null 2>&1
+check "stage zero contact stiffness exits 2" test $? -eq 2
+"$exe" bench stage --then-stiffness-to-stress -1 >/dev/null 2>&1
+check "stage negative second stiffness exits 2" test $? -eq 2
 "$exe" bench nosuchscene >/dev/null 2>&1
 check "unknown scene exits 2" test $? -eq 2
 summary
