@@ -467,13 +467,9 @@ double DoubleLayerField::evaluate_source(const DoubleLayerScene& scene, long a, 
         for (int j = kept - 1; j > k; --j) hits[j] = hits[j - 1];
         hits[k] = {c.b, c.cb, c.ub, c.half, lambda, mu, c.det, c.l1, c.m1, 0.0, 0.0, 0.0};
         set_window(hits[k]);
-        n = kept;
-        for (int j = 0; j < n; ++j) {
-          if (hits[j].window >= 1.0) {
-            n = j + 1;
-            break;
-          }
-        }
+        // Only the chain's last hit can be opaque, so the hits in front of k are not: a new
+        // opaque hit ends the chain at itself.
+        n = hits[k].window >= 1.0 ? k + 1 : kept;
         if (n == kMaxHits || hits[n - 1].window >= 1.0) stop = hits[n - 1].lambda;
       }
       return n;
