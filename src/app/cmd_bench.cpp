@@ -12,8 +12,8 @@
 #include "app/commands.hpp"
 #include "case/model.hpp"
 #include "case/spec.hpp"
-#include "dem/scenes.hpp"
 #include "core/error.hpp"
+#include "dem/scenes.hpp"
 
 namespace claydem::app {
 
@@ -45,10 +45,23 @@ void report(dem::World& world, const char* scene, int n, long steps, int threads
 }
 // The stage benchmark's sample: the quickstart's clay and fluid (10-20 nm platelets, 1 mM
 // NaCl, exact PB law, the pieces rule), a random sample of n platelets made for the stage.
-std::string stage_case_text(int n, double stage_kpa, const std::string& solver, unsigned seed,
-                            int max_interval, double hold_force_fraction,
-                            double stiffness_to_stress) {
-  return fmt::format(R"(title = "bench stage"
+// What `claydem bench stage` was asked for (its flags, with their defaults).
+struct StageBench {
+  int platelets = 1000;
+  double stage_kpa = 100.0;
+  std::string solver = "fire";  // fire, dynamics or both
+  unsigned seed = 1;
+  int max_interval = 1;
+  double hold_force_fraction = 0.3;
+  double stiffness_to_stress = 1000.0;
+  double then_stiffness_to_stress = 0.0;  // 0: no continuation
+  long trace_every = 0;
+  int threads = 2;
+};
+
+std::string stage_case_text(const StageBench& b, const std::string& solver) {
+  return fmt::format(
+      R"(title = "bench stage"
 [clay]
 length_distribution = "uniform"
 length_min_nm = 10
@@ -74,10 +87,10 @@ double_layer_max_interval = {}
 [output]
 plots = false
 )",
-                     stiffness_to_stress, n, seed, stage_kpa, solver, max_interval,
-                     solver == "fire" ? fmt::format("double_layer_hold_force_fraction = {}\n",
-                                                    hold_force_fraction)
-                                      : std::string());
+      b.stiffness_to_stress, b.platelets, b.seed, b.stage_kpa, solver, b.max_interval,
+      solver == "fire"
+          ? fmt::format("double_layer_hold_force_fraction = {}\n", b.hold_force_fraction)
+          : std::string());
 }
 
 struct StageTiming {
@@ -88,34 +101,31 @@ struct StageTiming {
   double continued_seconds = 0.0;
 };
 
-StageTiming time_stage(int n, double stage_kpa, const std::string& solver, unsigned seed,
-                       int max_interval, double hold_force_fraction, double stiffness_to_stress,
-                       double then_stiffness_to_stress, int threads, long trace_every) {
-  const auto specs = cases::parse_case(
-      stage_case_text(n, stage_kpa, solver, seed, max_interval, hold_force_fraction,
-                      stiffness_to_stress),
-      "bench-stage.toml", ".");
+StageTiming time_stage(const StageBench& b, const std::string& solver) {
+  const long trace_every = b.trace_every;
+  const auto specs = cases::parse_case(stage_case_text(b, solver), "bench-stage.toml", ".");
   const cases::CaseSpec& spec = specs.front();
   // The stage is seen every check interval: a trace between two checks would print nothing.
   const long check_every = spec.numerics.stage.check_every;
   if (trace_every % check_every != 0) {
-    throw InputError(fmt::format(
-        "--trace {}: must be a multiple of the check interval, {} steps (0: no trace)",
-        trace_every, check_every));
+    throw InputError(
+        fmt::format("--trace {}: must be a multiple of the check interval, {} steps (0: no trace)",
+                    trace_every, check_every));
   }
   const cases::Model model = cases::build_model(spec);
-  auto world = cases::build_world(spec, model, threads);
+  auto world = cases::build_world(spec, model, b.threads);
   const auto start = std::chrono::steady_clock::now();
   StageTiming t;
   dem::StageMonitor monitor;
   if (trace_every > 0) {  // the stage so far, every trace_every steps
     monitor = [trace_every](const dem::World& w, const dem::StageRecord& r) {
       if (r.steps % trace_every == 0) {
-        fmt::print("  step {:>7}: sigma_v/target - 1 {:+.2e}, e {:.5f}, unbalanced force {:.2e}, "
-                   "torque {:.2e}, largest {:.2e}, drift {:.2e}, dt/dt0 {:.3g}\n",
-                   r.steps, r.sigma_v_pa / r.target_pa - 1.0, r.void_ratio,
-                   r.unbalanced_force_ratio, r.unbalanced_torque_ratio, r.max_force_ratio,
-                   r.void_ratio_drift, w.fire_state().dt_factor);
+        fmt::print(
+            "  step {:>7}: sigma_v/target - 1 {:+.2e}, e {:.5f}, unbalanced force {:.2e}, "
+            "torque {:.2e}, largest {:.2e}, drift {:.2e}, dt/dt0 {:.3g}\n",
+            r.steps, r.sigma_v_pa / r.target_pa - 1.0, r.void_ratio, r.unbalanced_force_ratio,
+            r.unbalanced_torque_ratio, r.max_force_ratio, r.void_ratio_drift,
+            w.fire_state().dt_factor);
       }
       return false;
     };
@@ -123,10 +133,10 @@ StageTiming time_stage(int n, double stage_kpa, const std::string& solver, unsig
   dem::StageControl control = cases::stage_control(spec);
   t.record = dem::run_stage(*world, 0, spec.stages_pa.front(), control, monitor);
   t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (then_stiffness_to_stress > 0.0) {
+  if (b.then_stiffness_to_stress > 0.0) {
     // The penalty's own effect on the equilibrium: no new sample, no new path, only the
     // contacts' stiffness changed and the stage settled again.
-    control.contact_stiffness_to_stress = then_stiffness_to_stress;
+    control.contact_stiffness_to_stress = b.then_stiffness_to_stress;
     const auto again = std::chrono::steady_clock::now();
     t.continued = dem::run_stage(*world, 1, spec.stages_pa.front(), control, monitor);
     t.continued_seconds =
@@ -206,83 +216,82 @@ void add_bench_command(CLI::App& app) {
 
   auto* stage = bench->add_subcommand(
       "stage", "one oedometer stage of a random sample, to convergence: wall time and steps");
-  auto sn = std::make_shared<int>(1000), sthreads = std::make_shared<int>(2);
-  auto skpa = std::make_shared<double>(100.0);
-  auto ssolver = std::make_shared<std::string>("fire");
-  auto sseed = std::make_shared<unsigned>(1);
-  stage->add_option("--platelets", *sn, "number of platelets")->capture_default_str();
-  stage->add_option("--stage-kpa", *skpa, "the stage's vertical stress (kPa)")
+  auto sb = std::make_shared<StageBench>();
+  stage->add_option("--platelets", sb->platelets, "number of platelets")->capture_default_str();
+  stage->add_option("--stage-kpa", sb->stage_kpa, "the stage's vertical stress (kPa)")
       ->check(CLI::Range(1.0, 1e5))
       ->capture_default_str();
-  stage->add_option("--solver", *ssolver,
-                    "fire, dynamics, or both (the same sample with each; the last line is fire's)")
+  stage
+      ->add_option("--solver", sb->solver,
+                   "fire, dynamics, or both (the same sample with each; the last line is fire's)")
       ->check(CLI::IsMember({"fire", "dynamics", "both"}))
       ->capture_default_str();
-  stage->add_option("--seed", *sseed, "the sample's seed")->capture_default_str();
-  auto shold = std::make_shared<int>(1);
-  stage->add_option("--max-interval", *shold,
-                    "hold each platelet's double layer for up to this many steps, as "
-                    "numerics.double_layer_max_interval (1: every step)")
+  stage->add_option("--seed", sb->seed, "the sample's seed")->capture_default_str();
+  stage
+      ->add_option("--max-interval", sb->max_interval,
+                   "hold each platelet's double layer for up to this many steps, as "
+                   "numerics.double_layer_max_interval (1: every step)")
       ->check(CLI::Range(1, 1000))
       ->capture_default_str();
-  auto sforce = std::make_shared<double>(0.3);
-  stage->add_option("--hold-force-fraction", *sforce,
-                    "fire, with holds: as numerics.double_layer_hold_force_fraction (0: the "
-                    "time rule)")
+  stage
+      ->add_option("--hold-force-fraction", sb->hold_force_fraction,
+                   "fire, with holds: as numerics.double_layer_hold_force_fraction (0: the "
+                   "time rule)")
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
-  auto strace = std::make_shared<long>(0);
-  stage->add_option("--trace", *strace,
-                    "print the stage's convergence measures every this many steps (0: none; a "
-                    "multiple of the check interval, 200)")
+  stage
+      ->add_option("--trace", sb->trace_every,
+                   "print the stage's convergence measures every this many steps (0: none; a "
+                   "multiple of the check interval, 200)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  auto sstiff = std::make_shared<double>(1000.0), sthen = std::make_shared<double>(0.0);
-  stage->add_option("--stiffness-to-stress", *sstiff,
-                    "the contacts' kn / sigma_v, as contact.stiffness_to_stress")
+  stage
+      ->add_option("--stiffness-to-stress", sb->stiffness_to_stress,
+                   "the contacts' kn / sigma_v, as contact.stiffness_to_stress")
       ->check(CLI::Range(1.0, 1e7))
       ->capture_default_str();
-  stage->add_option("--then-stiffness-to-stress", *sthen,
-                    "then continue the converged stage at this kn / sigma_v and report the "
-                    "change of e (0: not)")
+  stage
+      ->add_option("--then-stiffness-to-stress", sb->then_stiffness_to_stress,
+                   "then continue the converged stage at this kn / sigma_v and report the "
+                   "change of e (0: not)")
       ->check(CLI::Range(0.0, 1e7))
       ->capture_default_str();
-  stage->add_option("--threads", *sthreads, "OpenMP threads")
+  stage->add_option("--threads", sb->threads, "OpenMP threads")
       ->check(CLI::Range(1, 1024))
       ->capture_default_str();
   stage->callback([=] {
-    if (*sn < 32 || *sn > 1000000) throw InputError("--platelets must be 32..1000000");
+    if (sb->platelets < 32 || sb->platelets > 1000000)
+      throw InputError("--platelets must be 32..1000000");
     std::vector<std::string> solvers;
-    if (*ssolver == "both") {
+    if (sb->solver == "both") {
       solvers = {"dynamics", "fire"};
     } else {
-      solvers = {*ssolver};
+      solvers = {sb->solver};
     }
     StageTiming last;
     for (const auto& solver : solvers) {
-      last = time_stage(*sn, *skpa, solver, *sseed, *shold, *sforce, *sstiff, *sthen, *sthreads,
-                        *strace);
+      last = time_stage(*sb, solver);
       const auto& r = last.record;
       fmt::print(
           "solver {}: {} platelets, stage {} kPa, {} thread(s): {}, {} steps, {:.3f} s, "
           "{:.4g} platelet-steps/s; e {:.5g}, sigma_v {:.5g} kPa, unbalanced force {:.2g}, "
           "torque {:.2g}, largest force {:.2g}, drift {:.2g}, kinetic {:.2g}, K0 {:.3f}, Z {:.3f}; "
           "double layer evaluated {:.3g} times per platelet-step\n",
-          solver, *sn, *skpa, *sthreads, r.converged ? "converged" : "NOT converged", r.steps,
-          last.seconds,
-          static_cast<double>(*sn) * static_cast<double>(r.steps) / last.seconds, r.void_ratio,
-          r.sigma_v_pa / 1e3, r.unbalanced_force_ratio, r.unbalanced_torque_ratio,
+          solver, sb->platelets, sb->stage_kpa, sb->threads,
+          r.converged ? "converged" : "NOT converged", r.steps, last.seconds,
+          static_cast<double>(sb->platelets) * static_cast<double>(r.steps) / last.seconds,
+          r.void_ratio, r.sigma_v_pa / 1e3, r.unbalanced_force_ratio, r.unbalanced_torque_ratio,
           r.max_force_ratio, r.void_ratio_drift, r.kinetic_energy_ratio,
           r.sigma_h_pa / r.sigma_v_pa, r.coordination,
           static_cast<double>(r.double_layer_evaluations) /
-              (static_cast<double>(*sn) * static_cast<double>(std::max(1L, r.steps))));
+              (static_cast<double>(sb->platelets) * static_cast<double>(std::max(1L, r.steps))));
       if (last.continued) {
         const auto& c = *last.continued;
         fmt::print(
             "  continued at kn = {:g} sigma_v: {}, {} more steps, {:.3f} s; e {:.5g} ({:+.3f} %), "
             "K0 {:.3f}, Z {:.3f}\n",
-            *sthen, c.converged ? "converged" : "NOT converged", c.steps, last.continued_seconds,
-            c.void_ratio, 100.0 * (c.void_ratio / r.void_ratio - 1.0),
+            sb->then_stiffness_to_stress, c.converged ? "converged" : "NOT converged", c.steps,
+            last.continued_seconds, c.void_ratio, 100.0 * (c.void_ratio / r.void_ratio - 1.0),
             c.sigma_h_pa / c.sigma_v_pa, c.coordination);
       }
     }
