@@ -16,7 +16,12 @@ MAP_DIR holds the 1 mM NaCl outputs of `scripts/pair_map.py CLAYDEM MAP_DIR --fu
   stacked pairs' 2D / kernel force ratio at the same kernel energy, and with end terms: a
   second kernel q(r) between each platelet's two face ends and the other face, calibrated so
   that the map's stacked pairs 5 Debye lengths long have the 2D PB's normal force at each
-  half-gap (as `claydem pb pair --kernel-model` does, with its own 2D solves).
+  half-gap (as `claydem pb pair --kernel-model` does, with its own 2D solves); and the same
+  with a face kernel of obliquity exponent m (each point pair weighed by the cosine of its
+  angle to the other face's normal to the power m, the kernel rescaled so that infinite plates
+  keep the PB energy; claydem's kernel has m = 0.5). The double integrals here are 300-point
+  Gauss rules, coarse where the gap is much smaller than the spacing of the points (long pairs
+  at the smallest gaps); claydem integrates each line exactly (scripts/score_pair_models.py).
 
 Forces and torque are central differences of the energy. For the pairs at least 2 Debye lengths
 long it prints how often the lateral force and the torque have the 2D PB's sign, and how often
@@ -123,15 +128,17 @@ def end_kernel(p_of, separations, ratio):
     return abel_inverse(lambda x: np.interp(np.log(x), ld, ratio) * p_of(0.5 * x), 0.02e-9)
 
 
-def calibrate_ends(k, p_of, stacked):
-    """End terms for which the model's normal force of each stacked pair is the 2D PB's.
+def calibrate_ends(k, p_of, stacked, face=None):
+    """End terms for which the model's normal force of each stacked pair is the 2D PB's (the
+    face energy `face`, by default the kernel k's double integral).
 
     The force of the end terms is linear in the node values of the ratio, so one basis kernel
     per node and a linear solve give them."""
+    face = face or functools.partial(kernel_energy, k)
     stacked = sorted(stacked, key=lambda r: float(r["h_debye"]))
     sep = np.array([2.0 * float(r["h_debye"]) * DEBYE for r in stacked])
-    need = np.array([float(r["normal_force_N_per_m"]) -
-                     forces(functools.partial(kernel_energy, k), *pose(r))[0] for r in stacked])
+    need = np.array([float(r["normal_force_N_per_m"]) - forces(face, *pose(r))[0]
+                     for r in stacked])
     basis = np.zeros((len(sep), len(sep)))
     for j in range(len(sep)):
         qj = end_kernel(p_of, sep, np.eye(len(sep))[j])
@@ -143,6 +150,25 @@ def calibrate_ends(k, p_of, stacked):
 
 def kernel_with_ends(k, q, xb, yb, th, L):
     return kernel_energy(k, xb, yb, th, L) + end_energy(q, xb, yb, th, L)
+
+
+def oblique_kernel(V, p_of, m):
+    """The face kernel k_m of obliquity exponent m (dem/pair_kernel.hpp): the Abel inversion of
+    rho = -d/dD (W / D^m), so that D^m int k_m(sqrt(D^2 + s^2)) ds = W(D)."""
+    W = lambda d: V(0.5 * d)
+    return abel_inverse(lambda d: p_of(0.5 * d) / d ** m + m * W(d) / d ** (m + 1), 0.01e-9)
+
+
+def oblique_energy(k, m, xb, yb, th, L, n=300):
+    """1/2 int_A int_B k_m(|a - b|) (D_B(a)^m + D_A(b)^m), D_B(a) the distance of a from the
+    line of B's face: each point pair weighs k_m(r) r^m cos^m of its angle to the other
+    face's normal (as claydem's pair kernel, DoubleLayer::kernel_obliquity_exponent)."""
+    pa, pb, w, _, _ = faces(xb, yb, th, L, n)
+    kk = k(distances(pa, pb))
+    nb = np.array([-math.sin(th), math.cos(th)])
+    cb = np.array([xb, yb]) - 0.5 * T * nb
+    da, db = np.abs((pa - cb) @ nb), np.abs(pb[:, 1] - 0.5 * T)
+    return 0.5 * (w * da ** m) @ kk @ w + 0.5 * w @ kk @ (w * db ** m)
 
 
 def smooth(z):
@@ -291,8 +317,21 @@ def main():
     model = {id(r): forces(ends, *pose(r)) for r in pairs}
     print(f"| pair kernel with end terms, calibrated on the stacked pairs of L = {cal:g} | "
           f"{score(pairs, lambda r: model[id(r)])} |")
+    # The face kernel with an obliquity exponent m, end terms calibrated the same way.
+    oblique = {}
+    for m in (0.5, 0.75, 1.0, 2.0):
+        face = functools.partial(oblique_energy, oblique_kernel(V, p_of, m), m)
+        qm, _, ratio_m = calibrate_ends(
+            None, p_of,
+            [r for r in pairs if r["kind"] == "stacked" and float(r["L_debye"]) == cal], face)
+        model_m = {id(r): forces(lambda x, y, t, L: face(x, y, t, L) + end_energy(qm, x, y, t, L),
+                                 *pose(r)) for r in pairs}
+        oblique[m] = (model_m, ratio_m)
+        print(f"| pair kernel of obliquity exponent {m:g} with end terms, calibrated as above | "
+              f"{score(pairs, lambda r: model_m[id(r)])} |")
     print(f"\nEnd terms: rho / Pi = {', '.join(f'{x * 1e9:.3g}' for x in node_ratio)} nm at "
-          f"h = {', '.join(f'{x / 2 / DEBYE:g}' for x in sep)} Debye lengths\n")
+          f"h = {', '.join(f'{x / 2 / DEBYE:g}' for x in sep)} Debye lengths (m = 0.5: "
+          f"{', '.join(f'{x * 1e9:.3g}' for x in oblique[0.5][1])} nm)\n")
     print("By length: the DEM's local gap, then the kernel with end terms\n")
     print(header.replace("pair energy", "L (Debye lengths), pair energy"))
     dem = lambda r: values(r, "dem_normal_force_N_per_m", "dem_lateral_force_N_per_m",

@@ -100,9 +100,13 @@ struct DoubleLayer {
   // Panels quadrature only.
   enum class Pair { local_gap, kernel };
   Pair pair = Pair::local_gap;
-  double kernel_fringe_m = 0.0;                   // 0: the kernel's range
-  std::shared_ptr<const PairKernel> kernel;       // built by DoubleLayerField from energy
-  std::shared_ptr<const PairKernel> end_kernel;   // optional: the end terms' kernel, or
+  double kernel_fringe_m = 0.0;  // 0: the kernel's range
+  // The face kernel's obliquity exponent m (dem/pair_kernel.hpp): a point sees a face at
+  // distance D through D^m times the line integral of the kernel k_m. 0.5 scored best on the
+  // 2D PB map of isolated pairs (docs/validation.md, "Other pair energies").
+  double kernel_obliquity_exponent = 0.5;
+  std::shared_ptr<const PairKernel> kernel;      // built by DoubleLayerField from energy
+  std::shared_ptr<const PairKernel> end_kernel;  // optional: the end terms' kernel, or
   // built (by DoubleLayerField) from these nodes: rho(D) / Pi(D / 2) at separations D
   // (dem/double_layer_pair.hpp, KernelEnds)
   std::vector<double> end_separation_m, end_ratio_m;

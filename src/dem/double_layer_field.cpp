@@ -33,7 +33,8 @@ void DoubleLayerField::set_model(DoubleLayer model) {
                                               model_.cutoff_half_gap_m);
   if (model_.pair == DoubleLayer::Pair::kernel) {
     // Both kernels follow the table (its cutoff changes between stages).
-    model_.kernel = std::make_shared<PairKernel>(PairKernel::of_gap_energy(*model_.energy));
+    model_.kernel = std::make_shared<PairKernel>(
+        PairKernel::of_gap_energy(*model_.energy, model_.kernel_obliquity_exponent));
     if (!model_.end_separation_m.empty()) {
       model_.end_kernel = PairKernel::end_terms(model_.end_separation_m, model_.end_ratio_m,
                                                 *model_.energy);

@@ -7,9 +7,10 @@
 //     e(a) = sum_k P_k W_k K_k,   P_k = prod_{j<k} (1 - S_j),
 //
 // with W the energy window (1 along b and over the first half of its fringe, fading to 0 at
-// kernel_fringe_m beyond each end, and at steep inclinations) and S the shield (b's own extent, fading over
-// the end taper). For an isolated pair whose fringe covers the reach of the kernel, the sum of
-// both sources is the double integral of k over the two faces. The face ends add the same with
+// kernel_fringe_m beyond each end, and at steep inclinations), S the shield (b's own extent,
+// fading over the end taper) and K the face line of the kernel of obliquity exponent m
+// (PairKernel::face_line). For an isolated pair whose fringe covers the reach of the kernel,
+// the sum of both sources is the weighted double integral of the kernel over the two faces. The face ends add the same with
 // the end kernel, at half weight each. Forces and torques are the exact gradient of the sum.
 #include <algorithm>
 #include <cmath>
@@ -144,7 +145,7 @@ double DoubleLayerField::evaluate_kernel(const DoubleLayerScene& scene, long a, 
         tau[k] = r.dot(c.ub);
         side_b[k] = nu[k] >= 0.0 ? 1.0 : -1.0;
         dist[k] = side_b[k] * nu[k] - 0.5 * t;
-        line[k] = kern.line(dist[k], -c.half - tau[k], c.half - tau[k]);
+        line[k] = kern.face_line(dist[k], -c.half - tau[k], c.half - tau[k]);
       }
       // e = T_0, T_k = W_k K_k + (1 - S_k) T_{k+1}; P_k = prod_{j<k} (1 - S_j).
       double front[kMaxHits], tail[kMaxHits + 1];

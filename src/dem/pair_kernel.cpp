@@ -1,13 +1,13 @@
 #include "dem/pair_kernel.hpp"
 
 #include <algorithm>
-#include <memory>
 #include <cmath>
+#include <memory>
 #include <numbers>
 
+#include "core/error.hpp"
 #include "dem/double_layer.hpp"
 #include "dem/gauss.hpp"
-#include "core/error.hpp"
 
 namespace claydem::dem {
 
@@ -108,12 +108,37 @@ PairKernel::PairKernel(const std::function<pb::PressureSample(double)>& pressure
   }
 }
 
-PairKernel PairKernel::of_gap_energy(const GapEnergy& gap, int nodes) {
-  auto pressure = [&gap](double separation_m) {
+PairKernel PairKernel::of_gap_energy(const GapEnergy& gap, double obliquity_exponent, int nodes) {
+  const double m = obliquity_exponent;
+  if (!(m >= 0.0 && m <= 4.0))
+    throw InputError("pair kernel: the obliquity exponent must be in [0, 4]");
+  // rho(D) = -d/dD (W / D^m) = Pi / D^m + m W / D^(m+1), W(D) = V(D / 2), W' = -Pi(D / 2), and
+  // its slope Pi' / D^m - 2 m Pi / D^(m+1) - m (m+1) W / D^(m+2) (Pi' = d/dD = d/dh / 2).
+  auto rho = [&gap, m](double separation_m) {
     const GapEnergy::Point e = gap.at(0.5 * separation_m);
-    return pb::PressureSample{e.pressure_pa, 0.5 * e.dpressure_dh_pa_per_m};  // d/dD = d/dh / 2
+    const double pi = e.pressure_pa, dpi = 0.5 * e.dpressure_dh_pa_per_m;
+    if (m == 0.0) return pb::PressureSample{pi, dpi};
+    const double d = separation_m, dm = std::pow(d, -m);
+    return pb::PressureSample{dm * (pi + m * e.v / d),
+                              dm * (dpi - 2.0 * m * pi / d - m * (m + 1.0) * e.v / (d * d))};
   };
-  return PairKernel(pressure, 2.0 * gap.floor_half_gap_m(), 2.0 * gap.cutoff_half_gap_m(), nodes);
+  PairKernel k(rho, 2.0 * gap.floor_half_gap_m(), 2.0 * gap.cutoff_half_gap_m(), nodes);
+  k.obliquity_exponent_ = m;
+  return k;
+}
+
+PairKernel::Line PairKernel::face_line(double distance_m, double tau1_m, double tau2_m) const {
+  Line l = line(distance_m, tau1_m, tau2_m);
+  const double m = obliquity_exponent_;
+  if (m == 0.0) return l;
+  const bool held = distance_m < min_r_m_;
+  const double d = held ? min_r_m_ : distance_m, f = std::pow(d, m);
+  // d/dD of D^m G: m D^(m-1) G + D^m dG/dD (zero where held: l.d_distance is zero there too)
+  l.d_distance = held ? 0.0 : m * f / d * l.value + f * l.d_distance;
+  l.value *= f;
+  l.d_tau1 *= f;
+  l.d_tau2 *= f;
+  return l;
 }
 
 PairKernel::Value PairKernel::at(double r_m) const {
@@ -201,7 +226,8 @@ PairKernel::Half PairKernel::half_line(const Row& row, double tau) const {
   auto basis = [](double t, double* h, double* dh) {  // h0, h1, hbar0, hbar1 and slopes
     const double t2 = t * t, t3 = t2 * t;
     h[0] = 2 * t3 - 3 * t2 + 1, h[1] = -2 * t3 + 3 * t2, h[2] = t3 - 2 * t2 + t, h[3] = t3 - t2;
-    dh[0] = 6 * t2 - 6 * t, dh[1] = -6 * t2 + 6 * t, dh[2] = 3 * t2 - 4 * t + 1, dh[3] = 3 * t2 - 2 * t;
+    dh[0] = 6 * t2 - 6 * t, dh[1] = -6 * t2 + 6 * t, dh[2] = 3 * t2 - 4 * t + 1,
+    dh[3] = 3 * t2 - 2 * t;
   };
   double bx[4], dbx[4], bz[4], dbz[4];
   basis(tx, bx, dbx);
@@ -213,9 +239,12 @@ PairKernel::Half PairKernel::half_line(const Row& row, double tau) const {
       const double c[4] = {n.g, hx * n.gx, hz * n.gz, hx * hz * n.gxz};
       const double wx[2] = {bx[a], bx[2 + a]}, wz[2] = {bz[b], bz[2 + b]};
       const double dwx[2] = {dbx[a], dbx[2 + a]}, dwz[2] = {dbz[b], dbz[2 + b]};
-      g += wx[0] * wz[0] * c[0] + wx[1] * wz[0] * c[1] + wx[0] * wz[1] * c[2] + wx[1] * wz[1] * c[3];
-      g_tx += dwx[0] * wz[0] * c[0] + dwx[1] * wz[0] * c[1] + dwx[0] * wz[1] * c[2] + dwx[1] * wz[1] * c[3];
-      g_tz += wx[0] * dwz[0] * c[0] + wx[1] * dwz[0] * c[1] + wx[0] * dwz[1] * c[2] + wx[1] * dwz[1] * c[3];
+      g +=
+          wx[0] * wz[0] * c[0] + wx[1] * wz[0] * c[1] + wx[0] * wz[1] * c[2] + wx[1] * wz[1] * c[3];
+      g_tx += dwx[0] * wz[0] * c[0] + dwx[1] * wz[0] * c[1] + dwx[0] * wz[1] * c[2] +
+              dwx[1] * wz[1] * c[3];
+      g_tz += wx[0] * dwz[0] * c[0] + wx[1] * dwz[0] * c[1] + wx[0] * dwz[1] * c[2] +
+              wx[1] * dwz[1] * c[3];
     }
   }
   const double g_x = g_tx / hx, g_z = g_tz / hz;  // per x, per z
@@ -266,8 +295,8 @@ Hat hat(const std::vector<double>& node, size_t j, double d) {
 }  // namespace
 
 std::shared_ptr<const PairKernel> PairKernel::end_terms(const std::vector<double>& node,
-                                                       const std::vector<double>& ratio,
-                                                       const GapEnergy& gap) {
+                                                        const std::vector<double>& ratio,
+                                                        const GapEnergy& gap) {
   auto rho = [&](double d) {
     const GapEnergy::Point e = gap.at(0.5 * d);
     double r = 0.0, dr = 0.0;
@@ -276,9 +305,11 @@ std::shared_ptr<const PairKernel> PairKernel::end_terms(const std::vector<double
       r += ratio[j] * h.value;
       dr += ratio[j] * h.slope;
     }
-    return pb::PressureSample{r * e.pressure_pa, dr * e.pressure_pa + 0.5 * r * e.dpressure_dh_pa_per_m};
+    return pb::PressureSample{r * e.pressure_pa,
+                              dr * e.pressure_pa + 0.5 * r * e.dpressure_dh_pa_per_m};
   };
-  return std::make_shared<PairKernel>(rho, 2.0 * gap.floor_half_gap_m(), 2.0 * gap.cutoff_half_gap_m());
+  return std::make_shared<PairKernel>(rho, 2.0 * gap.floor_half_gap_m(),
+                                      2.0 * gap.cutoff_half_gap_m());
 }
 
 }  // namespace claydem::dem

@@ -12,6 +12,15 @@
 // energy, int k(sqrt(D^2 + s^2)) ds = W(D) = int_D^inf Pi(D') dD', at every D. The same
 // construction turns the stacked pairs' end correction into the kernel of the end terms.
 //
+// With an obliquity exponent m > 0 (of_gap_energy), a point a sees the other face B through
+//
+//     K(a; B) = D^m int_B k_m(|a - b|) ds_b,   D the distance from a to B's line,
+//
+// that is, each pair of points weighs k_m(r) r^m cos^m(psi), psi the angle between a - b and
+// B's normal: the field of a face reaches a point the less the more obliquely it faces it. k_m is
+// the Abel inversion of -d/dD (W(D) / D^m), so that an infinite plate still has W(D) at every
+// D. The two faces' samplings at half weight make the pair energy symmetric in A and B.
+//
 // The kernel is tabulated (k and dk/dr at log-spaced nodes, cubic Hermite between them), and
 // the line integral over a straight face is a fixed Gauss rule in u (t = D sinh u) whose
 // derivatives are those of the rule itself, so forces built from it are the exact gradient of
@@ -35,7 +44,9 @@ class PairKernel {
              double range_m, int nodes = 600);
   // The DEM's own law: Pi(D) = Pi(h = D / 2) of the gap-energy table, which acts to its
   // cutoff (D = 2 h_c) and holds Pi below its floor.
-  static PairKernel of_gap_energy(const GapEnergy& gap, int nodes = 600);
+  // With obliquity_exponent m > 0, the kernel k_m of the face line face_line (above).
+  static PairKernel of_gap_energy(const GapEnergy& gap, double obliquity_exponent = 0.0,
+                                  int nodes = 600);
 
   struct Value {
     double k = 0.0, dk_dr = 0.0;  // Pa, Pa/m
@@ -56,14 +67,19 @@ class PairKernel {
     double value = 0.0, d_distance = 0.0, d_tau1 = 0.0, d_tau2 = 0.0;
   };
   // From a table of G(D, tau) = int_0^tau k(sqrt(D^2 + t^2)) dt, bicubic Hermite in
-  // x = ln D + 40 D / range and z = asinh(tau / D) / acosh(range / D), so line = G(D, tau2) - G(D, tau1) costs two lookups;
-  // the derivatives are the interpolant's own.
+  // x = ln D + 40 D / range and z = asinh(tau / D) / acosh(range / D), so line = G(D, tau2) - G(D,
+  // tau1) costs two lookups; the derivatives are the interpolant's own.
   Line line(double distance_m, double tau1_m, double tau2_m) const;
   // The same by the 72-point rule in u that builds the table (and checks it).
   Line line_by_rule(double distance_m, double tau1_m, double tau2_m) const;
+  // What a face sees: D^m line(D, tau1, tau2) with the kernel's obliquity exponent m (line
+  // itself where m = 0); below the smallest separation D is held, as the line is.
+  Line face_line(double distance_m, double tau1_m, double tau2_m) const;
+  double obliquity_exponent() const { return obliquity_exponent_; }
 
  private:
   double min_r_m_, range_m_, log_min_, inv_step_;
+  double obliquity_exponent_ = 0.0;
   std::vector<double> r_, k_, dk_;  // nodes, k and dk/dr there
   // G at (ln D_i, z_j): value, d/dlnD, d/dz, d2/dlnD dz; rows of kZNodes.
   struct Node {

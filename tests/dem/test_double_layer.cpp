@@ -1346,8 +1346,9 @@ std::unique_ptr<World> kernel_world(const std::vector<Vec2>& centre,
   return w;
 }
 
-// int_X int_Y k(|x - y|) over the faces of platelets i and j that face each other, by
-// 800-point Gauss-Legendre on each (the brute-force oracle).
+// int_X int_Y k(|x - y|) (D_j(x)^m + D_i(y)^m) / 2 over the faces of platelets i and j that
+// face each other, D_j(x) the distance of x from j's face line and m the kernel's obliquity
+// exponent, by 800-point Gauss-Legendre on each (the brute-force oracle).
 double facing_double_integral(const World& w, size_t i, size_t j) {
   const PairKernel& k = *w.double_layer()->kernel;
   const Platelets& p = w.platelets();
@@ -1369,10 +1370,19 @@ double facing_double_integral(const World& w, size_t i, size_t j) {
     return x;
   };
   const std::vector<Vec2> xi = face(i, j), xj = face(j, i);
+  // The distance of a point to the other face's line, to the kernel's obliquity exponent.
+  auto weight_to = [&](const Vec2& x, size_t b, const std::vector<Vec2>& face_b) {
+    const Vec2 u = axis_of(p.angle_rad[b]);
+    return std::pow(std::abs(cross(x - face_b[0], u)), k.obliquity_exponent());
+  };
   double sum = 0.0;
-  for (size_t q = 0; q < xi.size(); ++q)
-    for (size_t r = 0; r < xj.size(); ++r)
-      sum += weight[q] * weight[r] * k.at((xi[q] - xj[r]).norm()).k;
+  for (size_t q = 0; q < xi.size(); ++q) {
+    const double wi = weight_to(xi[q], j, xj);
+    for (size_t r = 0; r < xj.size(); ++r) {
+      const double wj = weight_to(xj[r], i, xi);
+      sum += weight[q] * weight[r] * 0.5 * (wi + wj) * k.at((xi[q] - xj[r]).norm()).k;
+    }
+  }
   return sum * 0.25 * p.length_m[i] * p.length_m[j];
 }
 }  // namespace

@@ -106,14 +106,18 @@ TEST(PairKernel, LineDerivativesAreThoseOfItsValue) {
 
 TEST(PairKernel, ExactPbTableHasItsGapEnergy) {
   // The DEM's table of the exact PB law (1 mM NaCl, montmorillonite): the kernel built from
-  // its Pi has, over an infinite plate, the table's own V(h), integrated from Pi in h.
+  // its Pi has, over an infinite plate, the table's own V(h), integrated from Pi in h; with an
+  // obliquity exponent m too (k_m from Pi and V, the face line D^m times its line integral).
   pb::Fluid fluid;
   fluid.ions = pb::parse_electrolyte("NaCl", 1e-3);
   const auto law = pb::TabulatedPressureLaw::exact(fluid, pb::Surface::from_cec(1.0, 800.0));
   const GapEnergy gap(law, 0.05e-9, 100e-9);
-  const PairKernel k = PairKernel::of_gap_energy(gap);
-  for (double h : {0.1e-9, 0.5e-9, 2e-9, 8e-9, 30e-9}) {
-    EXPECT_NEAR(k.line(2.0 * h, -1e-6, 1e-6).value / gap(h), 1.0, 1e-5) << "h = " << h;
+  for (double m : {0.0, 0.5, 1.0}) {
+    const PairKernel k = PairKernel::of_gap_energy(gap, m);
+    for (double h : {0.1e-9, 0.5e-9, 2e-9, 8e-9, 30e-9}) {
+      EXPECT_NEAR(k.face_line(2.0 * h, -1e-6, 1e-6).value / gap(h), 1.0, 1e-5)
+          << "h = " << h << ", m = " << m;
+    }
   }
 }
 
