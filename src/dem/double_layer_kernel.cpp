@@ -10,8 +10,9 @@
 // kernel_fringe_m beyond each end, and at steep inclinations), S the shield (b's own extent,
 // fading over the end taper) and K the face line of the kernel of obliquity exponent m
 // (PairKernel::face_line). For an isolated pair whose fringe covers the reach of the kernel,
-// the sum of both sources is the weighted double integral of the kernel over the two faces. The face ends add the same with
-// the end kernel, at half weight each. Forces and torques are the exact gradient of the sum.
+// the sum of both sources is the weighted double integral of the kernel over the two faces.
+// The face ends add the same with the end kernel, at half weight each. Forces and torques are
+// the exact gradient of the sum.
 #include <algorithm>
 #include <cmath>
 #include <vector>

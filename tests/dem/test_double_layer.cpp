@@ -1370,19 +1370,19 @@ double facing_double_integral(const World& w, size_t i, size_t j) {
     return x;
   };
   const std::vector<Vec2> xi = face(i, j), xj = face(j, i);
-  // The distance of a point to the other face's line, to the kernel's obliquity exponent.
-  auto weight_to = [&](const Vec2& x, size_t b, const std::vector<Vec2>& face_b) {
+  // Each point's distance to the other face's line, to the kernel's obliquity exponent.
+  auto weights_to = [&](const std::vector<Vec2>& x, size_t b, const std::vector<Vec2>& face_b) {
     const Vec2 u = axis_of(p.angle_rad[b]);
-    return std::pow(std::abs(cross(x - face_b[0], u)), k.obliquity_exponent());
+    std::vector<double> out(x.size());
+    for (size_t q = 0; q < x.size(); ++q)
+      out[q] = std::pow(std::abs(cross(x[q] - face_b[0], u)), k.obliquity_exponent());
+    return out;
   };
+  const std::vector<double> wi = weights_to(xi, j, xj), wj = weights_to(xj, i, xi);
   double sum = 0.0;
-  for (size_t q = 0; q < xi.size(); ++q) {
-    const double wi = weight_to(xi[q], j, xj);
-    for (size_t r = 0; r < xj.size(); ++r) {
-      const double wj = weight_to(xj[r], i, xi);
-      sum += weight[q] * weight[r] * 0.5 * (wi + wj) * k.at((xi[q] - xj[r]).norm()).k;
-    }
-  }
+  for (size_t q = 0; q < xi.size(); ++q)
+    for (size_t r = 0; r < xj.size(); ++r)
+      sum += weight[q] * weight[r] * 0.5 * (wi[q] + wj[r]) * k.at((xi[q] - xj[r]).norm()).k;
   return sum * 0.25 * p.length_m[i] * p.length_m[j];
 }
 }  // namespace
