@@ -248,8 +248,10 @@ void write_sweep_outputs(const std::string& out, const std::vector<CaseSpec>& va
                         {"sweep", out, first.title, first.output.experimental_csv, ""},
                         "matplotlib, h5py");
   }
-  write_text(out + "/report.md", sweep_report_text(out, variants, models, names, runs) +
-                                     (ensembles.empty() ? "" : "\n" + ensemble_report_text(ensembles)));
+  // (appended, not "\n" + text: that form trips a false -Wrestrict in GCC 12's string code)
+  std::string report = sweep_report_text(out, variants, models, names, runs);
+  if (!ensembles.empty()) report.append("\n").append(ensemble_report_text(ensembles));
+  write_text(out + "/report.md", report);
 }
 
 }  // namespace claydem::cases

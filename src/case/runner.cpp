@@ -442,33 +442,76 @@ namespace {
 // (worst 0.958), not at 10 (0.927).
 constexpr double kFivePercentLengthDebye = 20.0;
 
-// The warning for one variant, or "".
-std::string short_platelet_warning(const CaseSpec& v, const Model& m, const dem::World& w) {
-  if (v.double_layer.law == Law::none) return "";
+// What makes a variant's platelets short for the map: none (shortest = 0), or its shortest
+// platelet, its Debye length and its pair model.
+struct ShortPlatelets {
+  double shortest_m = 0.0, debye_m = 0.0;
+  bool kernel = false;
+  bool same_kind(const ShortPlatelets& o) const {
+    return debye_m == o.debye_m && kernel == o.kernel;
+  }
+};
+
+ShortPlatelets short_platelets(const CaseSpec& v, const Model& m, const dem::World& w) {
+  if (v.double_layer.law == Law::none) return {};
   const auto& lengths = w.platelets().length_m;
   const double shortest = *std::min_element(lengths.begin(), lengths.end());
   const double debye = m.fluid.debye_length_m();
-  if (shortest >= kFivePercentLengthDebye * debye) return "";
-  if (v.double_layer.pair == dem::DoubleLayer::Pair::kernel) {
+  if (shortest >= kFivePercentLengthDebye * debye) return {};
+  return {shortest, debye, v.double_layer.pair == dem::DoubleLayer::Pair::kernel};
+}
+
+std::string short_platelet_text(const ShortPlatelets& s) {
+  if (s.kernel) {
     // The pair kernel has the 2D PB's signs on the whole map, but not item 4's accuracy.
     return fmt::format(
-        "{}{}: platelets as short as {:.3g} nm are {:.2g} Debye lengths ({:.3g} nm) long; below "
+        "platelets as short as {:.3g} nm are {:.2g} Debye lengths ({:.3g} nm) long; below "
         "{:g} Debye lengths ({:.3g} nm here) the pair kernel's force has the 2D "
         "Poisson-Boltzmann signs but can be 5-12 % off in offset pairs and 10-35 % in steeply "
         "tilted pairs at small gaps (docs/validation.md, \"Other pair energies, and the pair "
         "kernel with end terms\")",
-        v.file, v.variant.empty() ? "" : " [" + v.variant + "]", shortest * 1e9,
-        shortest / debye, debye * 1e9, kFivePercentLengthDebye,
-        kFivePercentLengthDebye * debye * 1e9);
+        s.shortest_m * 1e9, s.shortest_m / s.debye_m, s.debye_m * 1e9, kFivePercentLengthDebye,
+        kFivePercentLengthDebye * s.debye_m * 1e9);
   }
   return fmt::format(
-      "{}{}: platelets as short as {:.3g} nm are {:.2g} Debye lengths ({:.3g} nm) long; below "
+      "platelets as short as {:.3g} nm are {:.2g} Debye lengths ({:.3g} nm) long; below "
       "{:g} Debye lengths ({:.3g} nm here) the DEM's double-layer force between two platelets "
       "is more than 5 % off the 2D Poisson-Boltzmann force, and in tilted pairs its lateral "
       "force and torque can point the wrong way (docs/validation.md, \"The DEM pair force "
       "against the 2D PB solve\")",
-      v.file, v.variant.empty() ? "" : " [" + v.variant + "]", shortest * 1e9, shortest / debye,
-      debye * 1e9, kFivePercentLengthDebye, kFivePercentLengthDebye * debye * 1e9);
+      s.shortest_m * 1e9, s.shortest_m / s.debye_m, s.debye_m * 1e9, kFivePercentLengthDebye,
+      kFivePercentLengthDebye * s.debye_m * 1e9);
+}
+
+// One warning per fluid and pair model, in the order first met, naming the variants it is
+// for and the shortest platelet among them: a sweep over seeds or rates warns once, not once
+// a variant.
+void add_grouped_warnings(const std::vector<CaseSpec>& variants,
+                          const std::vector<ShortPlatelets>& found,
+                          std::vector<std::string>& out) {
+  std::vector<bool> done(found.size(), false);
+  for (size_t k = 0; k < found.size(); ++k) {
+    if (done[k] || found[k].shortest_m == 0.0) continue;
+    ShortPlatelets group = found[k];
+    size_t with = 0;
+    for (size_t j = k; j < found.size(); ++j) {
+      if (done[j] || found[j].shortest_m == 0.0 || !found[j].same_kind(found[k])) continue;
+      done[j] = true;
+      ++with;
+      group.shortest_m = std::min(group.shortest_m, found[j].shortest_m);
+    }
+    const CaseSpec& first = variants[k];
+    std::string which;
+    if (variants.size() > 1 && with == variants.size()) {
+      which = fmt::format(" [all {} variants]", variants.size());
+    } else if (with > 1) {
+      which = fmt::format(" [{} and {} other variant{}]", first.variant, with - 1,
+                          with == 2 ? "" : "s");
+    } else if (!first.variant.empty()) {
+      which = " [" + first.variant + "]";
+    }
+    out.push_back(fmt::format("{}{}: {}", first.file, which, short_platelet_text(group)));
+  }
 }
 }  // namespace
 
@@ -476,14 +519,11 @@ std::string describe_case(const std::vector<CaseSpec>& variants,
                           std::vector<std::string>* warnings) {
   check_distinct_folders(variants);
   std::string out;
+  std::vector<ShortPlatelets> found;
   for (const auto& v : variants) {
     const Model m = build_model(v);
     auto w = build_world(v, m, 1, false);
-    if (warnings) {
-      if (std::string text = short_platelet_warning(v, m, *w); !text.empty()) {
-        warnings->push_back(std::move(text));
-      }
-    }
+    found.push_back(short_platelets(v, m, *w));
     out += fmt::format(
         "{}{}: {} platelets ({}), t = {:.4g} nm, cell {:.4g} x {:.4g} nm, {} stage{} "
         "from {:g} kPa (peak {:g}, last {:g}), law {}, Debye length {:.4g} nm\n",
@@ -493,6 +533,7 @@ std::string describe_case(const std::vector<CaseSpec>& variants,
         v.stages_pa.front() / 1e3, *std::max_element(v.stages_pa.begin(), v.stages_pa.end()) / 1e3,
         v.stages_pa.back() / 1e3, m.law_description, m.fluid.debye_length_m() * 1e9);
   }
+  if (warnings) add_grouped_warnings(variants, found, *warnings);
   return out;
 }
 

@@ -21,6 +21,12 @@ done
 err=$("$exe" validate "$src/cases/quickstart" 2>&1 >/dev/null)
 check "short platelets: validate still passes" test $? -eq 0
 check "short platelets are warned of" contains "$err" "warning: $src/cases/quickstart/case.toml: platelets as short as"
+# A sweep warns once per fluid, not once per variant (the ensemble: 16 seeds x 2 rates).
+err=$("$exe" validate "$src/cases/quasi-static-ensemble" 2>&1 >/dev/null)
+check "a sweep of one fluid warns once" test "$(printf '%s\n' "$err" | grep -c 'warning:')" -eq 1
+check "... naming its variants" contains "$err" "quasi-static-ensemble/case.toml [all 32 variants]: platelets as short as"
+err=$("$exe" validate "$src/cases/concentration" 2>&1 >/dev/null)
+check "a sweep of three fluids warns three times" test "$(printf '%s\n' "$err" | grep -c 'warning:')" -eq 3
 err=$("$exe" validate "$src/cases/parallel-stack" 2>&1 >/dev/null)
 check "2 um platelets are not" test -z "$err"
 
