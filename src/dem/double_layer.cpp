@@ -108,16 +108,20 @@ GapEnergy::Point GapEnergy::at(double h) const {
             -0.5 * floor_dv_, 0.0};
   }
   const int k = interval(h);
-  const Local l = expand(k, h);
   const Segment& g = segments_[k];
   const double* a = g.a;
-  const double t = (h - g.h0) * g.inv_dh;
+  const double t = (h - g.h0) * g.inv_dh, r = g.inv_dh;
+  // V, V' and V''/2 as expand has them (the same expressions, so the same bits), without the
+  // three higher coefficients that a point does not need (expand was 10 % of a step).
+  const double c0 = a[0] + t * (a[1] + t * (a[2] + t * (a[3] + t * (a[4] + t * a[5]))));
+  const double c1 = r * (a[1] + t * (2 * a[2] + t * (3 * a[3] + t * (4 * a[4] + t * 5 * a[5]))));
+  const double c2 = r * r * (a[2] + t * (3 * a[3] + t * (6 * a[4] + t * 10 * a[5])));
   constexpr double k2 = 1.0 / 2, k3 = 1.0 / 3, k4 = 1.0 / 4, k5 = 1.0 / 5, k6 = 1.0 / 6;
   const double u =
       g.u0 - g.dh * t *
                  (a[0] + t * (k2 * a[1] +
                               t * (k3 * a[2] + t * (k4 * a[3] + t * (k5 * a[4] + t * k6 * a[5])))));
-  return {l.c[0], u, -0.5 * l.c[1], -l.c[2]};
+  return {c0, u, -0.5 * c1, -c2};
 }
 
 GapEnergy::Local GapEnergy::local(double h) const {
