@@ -56,6 +56,7 @@ struct StageBench {
   double stiffness_to_stress = 1000.0;
   double then_stiffness_to_stress = 0.0;  // 0: no continuation
   long trace_every = 0;
+  long max_steps = 400000;  // the stage's budget (a shorter one measures the cost of a step)
   int threads = 2;
 };
 
@@ -83,14 +84,16 @@ stages_kpa = [{}]
 [numerics]
 solver = "{}"
 double_layer_max_interval = {}
-{}max_steps_per_stage = 400000
+{}max_steps_per_stage = {}
+min_steps_per_stage = {}
 [output]
 plots = false
 )",
       b.stiffness_to_stress, b.platelets, b.seed, b.stage_kpa, solver, b.max_interval,
       solver == "fire"
           ? fmt::format("double_layer_hold_force_fraction = {}\n", b.hold_force_fraction)
-          : std::string());
+          : std::string(),
+      b.max_steps, std::min(2000L, b.max_steps));
 }
 
 struct StageTiming {
@@ -255,6 +258,12 @@ void add_bench_command(CLI::App& app) {
                    "then continue the converged stage at this kn / sigma_v and report the "
                    "change of e (0: not)")
       ->check(CLI::Range(0.0, 1e7))
+      ->capture_default_str();
+  stage
+      ->add_option("--max-steps", sb->max_steps,
+                   "the stage's step budget; a short one measures the cost of a step where a "
+                   "converged stage would take hours (the last line then has the steps run)")
+      ->check(CLI::Range(200L, 100000000L))
       ->capture_default_str();
   stage->add_option("--threads", sb->threads, "OpenMP threads")
       ->check(CLI::Range(1, 1024))

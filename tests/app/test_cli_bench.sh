@@ -46,6 +46,13 @@ check "stage trace between checks says why" grep -q -- "--trace 300: must be a m
 check "stage zero contact stiffness exits 2" test $? -eq 2
 "$exe" bench stage --then-stiffness-to-stress -1 >/dev/null 2>&1
 check "stage negative second stiffness exits 2" test $? -eq 2
+"$exe" bench stage --max-steps 100 >/dev/null 2>&1
+check "stage budget below one check exits 2" test $? -eq 2
+# A short budget runs that many steps and says the stage did not converge (the cost of a step
+# where a converged stage would take hours: 10^5 platelets in bench/RESULTS.md).
+out=$("$exe" bench stage --platelets 240 --max-steps 400 --threads 1 2>&1)
+check "stage short budget: NOT converged after its steps" grep -q "NOT converged, 400 steps" <<< "$out"
+check "stage short budget: the machine-readable last line" test "$(tail -1 <<< "$out" | sed 's/seconds_per_stage=[0-9.e+-]* //')" = "steps_per_stage=400"
 "$exe" bench nosuchscene >/dev/null 2>&1
 check "unknown scene exits 2" test $? -eq 2
 summary
