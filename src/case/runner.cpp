@@ -463,15 +463,18 @@ ShortPlatelets short_platelets(const CaseSpec& v, const Model& m, const dem::Wor
 
 std::string short_platelet_text(const ShortPlatelets& s) {
   if (s.kernel) {
-    // The pair kernel has the 2D PB's signs on the whole map, but not item 4's accuracy.
+    // The pair kernel has the 2D PB's signs on the whole map, but not item 4's accuracy: 58
+    // of its 340 pairs from 2 Debye lengths on miss a magnitude target (docs/validation.md).
     return fmt::format(
         "platelets as short as {:.3g} nm are {:.2g} Debye lengths ({:.3g} nm) long; below "
         "{:g} Debye lengths ({:.3g} nm here) the pair kernel's force has the 2D "
-        "Poisson-Boltzmann signs but can be 5-12 % off in offset pairs and 10-35 % in steeply "
-        "tilted pairs at small gaps (docs/validation.md, \"Other pair energies, and the pair "
-        "kernel with end terms\")",
+        "Poisson-Boltzmann signs, but its normal force can be 5-18 % and its torque 14-71 % "
+        "too low where the gap is as wide as the platelets are long or the tilt is steep{} "
+        "(docs/validation.md, \"Other pair energies, and the pair kernel with end terms\")",
         s.shortest_m * 1e9, s.shortest_m / s.debye_m, s.debye_m * 1e9, kFivePercentLengthDebye,
-        kFivePercentLengthDebye * s.debye_m * 1e9);
+        kFivePercentLengthDebye * s.debye_m * 1e9,
+        s.shortest_m < 2.0 * s.debye_m ? "; below 2 Debye lengths the map does not score it"
+                                       : "");
   }
   return fmt::format(
       "platelets as short as {:.3g} nm are {:.2g} Debye lengths ({:.3g} nm) long; below "
