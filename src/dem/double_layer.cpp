@@ -144,6 +144,18 @@ GapEnergy::Local GapEnergy::local(double h) const {
   return expand(interval(h), h);
 }
 
+bool GapEnergy::local_over(double h_m, double h_a, double h_b, Local& out) const {
+  if (h_m >= cutoff_m_ || h_m <= floor_m_) {
+    out = local(h_m);
+    return out.holds(h_a) && out.holds(h_b);
+  }
+  const int k = interval(h_m);
+  const double lo = h_[k], hi = h_[k + 1];  // what expand sets as lo_m and hi_m
+  if (!(h_a >= lo && h_a <= hi && h_b >= lo && h_b <= hi)) return false;
+  out = expand(k, h_m);
+  return true;
+}
+
 double GapEnergy::operator()(double h) const {
   return at(h).v;
 }

@@ -56,6 +56,9 @@ class GapEnergy {
     }
   };
   Local local(double half_gap_m) const;
+  // local(h_m) into `out` where it holds at both h_a and h_b (true); false where it does not,
+  // having computed no more than the interval (a piece whose gaps leave it takes another rule).
+  bool local_over(double h_m, double h_a, double h_b, Local& out) const;
   double cutoff_half_gap_m() const { return cutoff_m_; }
   double floor_half_gap_m() const { return floor_m_; }
 

@@ -680,8 +680,8 @@ double DoubleLayerField::evaluate_source(const DoubleLayerScene& scene, long a, 
         const double hm = 0.5 * (hk.lambda - thickness_m), kh = 0.5 * hk.l1;
         const double h0 = hm - 0.5 * len * kh, h1 = hm + 0.5 * len * kh;
         if (!per_sample_law) {
-          const GapEnergy::Local l = gap_energy.local(hm);
-          if (l.holds(h0) && l.holds(h1)) {
+          GapEnergy::Local l;
+          if (gap_energy.local_over(hm, h0, h1, l)) {
             const double* c = l.c;
             const double a2 = 0.25 * len * len * kh * kh;
             constexpr double k3 = 1.0 / 3, k5 = 1.0 / 5, k10 = 1.0 / 10, k12 = 1.0 / 12;

@@ -1115,6 +1115,20 @@ TEST(DoubleLayerEnergy, TableMatchesTheLawAndItsIntegrals) {
     // The local expansion about h reproduces the table across its interval.
     const GapEnergy::Local c = table.local(h);
     ASSERT_TRUE(c.holds(h) && c.lo_m < c.hi_m && c.hi_m < 1.02 * c.lo_m) << h;
+    // local_over is local where it holds at both ends (the same coefficients, bit for bit),
+    // and says so exactly where local's holds does, in either order of the ends.
+    for (double span : {0.1, 0.5, 1.0, 3.0}) {
+      const double a = h - span * (h - c.lo_m), b = h + span * (c.hi_m - h);
+      for (const auto& [x, y] : {std::pair{a, b}, std::pair{b, a}, std::pair{h, 1.5 * h}}) {
+        GapEnergy::Local over;
+        const bool holds = table.local_over(h, x, y, over);
+        ASSERT_EQ(holds, c.holds(x) && c.holds(y)) << h << " " << x << " " << y;
+        if (holds) {
+          ASSERT_TRUE(over.lo_m == c.lo_m && over.hi_m == c.hi_m && over.h_m == c.h_m) << h;
+          for (int i = 0; i < 6; ++i) ASSERT_EQ(over.c[i], c.c[i]) << h << " " << i;
+        }
+      }
+    }
     for (double x : {c.lo_m + 1e-3 * (c.hi_m - c.lo_m), 0.5 * (c.lo_m + h), c.hi_m}) {
       const GapEnergy::Point q = c.at(x), r = table.at(x);
       worst_local = std::max({worst_local, std::abs(q.v / r.v - 1.0),
@@ -1142,6 +1156,11 @@ TEST(DoubleLayerEnergy, TableMatchesTheLawAndItsIntegrals) {
   EXPECT_EQ(beyond.v, 0.0);
   EXPECT_EQ(beyond.pressure_pa, 0.0);
   EXPECT_EQ(table.local(1.5 * cutoff).at(2.0 * cutoff).v, 0.0);
+  GapEnergy::Local out;  // beyond the ends, local_over is local's one piece there too
+  EXPECT_TRUE(table.local_over(1.5 * cutoff, 1.2 * cutoff, 3.0 * cutoff, out));
+  EXPECT_FALSE(table.local_over(1.5 * cutoff, 0.9 * cutoff, 3.0 * cutoff, out));
+  EXPECT_TRUE(table.local_over(0.5 * floor, 0.0, floor, out));
+  EXPECT_FALSE(table.local_over(0.5 * floor, 0.0, 1.01 * floor, out));
 }
 
 namespace {
