@@ -83,6 +83,17 @@ int GapEnergy::interval(double h) const {
   return k;
 }
 
+namespace {
+// The first three Taylor coefficients of a segment's quintic at t: V, V' and V''/2 (r = 1/dh).
+// Both GapEnergy::expand and GapEnergy::at take them from here, so a point and an expansion
+// about it agree bit for bit.
+inline void low_coefficients(const double* a, double t, double r, double* c) {
+  c[0] = a[0] + t * (a[1] + t * (a[2] + t * (a[3] + t * (a[4] + t * a[5]))));
+  c[1] = r * (a[1] + t * (2 * a[2] + t * (3 * a[3] + t * (4 * a[4] + t * 5 * a[5]))));
+  c[2] = r * r * (a[2] + t * (3 * a[3] + t * (6 * a[4] + t * 10 * a[5])));
+}
+}  // namespace
+
 GapEnergy::Local GapEnergy::expand(int k, double h) const {
   const Segment& g = segments_[k];
   const double* a = g.a;
@@ -91,9 +102,7 @@ GapEnergy::Local GapEnergy::expand(int k, double h) const {
   l.lo_m = h_[k];
   l.hi_m = h_[k + 1];
   l.h_m = h;
-  l.c[0] = a[0] + t * (a[1] + t * (a[2] + t * (a[3] + t * (a[4] + t * a[5]))));
-  l.c[1] = r * (a[1] + t * (2 * a[2] + t * (3 * a[3] + t * (4 * a[4] + t * 5 * a[5]))));
-  l.c[2] = r * r * (a[2] + t * (3 * a[3] + t * (6 * a[4] + t * 10 * a[5])));
+  low_coefficients(a, t, r, l.c);
   l.c[3] = r * r * r * (a[3] + t * (4 * a[4] + t * 10 * a[5]));
   l.c[4] = r * r * r * r * (a[4] + t * 5 * a[5]);
   l.c[5] = r * r * r * r * r * a[5];
@@ -110,18 +119,17 @@ GapEnergy::Point GapEnergy::at(double h) const {
   const int k = interval(h);
   const Segment& g = segments_[k];
   const double* a = g.a;
-  const double t = (h - g.h0) * g.inv_dh, r = g.inv_dh;
-  // V, V' and V''/2 as expand has them (the same expressions, so the same bits), without the
-  // three higher coefficients that a point does not need (expand was 10 % of a step).
-  const double c0 = a[0] + t * (a[1] + t * (a[2] + t * (a[3] + t * (a[4] + t * a[5]))));
-  const double c1 = r * (a[1] + t * (2 * a[2] + t * (3 * a[3] + t * (4 * a[4] + t * 5 * a[5]))));
-  const double c2 = r * r * (a[2] + t * (3 * a[3] + t * (6 * a[4] + t * 10 * a[5])));
+  const double t = (h - g.h0) * g.inv_dh;
+  // V, V' and V''/2 as expand has them, without the three higher coefficients that a point
+  // does not need (expand was 10 % of a step).
+  double c[3];
+  low_coefficients(a, t, g.inv_dh, c);
   constexpr double k2 = 1.0 / 2, k3 = 1.0 / 3, k4 = 1.0 / 4, k5 = 1.0 / 5, k6 = 1.0 / 6;
   const double u =
       g.u0 - g.dh * t *
                  (a[0] + t * (k2 * a[1] +
                               t * (k3 * a[2] + t * (k4 * a[3] + t * (k5 * a[4] + t * k6 * a[5])))));
-  return {c0, u, -0.5 * c1, -c2};
+  return {c[0], u, -0.5 * c[1], -c[2]};
 }
 
 GapEnergy::Local GapEnergy::local(double h) const {
