@@ -462,28 +462,28 @@ ShortPlatelets short_platelets(const CaseSpec& v, const Model& m, const dem::Wor
 }
 
 std::string short_platelet_text(const ShortPlatelets& s) {
+  const std::string lead = fmt::format(
+      "platelets as short as {:.3g} nm are {:.2g} Debye lengths ({:.3g} nm) long; below "
+      "{:g} Debye lengths ({:.3g} nm here) ",
+      s.shortest_m * 1e9, s.shortest_m / s.debye_m, s.debye_m * 1e9, kFivePercentLengthDebye,
+      kFivePercentLengthDebye * s.debye_m * 1e9);
   if (s.kernel) {
     // The pair kernel has the 2D PB's signs on the whole map, but not item 4's accuracy: 58
     // of its 340 pairs from 2 Debye lengths on miss a magnitude target (docs/validation.md).
-    return fmt::format(
-        "platelets as short as {:.3g} nm are {:.2g} Debye lengths ({:.3g} nm) long; below "
-        "{:g} Debye lengths ({:.3g} nm here) the pair kernel's force has the 2D "
-        "Poisson-Boltzmann signs, but its normal force can be 5-18 % and its torque 14-71 % "
-        "too low where the gap is as wide as the platelets are long or the tilt is steep{} "
-        "(docs/validation.md, \"Other pair energies, and the pair kernel with end terms\")",
-        s.shortest_m * 1e9, s.shortest_m / s.debye_m, s.debye_m * 1e9, kFivePercentLengthDebye,
-        kFivePercentLengthDebye * s.debye_m * 1e9,
-        s.shortest_m < 2.0 * s.debye_m ? "; below 2 Debye lengths the map does not score it"
-                                       : "");
+    return lead + fmt::format(
+                      "the pair kernel's force has the 2D Poisson-Boltzmann signs, but its "
+                      "normal force can be 5-18 % and its torque 14-71 % too low where the gap "
+                      "is as wide as the platelets are long or the tilt is steep{} "
+                      "(docs/validation.md, \"Other pair energies, and the pair kernel with "
+                      "end terms\")",
+                      s.shortest_m < 2.0 * s.debye_m
+                          ? "; below 2 Debye lengths the map does not score it"
+                          : "");
   }
-  return fmt::format(
-      "platelets as short as {:.3g} nm are {:.2g} Debye lengths ({:.3g} nm) long; below "
-      "{:g} Debye lengths ({:.3g} nm here) the DEM's double-layer force between two platelets "
-      "is more than 5 % off the 2D Poisson-Boltzmann force, and in tilted pairs its lateral "
-      "force and torque can point the wrong way (docs/validation.md, \"The DEM pair force "
-      "against the 2D PB solve\")",
-      s.shortest_m * 1e9, s.shortest_m / s.debye_m, s.debye_m * 1e9, kFivePercentLengthDebye,
-      kFivePercentLengthDebye * s.debye_m * 1e9);
+  return lead +
+         "the DEM's double-layer force between two platelets is more than 5 % off the 2D "
+         "Poisson-Boltzmann force, and in tilted pairs its lateral force and torque can point "
+         "the wrong way (docs/validation.md, \"The DEM pair force against the 2D PB solve\")";
 }
 
 // One warning per fluid and pair model, in the order first met, naming the variants it is
