@@ -4,6 +4,8 @@
 #include <gsl/gsl_cdf.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <map>
 #include <set>
 
@@ -179,9 +181,13 @@ namespace {
 struct SideRow {
   double e = 0.0, sigma_kpa = 0.0;
   bool converged = false;
+  // K0, coordination and order parameter, where the sweep.csv has them (NaN otherwise)
+  std::array<double, 3> fabric{NAN, NAN, NAN};
 };
+constexpr std::array<const char*, 3> kFabricColumns{"K0", "coordination", "order_parameter"};
 struct Side {
   std::string sweep_path;
+  bool has_fabric = false;  // all of kFabricColumns (an earlier claydem wrote none)
   std::map<std::pair<std::string, int>, SideRow> rows;
 };
 
@@ -233,6 +239,12 @@ Side read_side(const std::string& run, const std::vector<std::string>& select) {
   const int seed_col = t.column(kSeedKey), stage_col = t.column("stage"),
             e_col = t.column("void_ratio"), sigma_col = t.column("sigma_v_kPa"),
             converged_col = t.column("converged");
+  side.has_fabric = std::all_of(kFabricColumns.begin(), kFabricColumns.end(),
+                                [&](const char* c) { return t.has_column(c); });
+  std::array<int, 3> fabric_col{-1, -1, -1};
+  if (side.has_fabric) {
+    for (size_t i = 0; i < kFabricColumns.size(); ++i) fabric_col[i] = t.column(kFabricColumns[i]);
+  }
   std::map<std::string, std::string> variant_of_seed;  // a seed must be one variant
   for (const auto& row : t.rows) {
     bool keep = true;
@@ -250,7 +262,11 @@ Side read_side(const std::string& run, const std::vector<std::string>& select) {
     const int stage = static_cast<int>(t.number(row, stage_col));
     const std::string& conv = t.text(row, converged_col);
     if (conv != "true" && conv != "false") t.fail(row, converged_col, "must be true or false");
-    side.rows[{seed, stage}] = {t.number(row, e_col), t.number(row, sigma_col), conv == "true"};
+    SideRow r{t.number(row, e_col), t.number(row, sigma_col), conv == "true"};
+    for (size_t i = 0; i < fabric_col.size(); ++i) {
+      if (fabric_col[i] >= 0) r.fabric[i] = t.number(row, fabric_col[i]);
+    }
+    side.rows[{seed, stage}] = r;
   }
   if (side.rows.empty()) {
     throw InputError(fmt::format("{}: no rows{}", side.sweep_path,
@@ -268,6 +284,8 @@ std::string compare_runs(const std::string& run_a, const std::vector<std::string
   // Per stage, the relative difference of every seed both hold.
   std::map<int, std::vector<double>> diff;
   std::map<int, std::vector<double>> ea, eb, sigma_a;
+  // Per stage and fabric quantity: each side's values and the paired differences B - A.
+  std::map<int, std::array<std::vector<double>, 3>> fa, fb, fd;
   std::map<int, int> converged;
   for (const auto& [key, ra] : a.rows) {
     const auto it = b.rows.find(key);
@@ -278,6 +296,11 @@ std::string compare_runs(const std::string& run_a, const std::vector<std::string
     eb[key.second].push_back(rb.e);
     sigma_a[key.second].push_back(ra.sigma_kpa);
     converged[key.second] += ra.converged + rb.converged;
+    for (size_t i = 0; i < kFabricColumns.size(); ++i) {
+      fa[key.second][i].push_back(ra.fabric[i]);
+      fb[key.second][i].push_back(rb.fabric[i]);
+      fd[key.second][i].push_back(rb.fabric[i] - ra.fabric[i]);
+    }
   }
   if (diff.empty()) {
     throw InputError(fmt::format("{} and {}: no seed and stage in common: compare pairs the "
@@ -295,7 +318,21 @@ std::string compare_runs(const std::string& run_a, const std::vector<std::string
       run_b, run_a);
   std::string csv =
       "stage,sigma_v_kPa_mean_a,seeds,converged,void_ratio_mean_a,void_ratio_mean_b,difference_mean,"
-      "difference_sd,difference_se,difference_ci95_lo,difference_ci95_hi,seeds_for_1_percent\n";
+      "difference_sd,difference_se,difference_ci95_lo,difference_ci95_hi,seeds_for_1_percent";
+  for (const char* c : kFabricColumns) {
+    csv += fmt::format(",{0}_mean_a,{0}_mean_b,{0}_difference_mean,{0}_difference_ci95_lo,"
+                       "{0}_difference_ci95_hi",
+                       c);
+  }
+  csv += "\n";
+  const bool fabric = a.has_fabric && b.has_fabric;
+  std::string fabric_md =
+      "\nStress ratio and fabric over the same seeds: per stage each side's mean K0 = "
+      "sigma_h / sigma_v, coordination Z (contacts per platelet) and orientation order parameter "
+      "|<exp(2i theta)>| of the axes, and the mean paired difference B - A with its 95 % Student-t interval.\n\n"
+      "| stage | K0 A | K0 B | K0 B - A | Z A | Z B | Z B - A | order A | order B | order B - A "
+      "|\n"
+      "|---|---|---|---|---|---|---|---|---|---|\n";
   const auto g = full;
   double worst = 0.0;
   bool all_finite = true;
@@ -326,14 +363,32 @@ std::string compare_runs(const std::string& run_a, const std::vector<std::string
                           ? fmt::format("[{:+.2f} %, {:+.2f} %]", 100 * s.lo, 100 * s.hi)
                           : "n/a",
                       needed);
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", stage, num(sigma), s.n,
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}", stage, num(sigma), s.n,
                        converged[stage], g(mean_a),
                        g(mean_b), g(s.mean), g(s.sd), g(s.se), g(s.lo), g(s.hi),
                        csv_field(needed));
+    fabric_md += fmt::format("| {} ", stage);
+    for (size_t i = 0; i < kFabricColumns.size(); ++i) {
+      const double ma = summarize(fa[stage][i]).mean, mb = summarize(fb[stage][i]).mean;
+      const Summary d = summarize(fd[stage][i]);
+      csv += fmt::format(",{},{},{},{},{}", g(ma), g(mb), g(d.mean), g(d.lo), g(d.hi));
+      fabric_md += fmt::format(
+          "| {:.4f} | {:.4f} | {:+.4f} {} ", ma, mb, d.mean,
+          std::isfinite(d.lo) ? fmt::format("[{:+.4f}, {:+.4f}]", d.lo, d.hi) : "(no interval)");
+    }
+    csv += "\n";
+    fabric_md += "|\n";
   }
   md += all_finite ? fmt::format("\nLargest |95 % bound| over the stages: {:.2f} % ({}within +-1 %).\n",
                                  100 * worst, worst <= 0.01 ? "" : "NOT ")
                    : "\nWith a single seed at some stage there is no interval there.\n";
+  if (fabric) {
+    md += fabric_md;
+  } else {
+    md += fmt::format("\n(No K0, coordination or order parameter: {} has no such columns; "
+                      "a sweep.csv of an earlier claydem lacks them.)\n",
+                      a.has_fabric ? b.sweep_path : a.sweep_path);
+  }
   if (!csv_path.empty()) write_text(csv_path, csv);
   return md;
 }

@@ -177,7 +177,7 @@ std::string sweep_csv_text(const std::vector<CaseSpec>& variants, const std::vec
                            const std::vector<std::optional<Progress>>& runs) {
   std::string t = "variant";
   for (const auto& kv : variants.front().swept) t += "," + kv.first;
-  t += ",stage,sigma_v_kPa,void_ratio,converged,void_ratio_theory\n";
+  t += ",stage,sigma_v_kPa,void_ratio,converged,void_ratio_theory,K0,coordination,order_parameter\n";
   for (size_t k = 0; k < variants.size(); ++k) {
     if (!runs[k]) continue;
     for (const auto& s : runs[k]->stages) {
@@ -186,9 +186,12 @@ std::string sweep_csv_text(const std::vector<CaseSpec>& variants, const std::vec
         t += ',';
         t += csv_field(kv.second);
       }
-      t += fmt::format(",{},{},{},{},{}\n", s.record.stage + 1, num(s.record.sigma_v_pa / 1e3),
-                       num(s.record.void_ratio), s.record.converged ? "true" : "false",
-                       num(models[k].theory[s.record.stage].void_ratio));
+      t += fmt::format(",{},{},{},{},{},{},{},{}\n", s.record.stage + 1,
+                       num(s.record.sigma_v_pa / 1e3), num(s.record.void_ratio),
+                       s.record.converged ? "true" : "false",
+                       num(models[k].theory[s.record.stage].void_ratio),
+                       num(s.record.sigma_h_pa / s.record.sigma_v_pa), num(s.record.coordination),
+                       num(s.record.order_parameter));
     }
   }
   return t;

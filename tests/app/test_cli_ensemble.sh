@@ -15,12 +15,12 @@ trap 'rm -rf "$dir"' EXIT
 # 1. The hand computation, on a sweep.csv written here.
 mkdir -p "$dir/good" "$dir/near" "$dir/bad"
 {
-  echo "variant,sample.seed,numerics.inertial_number,stage,sigma_v_kPa,void_ratio,converged,void_ratio_theory"
+  echo "variant,sample.seed,numerics.inertial_number,stage,sigma_v_kPa,void_ratio,converged,void_ratio_theory,K0,coordination,order_parameter"
   seed=1
-  for pair in "10 10.1" "11 11.33" "12 12.24" "13 13"; do
+  for pair in "10 10.1 0.80" "11 11.33 0.82" "12 12.24 0.84" "13 13 0.86"; do
     set -- $pair
-    echo "a$seed,$seed,0.1,1,20,$1,true,9"
-    echo "b$seed,$seed,0.05,1,20,$2,$([ "$seed" = 4 ] && echo false || echo true),9"
+    echo "a$seed,$seed,0.1,1,20,$1,true,9,0.8,2,0.1"
+    echo "b$seed,$seed,0.05,1,20,$2,$([ "$seed" = 4 ] && echo false || echo true),9,$3,2.5,0.1"
     seed=$((seed + 1))
   done
 } > "$dir/good/sweep.csv"
@@ -36,6 +36,14 @@ check "converged count" has "$row" '| 7 of 8 |'
 check "verdict" has "$out" '3.55 % (NOT within'
 check "no seed count reaches 1 % at a 1.5 % mean" has "$row" 'none (|mean| >= 1 %)'
 check "csv written" test -s "$dir/good/compare.csv"
+# K0 differences 0, 0.02, 0.04 and 0.06: mean +0.03, SD 0.0258, interval +-3.182 x 0.0129;
+# every Z differs by 0.5 and no order parameter at all (an interval of zero width).
+fabric=$(printf '%s\n' "$out" | grep '^| 1 | 0.8000 |')
+check "K0 of both sides and their paired difference" has "$fabric" \
+  '| 0.8000 | 0.8300 | +0.0300 \[-0.0111, +0.0711\] |'
+check "coordination" has "$fabric" '| 2.0000 | 2.5000 | +0.5000 \[+0.5000, +0.5000\] |'
+check "order parameter" has "$fabric" '| 0.1000 | 0.1000 | +0.0000 \[+0.0000, +0.0000\] |'
+check "the fabric in the csv" grep -q ',0.8,0.83,0.03,' "$dir/good/compare.csv"
 # Differences 0.5, 0, 1 and 0.5 %: mean 0.50 %, SD 0.41 %; the interval's half-width
 # t(n-1) 0.41 % / sqrt(n) first falls below the 0.5 % left at n = 6 (2.571 x 0.408 / 2.449).
 {
@@ -51,6 +59,10 @@ check "csv written" test -s "$dir/good/compare.csv"
 row=$("$exe" compare "$dir/near" "$dir/near" --select-a inertial_number=0.1 \
       --select-b inertial_number=0.05 | grep '^| 1 |')
 check "seeds for 1 %" has "$row" '| +0.50 % | 0.41 % | .* | 6 |'
+out=$("$exe" compare "$dir/near" "$dir/near" --select-a inertial_number=0.1 \
+      --select-b inertial_number=0.05)
+check "a sweep.csv without the fabric columns says so" has "$out" \
+  "No K0, coordination or order parameter: $dir/near/sweep.csv has no such columns"
 
 # 3. Bad input: exit 2, a message naming the file or flag, nothing written.
 echo "variant,numerics.inertial_number,stage,sigma_v_kPa,void_ratio,converged" > "$dir/bad/sweep.csv"
@@ -120,11 +132,12 @@ def rows(path):
     with open(path, newline="") as f:
         return list(csv.DictReader(f))
 # e_logp.csv of each variant folder, named seed=S__inertial_number=R
-tables = {}
+tables, stages = {}, {}
 for d in os.listdir(run):
     if os.path.isdir(os.path.join(run, d)):
         parts = dict(p.split("=") for p in d.split("__"))
         tables[(parts["seed"], parts["inertial_number"])] = rows(os.path.join(run, d, "e_logp.csv"))
+        stages[(parts["seed"], parts["inertial_number"])] = rows(os.path.join(run, d, "stages.csv"))
 assert len(tables) == 6, tables.keys()
 def close(a, b, what, scale=0.0):
     # The tables hold 6 significant digits: a spread of values is good to about 1e-5 of them.
@@ -170,6 +183,18 @@ for r in rows(os.path.join(run, "compare.csv")):
          float(tables[(s, "0.1")][stage - 1]["void_ratio"]) for s in ("5", "6", "7")]
     check_interval(d, float(r["difference_mean"]), float(r["difference_ci95_lo"]),
                    float(r["difference_ci95_hi"]), f"difference {stage}")
+    # K0, coordination and order parameter from each variant's stages.csv
+    for q in ("K0", "coordination", "order_parameter"):
+        st = {(s, rate): float(stages[(s, rate)][stage - 1][q])
+              for s in ("5", "6", "7") for rate in ("0.1", "0.05")}
+        d = [st[(s, "0.05")] - st[(s, "0.1")] for s in ("5", "6", "7")]
+        scale = max(abs(v) for v in st.values())
+        close(statistics.mean(st[(s, "0.1")] for s in ("5", "6", "7")), float(r[q + "_mean_a"]),
+              q + " a", scale)
+        close(statistics.mean(st[(s, "0.05")] for s in ("5", "6", "7")), float(r[q + "_mean_b"]),
+              q + " b", scale)
+        check_interval(d, float(r[q + "_difference_mean"]), float(r[q + "_difference_ci95_lo"]),
+                       float(r[q + "_difference_ci95_hi"]), f"{q} difference {stage}", scale)
 print("independent statistics agree")
 PY
 check "statistics against an independent computation" test $? -eq 0

@@ -157,7 +157,9 @@ TEST(FinitePair, ThreePlateletsForcesAndMomentsSumToZero) {
 
   const FinitePairProblem stack(nacl(1e-3), kMontmorillonite, {len, 1e-9, 0.0, 4e-9, 0.0},
                                 {{0.0, 8e-9, 0.0}});
-  const auto s = solve_pair(stack, {0.02});
+  PairSolveOptions coarse;
+  coarse.tolerance = 0.02;
+  const auto s = solve_pair(stack, coarse);
   ASSERT_EQ(s.on.size(), 3u);
   EXPECT_LT(std::hypot(s.on[1].fx_n_per_m, s.on[1].fy_n_per_m), 1e-3 * std::abs(s.on[0].fy_n_per_m));
   EXPECT_NEAR(s.on[2].fy_n_per_m, -s.on[0].fy_n_per_m, 1e-3 * std::abs(s.on[0].fy_n_per_m));
