@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The quickstart: the case cases/quickstart (240 platelets in 1 mM NaCl, four stages, about 2.5
-# minutes on two cores), then a short tour of `claydem pb`. Usage: quickstart.sh path/to/claydem
+# The quickstart: the case cases/quickstart (240 platelets in 1 mM NaCl, four stages, under a
+# minute on two cores), then a short tour of `claydem pb`. Usage: quickstart.sh path/to/claydem
 set -euo pipefail
 exe=${1:-build/claydem}
 echo "== claydem run cases/quickstart  (results in cases/quickstart/results/, ignored by git)"

@@ -1,0 +1,46 @@
+#!/usr/bin/env bash
+# The stage solver against damped dynamics on the 16 seeds of cases/quasi-static-ensemble
+# (docs/validation.md, "FIRE against damped dynamics"):
+#
+#   bash scripts/solver_check.sh OUT [THREADS]
+#
+# Makes two copies of that case's file under OUT, both at its default rate (inertial number
+# 0.1): OUT/dynamics-case (numerics.solver = "dynamics", the double layer every step, as the
+# case ships) and OUT/fire-case (FIRE, the default, holding the double layer up to 16 steps as
+# the quickstart does). Runs both (OUT/dynamics, OUT/fire) and pairs them seed by seed:
+# OUT/compare.md and OUT/compare.csv (claydem compare, A = dynamics, B = FIRE: the paired
+# difference of e, and K0, coordination and orientation order parameter of both). A run
+# stopped part way goes on where it stopped when the script is called again (claydem run
+# --restart). About 80 minutes on 2 cores. Writes nothing outside OUT.
+set -euo pipefail
+if [ $# -lt 1 ] || [ $# -gt 2 ]; then
+  echo "usage: solver_check.sh OUT [THREADS]" >&2
+  exit 2
+fi
+root=$(cd "$(dirname "$0")/.." && pwd)
+exe=${CLAYDEM:-$root/build/claydem}
+out=$1
+threads=${2:-$(nproc)}
+case_file=$root/cases/quasi-static-ensemble/case.toml
+for f in "$exe" "$case_file"; do
+  if [ ! -e "$f" ]; then
+    echo "solver_check: $f is missing (build claydem first: bash scripts/setup.sh quickstart)" >&2
+    exit 2
+  fi
+done
+grep -q '^inertial_number = \[0.1, 0.05\]$' "$case_file" && grep -q '^solver = "dynamics"' "$case_file" || {
+  echo "solver_check: $case_file no longer has the lines this script edits" \
+    '(inertial_number = [0.1, 0.05] and solver = "dynamics")' >&2
+  exit 2
+}
+mkdir -p "$out/dynamics-case" "$out/fire-case"
+sed 's/^inertial_number = .*/inertial_number = 0.1/' "$case_file" > "$out/dynamics-case/case.toml"
+sed -e 's/^inertial_number = .*/inertial_number = 0.1/' \
+    -e 's/^solver = "dynamics".*/double_layer_max_interval = 16/' \
+    "$case_file" > "$out/fire-case/case.toml"
+for s in fire dynamics; do
+  resume=()
+  compgen -G "$out/$s/*/checkpoint" >/dev/null && resume=(--restart)  # begun before
+  "$exe" run "$out/$s-case" --out "$out/$s" --threads "$threads" -q "${resume[@]}"
+done
+"$exe" compare "$out/dynamics" "$out/fire" -o "$out/compare.csv" | tee "$out/compare.md"
