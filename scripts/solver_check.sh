@@ -11,7 +11,7 @@
 # OUT/compare.md and OUT/compare.csv (claydem compare, A = dynamics, B = FIRE: the paired
 # difference of e, and K0, coordination and orientation order parameter of both). A run
 # stopped part way goes on where it stopped when the script is called again (claydem run
-# --restart). About 80 minutes on 2 cores. Writes nothing outside OUT.
+# --restart). About 85 minutes on 2 cores. Writes nothing outside OUT.
 set -euo pipefail
 if [ $# -lt 1 ] || [ $# -gt 2 ]; then
   echo "usage: solver_check.sh OUT [THREADS]" >&2
