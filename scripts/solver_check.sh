@@ -13,21 +13,8 @@
 # stopped part way goes on where it stopped when the script is called again (claydem run
 # --restart). About 85 minutes on 2 cores. Writes nothing outside OUT.
 set -euo pipefail
-if [ $# -lt 1 ] || [ $# -gt 2 ]; then
-  echo "usage: solver_check.sh OUT [THREADS]" >&2
-  exit 2
-fi
-root=$(cd "$(dirname "$0")/.." && pwd)
-exe=${CLAYDEM:-$root/build/claydem}
-out=$1
-threads=${2:-$(nproc)}
-case_file=$root/cases/quasi-static-ensemble/case.toml
-for f in "$exe" "$case_file"; do
-  if [ ! -e "$f" ]; then
-    echo "solver_check: $f is missing (build claydem first: bash scripts/setup.sh quickstart)" >&2
-    exit 2
-  fi
-done
+source "$(dirname "$0")/ensemble_lib.sh"
+ensemble_args solver_check "$@"
 grep -q '^inertial_number = \[0.1, 0.05\]$' "$case_file" && grep -q '^solver = "dynamics"' "$case_file" || {
   echo "solver_check: $case_file no longer has the lines this script edits" \
     '(inertial_number = [0.1, 0.05] and solver = "dynamics")' >&2
@@ -39,8 +26,6 @@ sed -e 's/^inertial_number = .*/inertial_number = 0.1/' \
     -e 's/^solver = "dynamics".*/double_layer_max_interval = 16/' \
     "$case_file" > "$out/fire-case/case.toml"
 for s in fire dynamics; do
-  resume=()
-  compgen -G "$out/$s/*/checkpoint" >/dev/null && resume=(--restart)  # begun before
-  "$exe" run "$out/$s-case" --out "$out/$s" --threads "$threads" -q "${resume[@]}"
+  ensemble_run "$s"
 done
 "$exe" compare "$out/dynamics" "$out/fire" -o "$out/compare.csv" | tee "$out/compare.md"

@@ -85,6 +85,9 @@ add_test(NAME clean_checkout COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_c
 set_tests_properties(clean_checkout PROPERTIES LABELS "app;slow" SKIP_RETURN_CODE 77)
 add_test(NAME cli_ensemble COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_cli_ensemble.sh $<TARGET_FILE:claydem>)
 set_tests_properties(cli_ensemble PROPERTIES LABELS "app;slow")
+# The scripts that run copies of quasi-static-ensemble for hours, with a stand-in for their runs.
+add_test(NAME script_ensembles COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/app/test_script_ensembles.sh $<TARGET_FILE:claydem> ${PROJECT_SOURCE_DIR}/scripts)
+set_tests_properties(script_ensembles PROPERTIES LABELS "app")
 # (A Python script's test runs no claydem code: the sanitizer pass would repeat it unchanged.)
 if(NOT CLAYDEM_SANITIZE)
   # (2D solves are minutes under the sanitizers; the kernel's own code is in test_dem there.)
