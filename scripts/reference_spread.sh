@@ -14,7 +14,7 @@
 #   fire-rate      the same with the servo at inertial number 0.2
 # and pairs them seed by seed with claydem compare: OUT/<B>-vs-<A>.md and .csv for the pairs
 # dynamics-0.9/dynamics, dynamics-ke/dynamics, fire/dynamics, fire/dynamics-0.9,
-# fire-drift/fire and fire-rate/fire. A run stopped part way goes on where it stopped when the
+# fire/dynamics-ke, fire-drift/fire, fire-rate/fire and fire-drift/dynamics-ke. A run stopped part way goes on where it stopped when the
 # script is called again (claydem run --restart). About 3.5 hours on 2 cores (the three
 # dynamics runs take 2.5 of them). Writes nothing outside OUT.
 set -euo pipefail
@@ -43,7 +43,8 @@ for s in fire fire-drift fire-rate dynamics dynamics-0.9 dynamics-ke; do
   sed -e "$common" -e "${edits[$s]:-}" "$case_file" > "$out/$s-case/case.toml"
   ensemble_run "$s"
 done
-for pair in dynamics-0.9:dynamics dynamics-ke:dynamics fire:dynamics fire:dynamics-0.9 fire-drift:fire fire-rate:fire; do
+for pair in dynamics-0.9:dynamics dynamics-ke:dynamics fire:dynamics fire:dynamics-0.9 \
+    fire:dynamics-ke fire-drift:fire fire-rate:fire fire-drift:dynamics-ke; do
   b=${pair%%:*} a=${pair#*:}
   "$exe" compare "$out/$a" "$out/$b" -o "$out/$b-vs-$a.csv" > "$out/$b-vs-$a.md"
   echo "== $b against $a"

@@ -58,7 +58,7 @@ check "fire-drift: and the drift" test "$(changed rs/fire-drift-case/case.toml)"
 check "fire-rate: the servo at 0.2" test "$(changed rs/fire-rate-case/case.toml)" = \
   "$fire_lines"'inertial_number = 0.2|'"$stages"
 for pair in dynamics-0.9:dynamics dynamics-ke:dynamics fire:dynamics fire:dynamics-0.9 \
-    fire-drift:fire fire-rate:fire; do
+    fire:dynamics-ke fire-drift:fire fire-rate:fire fire-drift:dynamics-ke; do
   b=${pair%%:*} a=${pair#*:}
   check "compare $b against $a" grep -q "^compare rs/$a rs/$b -o rs/$b-vs-$a.csv$" calls.txt
 done
