@@ -14,22 +14,18 @@
 #   fire-rate      the same with the servo at inertial number 0.2
 # and pairs them seed by seed with claydem compare: OUT/<B>-vs-<A>.md and .csv for the pairs
 # dynamics-0.9/dynamics, dynamics-ke/dynamics, fire/dynamics, fire/dynamics-0.9,
-# fire/dynamics-ke, fire-drift/fire, fire-rate/fire and fire-drift/dynamics-ke. A run stopped part way goes on where it stopped when the
-# script is called again (claydem run --restart). About 3.5 hours on 2 cores (the three
-# dynamics runs take 2.5 of them). Writes nothing outside OUT.
+# fire/dynamics-ke, fire-drift/fire, fire-rate/fire and fire-drift/dynamics-ke. A run stopped
+# part way goes on where it stopped when the script is called again (claydem run --restart).
+# About 3.5 hours on 2 cores (the three dynamics runs take 2.5 of them). Writes nothing outside
+# OUT.
 set -euo pipefail
 source "$(dirname "$0")/ensemble_lib.sh"
 ensemble_args reference_spread "$@"
-for line in '^inertial_number = \[0.1, 0.05\]$' '^solver = "dynamics"' '^stages_kpa = ' \
-    '^max_steps_per_stage = '; do
-  grep -q "$line" "$case_file" || {
-    echo "reference_spread: $case_file has no line matching '$line' (this script edits it)" >&2
-    exit 2
-  }
-done
+ensemble_needs reference_spread '^inertial_number = \[0.1, 0.05\]$' '^solver = "dynamics"' \
+  '^stages_kpa = ' '^max_steps_per_stage = '
 # The edits every copy shares, then each setting's own (sed expressions, ; separated).
-common='s/^inertial_number = .*/inertial_number = 0.1/; s/^stages_kpa = .*/stages_kpa = [20, 40]/'
-fire='s/^solver = "dynamics".*/double_layer_max_interval = 16/'
+common="$one_rate; s/^stages_kpa = .*/stages_kpa = [20, 40]/"
+fire=$fire_as_quickstart
 declare -A edits=(
   [dynamics]=''
   [dynamics-0.9]='s/^solver = "dynamics".*/&\ndamping_coefficient = 0.9/'
@@ -39,8 +35,7 @@ declare -A edits=(
   [fire-rate]="$fire; s/^inertial_number = 0.1$/inertial_number = 0.2/"
 )
 for s in fire fire-drift fire-rate dynamics dynamics-0.9 dynamics-ke; do
-  mkdir -p "$out/$s-case"
-  sed -e "$common" -e "${edits[$s]:-}" "$case_file" > "$out/$s-case/case.toml"
+  ensemble_copy "$s" "$common" "${edits[$s]}"
   ensemble_run "$s"
 done
 for pair in dynamics-0.9:dynamics dynamics-ke:dynamics fire:dynamics fire:dynamics-0.9 \

@@ -15,16 +15,9 @@
 set -euo pipefail
 source "$(dirname "$0")/ensemble_lib.sh"
 ensemble_args solver_check "$@"
-grep -q '^inertial_number = \[0.1, 0.05\]$' "$case_file" && grep -q '^solver = "dynamics"' "$case_file" || {
-  echo "solver_check: $case_file no longer has the lines this script edits" \
-    '(inertial_number = [0.1, 0.05] and solver = "dynamics")' >&2
-  exit 2
-}
-mkdir -p "$out/dynamics-case" "$out/fire-case"
-sed 's/^inertial_number = .*/inertial_number = 0.1/' "$case_file" > "$out/dynamics-case/case.toml"
-sed -e 's/^inertial_number = .*/inertial_number = 0.1/' \
-    -e 's/^solver = "dynamics".*/double_layer_max_interval = 16/' \
-    "$case_file" > "$out/fire-case/case.toml"
+ensemble_needs solver_check '^inertial_number = \[0.1, 0.05\]$' '^solver = "dynamics"'
+ensemble_copy dynamics "$one_rate"
+ensemble_copy fire "$one_rate" "$fire_as_quickstart"
 for s in fire dynamics; do
   ensemble_run "$s"
 done
