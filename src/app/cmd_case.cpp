@@ -109,7 +109,9 @@ void add_case_commands(CLI::App& app) {
     compare->add_option("--select-b", *select_b, "KEY=VALUE: the same for RUN_B");
     compare->add_option("-o,--output", *output, "also write the table as CSV here");
     compare->callback([=] {
-      fmt::print("{}", cases::compare_runs(*a, *select_a, *b, *select_b, *output));
+      const cases::Comparison c = cases::compare_runs(*a, *select_a, *b, *select_b, *output);
+      fmt::print("{}", c.markdown);
+      if (!c.warning.empty()) fmt::print(stderr, "claydem: warning: {}\n", c.warning);
     });
   }
   {

@@ -183,6 +183,7 @@ struct SideRow {
   bool converged = false;
   // K0, coordination and order parameter, where the sweep.csv has them (NaN otherwise)
   std::array<double, 3> fabric{NAN, NAN, NAN};
+  std::string sample;  // the sample's fingerprint (empty where the sweep.csv has none)
 };
 constexpr std::array<const char*, 3> kFabricColumns{"K0", "coordination", "order_parameter"};
 struct Side {
@@ -239,6 +240,7 @@ Side read_side(const std::string& run, const std::vector<std::string>& select) {
   const int seed_col = t.column(kSeedKey), stage_col = t.column("stage"),
             e_col = t.column("void_ratio"), sigma_col = t.column("sigma_v_kPa"),
             converged_col = t.column("converged");
+  const int sample_col = t.has_column("sample") ? t.column("sample") : -1;
   side.has_fabric = std::all_of(kFabricColumns.begin(), kFabricColumns.end(),
                                 [&](const char* c) { return t.has_column(c); });
   std::array<int, 3> fabric_col{-1, -1, -1};
@@ -262,10 +264,14 @@ Side read_side(const std::string& run, const std::vector<std::string>& select) {
     const int stage = static_cast<int>(t.number(row, stage_col));
     const std::string& conv = t.text(row, converged_col);
     if (conv != "true" && conv != "false") t.fail(row, converged_col, "must be true or false");
-    SideRow r{t.number(row, e_col), t.number(row, sigma_col), conv == "true"};
+    SideRow r;
+    r.e = t.number(row, e_col);
+    r.sigma_kpa = t.number(row, sigma_col);
+    r.converged = conv == "true";
     for (size_t i = 0; i < fabric_col.size(); ++i) {
       if (fabric_col[i] >= 0) r.fabric[i] = t.number(row, fabric_col[i]);
     }
+    if (sample_col >= 0) r.sample = t.text(row, sample_col);
     side.rows[{seed, stage}] = r;
   }
   if (side.rows.empty()) {
@@ -277,9 +283,9 @@ Side read_side(const std::string& run, const std::vector<std::string>& select) {
 
 }  // namespace
 
-std::string compare_runs(const std::string& run_a, const std::vector<std::string>& select_a,
-                         const std::string& run_b, const std::vector<std::string>& select_b,
-                         const std::string& csv_path) {
+Comparison compare_runs(const std::string& run_a, const std::vector<std::string>& select_a,
+                        const std::string& run_b, const std::vector<std::string>& select_b,
+                        const std::string& csv_path) {
   const Side a = read_side(run_a, select_a), b = read_side(run_b, select_b);
   // Per stage, the relative difference of every seed both hold.
   std::map<int, std::vector<double>> diff;
@@ -287,10 +293,25 @@ std::string compare_runs(const std::string& run_a, const std::vector<std::string
   // Per stage and fabric quantity: each side's values and the paired differences B - A.
   std::map<int, std::array<std::vector<double>, 3>> fa, fb, fd;
   std::map<int, int> converged;
+  // Per stage, the seeds whose samples both sides name, and of those the ones that differ.
+  std::map<int, int> samples_checked, samples_differ;
+  std::set<std::string> seeds_checked, seeds_differ;
+  std::string first_differ;
   for (const auto& [key, ra] : a.rows) {
     const auto it = b.rows.find(key);
     if (it == b.rows.end()) continue;
     const SideRow& rb = it->second;
+    if (!ra.sample.empty() && !rb.sample.empty()) {
+      ++samples_checked[key.second];
+      seeds_checked.insert(key.first);
+      if (ra.sample != rb.sample) {
+        ++samples_differ[key.second];
+        if (seeds_differ.insert(key.first).second && first_differ.empty()) {
+          first_differ = fmt::format("seed {}: sample {} in A, {} in B", key.first, ra.sample,
+                                     rb.sample);
+        }
+      }
+    }
     diff[key.second].push_back((rb.e - ra.e) / ra.e);
     ea[key.second].push_back(ra.e);
     eb[key.second].push_back(rb.e);
@@ -311,14 +332,32 @@ std::string compare_runs(const std::string& run_a, const std::vector<std::string
       "Paired comparison, B = {} against A = {}: per stage the relative difference "
       "(e_B - e_A) / e_A over the seeds both hold, its mean, SD, SE and 95 % Student-t "
       "interval, and the seeds that would bring that interval within +-1 % if the mean and SD "
-      "stayed as measured.\n\n"
-      "| stage | sigma_v of A (kPa) | seeds | stages converged | mean e A | mean e B | mean "
-      "difference | SD | SE | 95 % interval | seeds for +-1 % |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|\n",
+      "stayed as measured.\n\n",
       run_b, run_a);
+  Comparison out;
+  if (!seeds_differ.empty()) {
+    out.warning = fmt::format(
+        "{} and {} placed different samples for {} of the {} seeds they both name ({}): their "
+        "differences are between two samples of a seed, not one sample under two settings. A "
+        "random sample's cell follows the stage list, so runs with different stages_kpa do not "
+        "pair (docs/user-guide.md, \"Ensembles\")",
+        a.sweep_path, b.sweep_path, seeds_differ.size(), seeds_checked.size(), first_differ);
+    md += fmt::format("**Not paired by sample.** {}.\n\n", out.warning);
+  } else if (seeds_checked.empty()) {
+    md += "(The samples could not be checked: the sweep.csv of a run begun before claydem "
+          "recorded its sample names none.)\n\n";
+  } else {
+    md += fmt::format("Each of the {} seeds placed the same sample in both runs (the sample "
+                      "column of sweep.csv).\n\n",
+                      seeds_checked.size());
+  }
+  md += "| stage | sigma_v of A (kPa) | seeds | stages converged | mean e A | mean e B | mean "
+        "difference | SD | SE | 95 % interval | seeds for +-1 % |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::string csv =
       "stage,sigma_v_kPa_mean_a,seeds,converged,void_ratio_mean_a,void_ratio_mean_b,difference_mean,"
-      "difference_sd,difference_se,difference_ci95_lo,difference_ci95_hi,seeds_for_1_percent";
+      "difference_sd,difference_se,difference_ci95_lo,difference_ci95_hi,seeds_for_1_percent,"
+      "different_samples";
   for (const char* c : kFabricColumns) {
     csv += fmt::format(",{0}_mean_a,{0}_mean_b,{0}_difference_mean,{0}_difference_ci95_lo,"
                        "{0}_difference_ci95_hi",
@@ -363,10 +402,12 @@ std::string compare_runs(const std::string& run_a, const std::vector<std::string
                           ? fmt::format("[{:+.2f} %, {:+.2f} %]", 100 * s.lo, 100 * s.hi)
                           : "n/a",
                       needed);
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}", stage, num(sigma), s.n,
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{}", stage, num(sigma), s.n,
                        converged[stage], g(mean_a),
                        g(mean_b), g(s.mean), g(s.sd), g(s.se), g(s.lo), g(s.hi),
-                       csv_field(needed));
+                       csv_field(needed),
+                       samples_checked.count(stage) ? std::to_string(samples_differ[stage])
+                                                    : std::string("n/a"));
     fabric_md += fmt::format("| {} ", stage);
     for (size_t i = 0; i < kFabricColumns.size(); ++i) {
       const double ma = summarize(fa[stage][i]).mean, mb = summarize(fb[stage][i]).mean;
@@ -390,7 +431,8 @@ std::string compare_runs(const std::string& run_a, const std::vector<std::string
                       a.has_fabric ? b.sweep_path : a.sweep_path);
   }
   if (!csv_path.empty()) write_text(csv_path, csv);
-  return md;
+  out.markdown = std::move(md);
+  return out;
 }
 
 }  // namespace claydem::cases

@@ -53,8 +53,14 @@ std::string ensemble_report_text(const std::vector<Ensemble>& ensembles);
 // each run narrowed to the variants whose swept keys take the values in select_a / select_b
 // ("key=value", the key's last part or its full path). Returns the table as text (Markdown);
 // writes it as CSV to csv_path unless that is empty. InputError (naming the file, the line or
-// the key) for what cannot be compared.
-std::string compare_runs(const std::string& run_a, const std::vector<std::string>& select_a,
+// the key) for what cannot be compared. The runs pair only where each seed placed the same
+// sample in both (the sample column of sweep.csv): where it did not, `warning` says so, and
+// so does the table.
+struct Comparison {
+  std::string markdown;
+  std::string warning;  // empty unless some seed placed two different samples
+};
+Comparison compare_runs(const std::string& run_a, const std::vector<std::string>& select_a,
                          const std::string& run_b, const std::vector<std::string>& select_b,
                          const std::string& csv_path);
 

@@ -42,10 +42,27 @@ Snapshot take_snapshot(const dem::World& w, int stage) {
   return s;
 }
 
+std::uint64_t sample_fingerprint(const dem::World& w) {
+  std::string bytes;
+  const auto put = [&](double v) { bytes.append(reinterpret_cast<const char*>(&v), sizeof v); };
+  put(w.cell().width_m);
+  put(w.cell().height_m);
+  const auto& p = w.platelets();
+  for (size_t i = 0; i < p.size(); ++i) {
+    put(p.position_m[i].x());
+    put(p.position_m[i].y());
+    put(p.angle_rad[i]);
+    put(p.length_m[i]);
+  }
+  return io::fnv1a_64(bytes);
+}
+
 namespace {
 
-// Version 5 ends with the FNV-1a hash of everything before it (a damaged file is refused).
-constexpr char kProgressMagic[16] = "claydem-prog-v5";
+// Version 5 ends with the FNV-1a hash of everything before it (a damaged file is refused);
+// version 6 adds the sample's fingerprint.
+constexpr char kProgressMagic[16] = "claydem-prog-v6";
+constexpr char kProgressMagicV5[16] = "claydem-prog-v5";
 constexpr char kProgressMagicV4[16] = "claydem-prog-v4";
 // Versions 1 (before the quadrature-error estimate), 2 (before the cutoff's cost and the
 // mid-stage resume) and 3 (before the balance criterion) are still read: their stages have
@@ -57,7 +74,7 @@ constexpr char kProgressMagicV2[16] = "claydem-prog-v2";
 
 // The one list of what the progress file holds, for writing and reading alike.
 template <class Archive>
-void serialize(Archive& ar, Progress& pr, int version = 5) {
+void serialize(Archive& ar, Progress& pr, int version = 6) {
   ar.value(pr.case_hash);
   ar.value(pr.next_stage);
   ar.value(pr.wall_s);
@@ -66,6 +83,7 @@ void serialize(Archive& ar, Progress& pr, int version = 5) {
     ar.value(pr.world_size);
     ar.value(pr.world_hash);
   }
+  if (version >= 6) ar.value(pr.sample_hash);
   if (version >= 3) {
     ar.value(pr.resume.steps);
     ar.value(pr.resume.double_layer_evaluations);
@@ -141,7 +159,8 @@ void save_progress(const Progress& pr, const std::string& path) {
 
 Progress load_progress(const std::string& path) {
   const std::string bytes = io::read_file(path, std::size_t(1) << 31);
-  const int version = io::magic_version(bytes, {{kProgressMagic, 5},
+  const int version = io::magic_version(bytes, {{kProgressMagic, 6},
+                                                {kProgressMagicV5, 5},
                                                 {kProgressMagicV4, 4},
                                                 {kProgressMagicV3, 3},
                                                 {kProgressMagicV2, 2},

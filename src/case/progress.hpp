@@ -45,7 +45,15 @@ struct Progress {
   // world.ckpt this progress goes with: its size and FNV-1a hash, checked by a restart.
   int threads = 0;
   std::uint64_t world_size = 0, world_hash = 0;
+  // Version 6: the fingerprint of the sample the run began from (sample_fingerprint; 0 where
+  // an earlier version wrote none), which `claydem compare` checks to pair two runs.
+  std::uint64_t sample_hash = 0;
 };
+
+// The FNV-1a hash of a world's cell (width, height) and platelets (positions, angles,
+// lengths, as their bits): which sample a run placed. A random sample's cell follows the
+// stage list, so the same seed under another stages_kpa is another sample (docs/cases.md).
+std::uint64_t sample_fingerprint(const dem::World& w);
 
 // progress.bin, written atomically; a damaged or foreign file is an InputError that names it
 // and advises --fresh.

@@ -40,7 +40,13 @@ CompressionIndices compression_indices(const Progress& pr, const Model& m) {
 
 namespace {
 
-// The fluid, surface, law, platelets, stages and wall time, and the e-log p figure.
+// The sample's fingerprint as 16 hex digits (empty for a run begun before there was one).
+std::string sample_text(const Progress& pr) {
+  return pr.sample_hash == 0 ? std::string() : fmt::format("{:016x}", pr.sample_hash);
+}
+
+// The fluid, surface, law, platelets (and the sample's fingerprint), stages and wall time, and
+// the e-log p figure.
 std::string summary_table(const std::string& dir, const CaseSpec& spec, const Model& m,
                           const Progress& pr, const dem::World* w, bool complete) {
   int converged = 0;
@@ -50,15 +56,16 @@ std::string summary_table(const std::string& dir, const CaseSpec& spec, const Mo
   r += complete ? "" : "**Unfinished run**: the stages below are those completed so far.\n\n";
   r += fmt::format(
       "| | |\n|---|---|\n| fluid | {} mol/L, eps_r {:g}, {:g} K |\n| Debye length | {:.4g} nm |\n"
-      "| surface | {} |\n| double-layer law | {} |\n| platelets | {} ({}), t = {:.4g} nm |\n"
+      "| surface | {} |\n| double-layer law | {} |\n| platelets | {} ({}), t = {:.4g} nm{} |\n"
       "| stages | {} of {} run, {} converged |\n| wall time | {:.1f} s |\n\n",
       spec.fluid.electrolyte.find(':') == std::string::npos
           ? fmt::format("{} {:g}", spec.fluid.electrolyte, spec.fluid.concentration_mol_per_l)
           : spec.fluid.electrolyte,
       spec.fluid.eps_r, spec.fluid.temperature_k, m.fluid.debye_length_m() * 1e9,
       m.surface.describe(), m.law_description, w ? w->platelets().size() : 0,
-      name(spec.sample.generation), spec.clay.thickness_m * 1e9, pr.stages.size(), spec.stages_pa.size(),
-      converged, pr.wall_s);
+      name(spec.sample.generation), spec.clay.thickness_m * 1e9,
+      pr.sample_hash == 0 ? "" : ", sample " + sample_text(pr), pr.stages.size(),
+      spec.stages_pa.size(), converged, pr.wall_s);
   if (fs::exists(dir + "/e_logp.png")) r += "![e-log p](e_logp.png)\n\n";
   return r;
 }
@@ -177,7 +184,8 @@ std::string sweep_csv_text(const std::vector<CaseSpec>& variants, const std::vec
                            const std::vector<std::optional<Progress>>& runs) {
   std::string t = "variant";
   for (const auto& kv : variants.front().swept) t += "," + kv.first;
-  t += ",stage,sigma_v_kPa,void_ratio,converged,void_ratio_theory,K0,coordination,order_parameter\n";
+  t += ",stage,sigma_v_kPa,void_ratio,converged,void_ratio_theory,K0,coordination,order_parameter,"
+       "sample\n";
   for (size_t k = 0; k < variants.size(); ++k) {
     if (!runs[k]) continue;
     for (const auto& s : runs[k]->stages) {
@@ -186,12 +194,12 @@ std::string sweep_csv_text(const std::vector<CaseSpec>& variants, const std::vec
         t += ',';
         t += csv_field(kv.second);
       }
-      t += fmt::format(",{},{},{},{},{},{},{},{}\n", s.record.stage + 1,
+      t += fmt::format(",{},{},{},{},{},{},{},{},{}\n", s.record.stage + 1,
                        num(s.record.sigma_v_pa / 1e3), num(s.record.void_ratio),
                        s.record.converged ? "true" : "false",
                        num(models[k].theory[s.record.stage].void_ratio),
                        num(s.record.sigma_h_pa / s.record.sigma_v_pa), num(s.record.coordination),
-                       num(s.record.order_parameter));
+                       num(s.record.order_parameter), sample_text(*runs[k]));
     }
   }
   return t;

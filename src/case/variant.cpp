@@ -120,8 +120,11 @@ class VariantRunner {
   void open() {
     w_ = build_world(spec_, m_, v_.threads);
     pr_.case_hash = case_hash(spec_);
+    const std::uint64_t placed = sample_fingerprint(*w_);  // before the checkpoint replaces it
+    pr_.sample_hash = placed;
     if (v_.restart) {
       pr_ = load_progress(v_.dir + "/checkpoint/progress.bin");  // of this case (run_case checked)
+      if (pr_.sample_hash == 0) pr_.sample_hash = placed;  // a run begun before version 6
       w_->load_checkpoint_bytes(bound_world_bytes(v_.dir, pr_.world_size, pr_.world_hash, true),
                                 v_.dir + "/checkpoint/world.ckpt");
       log_.line((pr_.next_stage >= n_stages_

@@ -44,6 +44,26 @@ check "K0 of both sides and their paired difference" has "$fabric" \
 check "coordination" has "$fabric" '| 2.0000 | 2.5000 | +0.5000 \[+0.5000, +0.5000\] |'
 check "order parameter" has "$fabric" '| 0.1000 | 0.1000 | +0.0000 \[+0.0000, +0.0000\] |'
 check "the fabric in the csv" grep -q ',0.8,0.83,0.03,' "$dir/good/compare.csv"
+check "a sweep.csv without the sample column: not checked, and said" has "$out" \
+  'The samples could not be checked'
+# The same table with each row's sample named: the same for seeds 1, 2 and 4 on both sides,
+# two samples of seed 3 (a warning, on stderr and in the table, and the stage's count in the
+# csv); the same numbers either way.
+mkdir -p "$dir/samples"
+awk -F, -v OFS=, 'NR == 1 { print $0, "sample"; next }
+  { s = sprintf("%016x", $2); if ($2 == 3 && $3 == "0.05") s = "00000000000000ff"; print $0, s }' \
+  "$dir/good/sweep.csv" > "$dir/samples/sweep.csv"
+err=$("$exe" compare "$dir/samples" "$dir/samples" --select-a inertial_number=0.1 \
+      --select-b inertial_number=0.05 -o "$dir/samples/compare.csv" 2>&1 >"$dir/samples/out.md")
+check "two samples of a seed: still compared" test $? -eq 0
+check "... with a warning that names the seed and both samples" has "$err" \
+  "claydem: warning: .* placed different samples for 1 of the 4 seeds they both name (seed 3: sample 0000000000000003 in A, 00000000000000ff in B)"
+check "... and in the table" grep -q '^\*\*Not paired by sample.\*\*' "$dir/samples/out.md"
+check "... the same numbers" grep -q '| +1.50 % | 1.29 % | 0.65 % |' "$dir/samples/out.md"
+check "... the count in the csv" python3 -c "
+import csv, sys
+r = list(csv.DictReader(open(sys.argv[1])))
+assert [x['different_samples'] for x in r] == ['1'], r" "$dir/samples/compare.csv"
 # Differences 0.5, 0, 1 and 0.5 %: mean 0.50 %, SD 0.41 %; the interval's half-width
 # t(n-1) 0.41 % / sqrt(n) first falls below the 0.5 % left at n = 6 (2.571 x 0.408 / 2.449).
 {
@@ -124,6 +144,32 @@ check "e_logp.png" test -s "$dir/run/e_logp.png"
 "$exe" compare "$dir/run" "$dir/run" --select-a inertial_number=0.1 \
   --select-b inertial_number=0.05 -o "$dir/run/compare.csv" >/dev/null
 check "compare on the run" test $? -eq 0
+check "each seed placed one sample at both rates, and the seeds three" python3 - "$dir/run/sweep.csv" <<'PY'
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+by_seed = {}
+for r in rows:
+    assert len(r["sample"]) == 16 and int(r["sample"], 16) != 0, r
+    by_seed.setdefault(r["sample.seed"], set()).add(r["sample"])
+assert all(len(v) == 1 for v in by_seed.values()), by_seed
+assert len(set.union(*by_seed.values())) == 3, by_seed
+PY
+check "compare says the samples pair" grep -q 'Each of the 3 seeds placed the same sample in both runs' \
+  <("$exe" compare "$dir/run" "$dir/run" --select-a inertial_number=0.1 --select-b inertial_number=0.05)
+check "a run's report names its sample" grep -q "| platelets | 72 (random), t = 0.9091 nm, sample $(
+  awk -F, 'NR == 2 { print $NF }' "$dir/run/sweep.csv") |" "$dir/run/$(awk -F, 'NR == 2 { print $1 }' "$dir/run/sweep.csv")/report.md"
+# The same seeds stopped after 40 kPa: a random sample's cell follows the stage list (109.1 nm
+# wide here against 97.9 through 80 kPa), so these are other samples, and compare says so.
+mkdir -p "$dir/short"
+sed -e 's/^stages_kpa = \[20, 40, 80\]$/stages_kpa = [20, 40]/' \
+    -e 's/^inertial_number = \[0.1, 0.05\]$/inertial_number = 0.1/' \
+    -e 's/^max_steps_per_stage = 1000$/max_steps_per_stage = 400/' \
+    "$dir/case/case.toml" > "$dir/short/case.toml"
+"$exe" run "$dir/short" --out "$dir/short/run" -q --threads 2
+check "the shorter path runs" test $? -eq 0
+err=$("$exe" compare "$dir/run" "$dir/short/run" --select-a inertial_number=0.1 2>&1 >/dev/null)
+check "another stage list: other samples, and compare warns" has "$err" \
+  'placed different samples for 3 of the 3 seeds'
 python3 - "$dir/run" <<'PY'
 import csv, math, os, statistics, sys
 run = sys.argv[1]
