@@ -17,7 +17,8 @@
 # fire/dynamics-ke, fire-drift/fire, fire-rate/fire and fire-drift/dynamics-ke. A run stopped
 # part way goes on where it stopped when the script is called again (claydem run --restart).
 # About 3.5 hours on 2 cores (the three dynamics runs take 2.5 of them). Writes nothing outside
-# OUT.
+# OUT. Stopped after 40 kPa, each seed is another sample than in the case's four stages (a
+# random sample's cell follows the stage list): pair these runs with each other only.
 set -euo pipefail
 source "$(dirname "$0")/ensemble_lib.sh"
 ensemble_args reference_spread "$@"
