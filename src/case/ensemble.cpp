@@ -306,7 +306,8 @@ Comparison compare_runs(const std::string& run_a, const std::vector<std::string>
       seeds_checked.insert(key.first);
       if (ra.sample != rb.sample) {
         ++samples_differ[key.second];
-        if (seeds_differ.insert(key.first).second && first_differ.empty()) {
+        seeds_differ.insert(key.first);
+        if (first_differ.empty()) {
           first_differ = fmt::format("seed {}: sample {} in A, {} in B", key.first, ra.sample,
                                      rb.sample);
         }

@@ -51,6 +51,7 @@ std::string summary_table(const std::string& dir, const CaseSpec& spec, const Mo
                           const Progress& pr, const dem::World* w, bool complete) {
   int converged = 0;
   for (const auto& s : pr.stages) converged += s.record.converged;
+  const std::string sample = sample_text(pr);
   std::string r =
       fmt::format("# {}{}\n\n", spec.title, spec.variant.empty() ? "" : " (" + spec.variant + ")");
   r += complete ? "" : "**Unfinished run**: the stages below are those completed so far.\n\n";
@@ -64,7 +65,7 @@ std::string summary_table(const std::string& dir, const CaseSpec& spec, const Mo
       spec.fluid.eps_r, spec.fluid.temperature_k, m.fluid.debye_length_m() * 1e9,
       m.surface.describe(), m.law_description, w ? w->platelets().size() : 0,
       name(spec.sample.generation), spec.clay.thickness_m * 1e9,
-      pr.sample_hash == 0 ? "" : ", sample " + sample_text(pr), pr.stages.size(),
+      sample.empty() ? "" : ", sample " + sample, pr.stages.size(),
       spec.stages_pa.size(), converged, pr.wall_s);
   if (fs::exists(dir + "/e_logp.png")) r += "![e-log p](e_logp.png)\n\n";
   return r;
