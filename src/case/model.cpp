@@ -371,6 +371,7 @@ dem::Numerics numerics(const CaseSpec& s, int threads) {
   num.double_layer_max_interval = s.numerics.double_layer_max_interval;
   num.double_layer_hold_force_fraction = s.numerics.double_layer_hold_force_fraction;
   num.solver = s.numerics.solver;
+  num.fire.masses = s.numerics.fire_masses;
   num.threads = threads;
   return num;
 }

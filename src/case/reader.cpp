@@ -170,6 +170,10 @@ const std::vector<Key>& schema() {
       {"numerics.solver", Kind::text, "fire", 0, 0, false, false, choice_names<dem::Solver>(),
        "fire: FIRE 2.0 relaxation to each stage's equilibrium on per-platelet masses; "
        "dynamics: damped velocity Verlet at the true (scaled) masses, a physical path"},
+      {"numerics.fire_masses", Kind::text, "stiffness", 0, 0, false, false,
+       choice_names<dem::FireMasses>(),
+       "fire: stiffness: each platelet's mass scaled to its own stiffness; true: the true "
+       "masses times one factor, so that platelets accelerate as under dynamics"},
       {"numerics.time_step_factor", Kind::number, "0.5", 0, 1, true, false, "",
        "dt over the stability limit of the stiffest mode"},
       {"numerics.mass_scale", Kind::number, "1", 0, 1e12, true, false, "",
@@ -868,10 +872,11 @@ void read_numerics(Reader& r, NumericsSpec& n) {
     } else {
       reject_unused(r,
                     {"numerics.max_void_ratio_drift", "numerics.drift_window",
-                     "numerics.double_layer_hold_force_fraction"},
+                     "numerics.double_layer_hold_force_fraction", "numerics.fire_masses"},
                     "with solver = \"dynamics\" (a fire setting)");
     }
   }
+  n.fire_masses = r.choice<dem::FireMasses>("numerics.fire_masses");
   n.time_step_factor = r.value("numerics.time_step_factor");
   n.mass_scale = r.value("numerics.mass_scale");
   n.damping = r.choice<dem::Damping>("numerics.damping");

@@ -83,6 +83,11 @@ struct Choices<dem::Solver> {
                                                  {dem::Solver::dynamics, "dynamics"}};
 };
 template <>
+struct Choices<dem::FireMasses> {
+  static constexpr Choice<dem::FireMasses> list[] = {{dem::FireMasses::stiffness, "stiffness"},
+                                                     {dem::FireMasses::true_ratios, "true"}};
+};
+template <>
 struct Choices<dem::Damping> {
   static constexpr Choice<dem::Damping> list[] = {{dem::Damping::local, "local"},
                                                   {dem::Damping::viscous, "viscous"},
@@ -185,6 +190,7 @@ struct SampleSpec {
 struct NumericsSpec {
   int threads = 0;  // 0: all cores (or --threads)
   dem::Solver solver = dem::Solver::fire;  // docs/numerics.md, "Relaxation solver"
+  dem::FireMasses fire_masses = dem::FireMasses::stiffness;
   double time_step_factor = 0.0;
   double mass_scale = 0.0;
   dem::Damping damping = dem::Damping::local;

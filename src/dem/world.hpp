@@ -62,6 +62,12 @@ enum class Damping { none, viscous, local };
 // each platelet's own stiffness, a minimiser that only seeks the equilibrium.
 enum class Solver { dynamics, fire };
 
+// FIRE's masses (docs/numerics.md, "Relaxation solver"). stiffness: each platelet's mass scaled
+// to its own double-layer stiffness, so that every one runs near its own stability limit.
+// true_ratios: the true masses and inertias times one common factor, the least that keeps the
+// stiffest platelet stable at FIRE's step: a platelet then accelerates as under dynamics.
+enum class FireMasses { stiffness, true_ratios };
+
 // FIRE 2.0's parameters (LAMMPS min_style fire's defaults, but dt_max: our dt0 is already half
 // the stability limit of the stiffest mode, not a small MD step).
 struct FireParams {
@@ -71,6 +77,7 @@ struct FireParams {
   double dt_max_factor = 2.0;   // dt_max = this x dt0 (dt0: the contact law's stable step)
   double dt_min_factor = 0.02;
   double max_move_fraction = 0.1;  // largest move of a platelet's end in one step, over t
+  FireMasses masses = FireMasses::stiffness;
 };
 
 struct Numerics {

@@ -69,12 +69,18 @@ check "  with --restart" test "$(grep -c -- "-q --restart$" calls.txt)" -eq 6
 rm -f calls.txt
 check "solver_check with the stand-in" \
   expect_rc 0 env CLAYDEM="$dir/fake.sh" bash "$scripts/solver_check.sh" sc 1
-for s in fire dynamics; do
+for s in fire fire-true dynamics; do
   check "solver_check $s: a valid case" expect_rc 0 "$claydem" validate "sc/$s-case"
   check "solver_check $s: run" grep -q "^run sc/$s-case --out sc/$s --threads 1 -q$" calls.txt
 done
 check "solver_check dynamics: the rate only" test "$(changed sc/dynamics-case/case.toml)" = "$rate"
 check "solver_check fire: and the holds" test "$(changed sc/fire-case/case.toml)" = "$fire_lines$rate"
+check "solver_check fire-true: and the true masses" \
+  test "$(changed sc/fire-true-case/case.toml)" = "$fire_lines"'fire_masses = "true"|'"$rate"
 check "solver_check compares fire against dynamics" \
   grep -q "^compare sc/dynamics sc/fire -o sc/compare.csv$" calls.txt
+check "solver_check compares fire-true against dynamics" \
+  grep -q "^compare sc/dynamics sc/fire-true -o sc/fire-true-vs-dynamics.csv$" calls.txt
+check "solver_check compares fire-true against fire" \
+  grep -q "^compare sc/fire sc/fire-true -o sc/fire-true-vs-fire.csv$" calls.txt
 summary

@@ -129,6 +129,7 @@ TEST(Schema, UnsetKeysGetTheDocumentedDefaults) {
   EXPECT_EQ(table.at("sample.generation"), name(c.sample.generation));
   EXPECT_EQ(table.at("sample.orientation"), name(c.sample.orientation));
   EXPECT_EQ(table.at("numerics.solver"), name(c.numerics.solver));
+  EXPECT_EQ(table.at("numerics.fire_masses"), name(c.numerics.fire_masses));
   EXPECT_EQ(table.at("numerics.damping"), name(dynamics.numerics.damping));
   EXPECT_EQ(table.at("output.snapshots"), name(c.output.snapshots));
   EXPECT_EQ(table.at("output.pictures"), name(c.output.pictures));
@@ -160,6 +161,10 @@ TEST(Schema, EveryChoiceReadsAsItsEnum) {
                                  ch.name + "\"\n");
     EXPECT_EQ(c.numerics.damping, ch.value) << ch.name;
   }
+  for (const auto& ch : Choices<claydem::dem::FireMasses>::list) {
+    const CaseSpec c = read_case(std::string("[numerics]\nfire_masses = \"") + ch.name + "\"\n");
+    EXPECT_EQ(c.numerics.fire_masses, ch.value) << ch.name;
+  }
   for (const auto& ch : Choices<Pictures>::list) {
     EXPECT_EQ(read_case(std::string("[output]\npictures = \"") + ch.name + "\"\n").output.pictures,
               ch.value)
@@ -170,6 +175,15 @@ TEST(Schema, EveryChoiceReadsAsItsEnum) {
     FAIL() << "an unknown solver was read";
   } catch (const claydem::InputError& e) {
     EXPECT_NE(std::string(e.what()).find("one of fire, dynamics"), std::string::npos) << e.what();
+  }
+  // FIRE's masses with the other solver would do nothing: an error naming the key.
+  try {
+    read_case("[numerics]\nsolver = \"dynamics\"\nfire_masses = \"true\"\n");
+    FAIL() << "fire_masses was read under dynamics";
+  } catch (const claydem::InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("numerics.fire_masses"), std::string::npos) << what;
+    EXPECT_NE(what.find("a fire setting"), std::string::npos) << what;
   }
 }
 

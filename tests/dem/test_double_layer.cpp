@@ -295,9 +295,12 @@ struct Pair {
 // The upper one may be tilted anticlockwise by tilt_rad, with its lower (left) end kept at the
 // given half-gap: the closest approach stays fixed.
 // With max_interval > 1 the double layer is held between evaluations (multiple time steps).
+// With third_length_m > 0 a third, free platelet of that length lies 300 nm below the pair,
+// beyond its cutoff.
 Pair two_platelets(double half_gap_m, double tilt_rad, const char* salt = "NaCl:1e-3",
                    int max_interval = 1, double hold_fraction = 0.25,
-                   Solver solver = Solver::dynamics) {
+                   Solver solver = Solver::dynamics, FireMasses masses = FireMasses::stiffness,
+                   double third_length_m = 0.0) {
   pb::Fluid fluid;
   fluid.ions = pb::parse_electrolyte(salt, 0.0);
   auto law = std::make_shared<pb::TabulatedPressureLaw>(
@@ -309,6 +312,12 @@ Pair two_platelets(double half_gap_m, double tilt_rad, const char* salt = "NaCl:
                   Vec2(400e-9, 400e-9 + kT + 2 * half_gap_m + 0.5 * length * std::sin(tilt_rad))};
   p.angle_rad = {0.0, tilt_rad};
   p.length_m = {length, length};
+  if (third_length_m > 0.0) {
+    p.resize(3);
+    p.position_m[2] = Vec2(400e-9, 100e-9);
+    p.angle_rad[2] = 0.0;
+    p.length_m[2] = third_length_m;
+  }
   ContactLaw contact;
   contact.friction = 0.0;
   Numerics num;
@@ -317,6 +326,7 @@ Pair two_platelets(double half_gap_m, double tilt_rad, const char* salt = "NaCl:
   num.double_layer_max_interval = max_interval;
   num.double_layer_hold_fraction = hold_fraction;
   num.solver = solver;
+  num.fire.masses = masses;
   auto w = std::make_unique<World>(p, PeriodicCell{800e-9, 800e-9}, kT, kRho, contact, num);
   DoubleLayer ddl;
   ddl.law = law;
@@ -403,6 +413,42 @@ TEST(DoubleLayerPair, FireSettlesAtThePbHalfGap) {
       }
     }
   }
+}
+
+// FIRE's masses (docs/numerics.md, "Relaxation solver"). From rest its first step sets v = dt F
+// / m' for every platelet. The pair at a 0.3 nm half-gap is held stiffly by its double layer, a
+// free platelet half as long is not. With numerics.fire_masses = "stiffness" each is scaled to
+// its own stiffness, so v m / F differs between them; with "true" the masses keep their true
+// ratios, so v m / F is one number for all three (as a = F / m under dynamics), and the free
+// platelet is as much heavier than its true mass as the stiff pair needs.
+TEST(DoubleLayerPair, FireTrueMassRatiosAccelerateAsDynamics) {
+  auto ratios = [](FireMasses masses) {
+    auto pair = two_platelets(0.3e-9, 0.0, "NaCl:1e-3", 1, 0.25, Solver::fire, masses, 100e-9);
+    World& w = *pair.world;
+    const double load = 1e5 * 200e-9;
+    w.platelets().external_force_n_per_m = {Vec2(0.0, load), Vec2(0.0, -0.5 * load),
+                                             Vec2(0.0, 0.1 * load)};
+    w.refresh_forces();
+    w.reset_fire();
+    const std::vector<Vec2> force = w.platelets().force_n_per_m;
+    w.run(1);
+    std::vector<double> out;
+    for (size_t i = 0; i < 3; ++i) {
+      EXPECT_GT(std::abs(force[i].y()), 0.0);
+      out.push_back(w.platelets().velocity_m_per_s[i].y() * w.platelets().mass_kg_per_m[i] /
+                    (force[i].y() * w.time_step_s()));
+    }
+    return out;
+  };
+  const auto own = ratios(FireMasses::stiffness), true_ratios = ratios(FireMasses::true_ratios);
+  // stiffness: the free platelet moves with the lightest mass, its own (m / m' = 1); the pair
+  // is heavier than its true mass, by its stiffness.
+  EXPECT_NEAR(own[2], 1.0, 1e-12);
+  EXPECT_LT(own[0], 0.9);
+  EXPECT_NEAR(own[0], own[1], 1e-12 * own[0]);
+  // true: one factor for all, set by the pair, so the free platelet is heavier than its mass.
+  EXPECT_NEAR(true_ratios[0], own[0], 1e-12 * own[0]);
+  for (size_t i = 1; i < 3; ++i) EXPECT_NEAR(true_ratios[i], true_ratios[0], 1e-12 * own[0]);
 }
 
 // Inclined platelets at the same closest approach: the repulsion falls with the inclination and
