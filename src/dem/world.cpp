@@ -264,18 +264,15 @@ void World::relaxation_masses(std::vector<double>& mass, std::vector<double>& in
   for (size_t i = 0; i < n; ++i) {
     const double k_dl = sources ? (*sources)[i].stiffness_over_mass * p_.mass_kg_per_m[i] : 0.0;
     mass[i] = min_mass_ * (1.0 + k_dl / kn);
-    inertia[i] = mass[i] * p_.length_m[i] * p_.length_m[i] / 12.0;
   }
   if (numerics_.fire.masses == FireMasses::true_ratios) {
     // One factor for all: each platelet at least as heavy as its own scaled mass above, so
     // still stable at dt0, and every mass and inertia in the true ratios.
     double factor = 0.0;
     for (size_t i = 0; i < n; ++i) factor = std::max(factor, mass[i] / p_.mass_kg_per_m[i]);
-    for (size_t i = 0; i < n; ++i) {
-      mass[i] = factor * p_.mass_kg_per_m[i];
-      inertia[i] = mass[i] * p_.length_m[i] * p_.length_m[i] / 12.0;
-    }
+    for (size_t i = 0; i < n; ++i) mass[i] = factor * p_.mass_kg_per_m[i];
   }
+  for (size_t i = 0; i < n; ++i) inertia[i] = mass[i] * p_.length_m[i] * p_.length_m[i] / 12.0;
 }
 
 void World::step_fire() {
