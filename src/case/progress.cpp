@@ -9,6 +9,8 @@
 #include <sstream>
 #include <system_error>
 
+#include <toml++/toml.h>
+
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 #include "io/binary.hpp"
@@ -60,8 +62,9 @@ std::uint64_t sample_fingerprint(const dem::World& w) {
 namespace {
 
 // Version 5 ends with the FNV-1a hash of everything before it (a damaged file is refused);
-// version 6 adds the sample's fingerprint.
-constexpr char kProgressMagic[16] = "claydem-prog-v6";
+// version 6 adds the sample's fingerprint, version 7 the case's hash without its step budget.
+constexpr char kProgressMagic[16] = "claydem-prog-v7";
+constexpr char kProgressMagicV6[16] = "claydem-prog-v6";
 constexpr char kProgressMagicV5[16] = "claydem-prog-v5";
 constexpr char kProgressMagicV4[16] = "claydem-prog-v4";
 // Versions 1 (before the quadrature-error estimate), 2 (before the cutoff's cost and the
@@ -74,7 +77,7 @@ constexpr char kProgressMagicV2[16] = "claydem-prog-v2";
 
 // The one list of what the progress file holds, for writing and reading alike.
 template <class Archive>
-void serialize(Archive& ar, Progress& pr, int version = 6) {
+void serialize(Archive& ar, Progress& pr, int version = 7) {
   ar.value(pr.case_hash);
   ar.value(pr.next_stage);
   ar.value(pr.wall_s);
@@ -84,6 +87,10 @@ void serialize(Archive& ar, Progress& pr, int version = 6) {
     ar.value(pr.world_hash);
   }
   if (version >= 6) ar.value(pr.sample_hash);
+  if (version >= 7) {
+    ar.value(pr.restart_hash);
+    ar.value(pr.max_steps_per_stage);
+  }
   if (version >= 3) {
     ar.value(pr.resume.steps);
     ar.value(pr.resume.double_layer_evaluations);
@@ -159,7 +166,8 @@ void save_progress(const Progress& pr, const std::string& path) {
 
 Progress load_progress(const std::string& path) {
   const std::string bytes = io::read_file(path, std::size_t(1) << 31);
-  const int version = io::magic_version(bytes, {{kProgressMagic, 6},
+  const int version = io::magic_version(bytes, {{kProgressMagic, 7},
+                                                {kProgressMagicV6, 6},
                                                 {kProgressMagicV5, 5},
                                                 {kProgressMagicV4, 4},
                                                 {kProgressMagicV3, 3},
@@ -189,7 +197,7 @@ Progress load_progress(const std::string& path) {
   }
   if (!in) throw damaged("truncated");
   if (pr.next_stage < 0 || pr.next_stage > static_cast<int>(pr.stages.size()) + 1 ||
-      pr.resume.steps < 0) {
+      pr.resume.steps < 0 || pr.max_steps_per_stage < 0) {
     throw damaged("bad stage index");
   }
   return pr;
@@ -213,6 +221,26 @@ std::uint64_t case_hash(const CaseSpec& s) {
 bool same_case(std::uint64_t stored, const CaseSpec& s) {
   const std::string identity = case_identity(s);
   return stored == io::fnv1a_64(identity) || stored == std::hash<std::string>{}(identity);
+}
+
+// The TOML of the case without numerics.max_steps_per_stage, in toml++'s own layout (keys
+// sorted, no comments), and the variant. The text parsed when the case was read, so it parses.
+std::uint64_t restart_hash(const CaseSpec& s) {
+  toml::table root = toml::parse(s.source_text, s.file);
+  if (toml::table* numerics = root["numerics"].as_table()) numerics->erase("max_steps_per_stage");
+  std::ostringstream text;
+  text << root;
+  return io::fnv1a_64(text.str() + "\n#variant " + s.variant);
+}
+
+bool restartable(const Progress& pr, const CaseSpec& s) {
+  return same_case(pr.case_hash, s) || (pr.restart_hash != 0 && pr.restart_hash == restart_hash(s));
+}
+
+void stamp_case(Progress& pr, const CaseSpec& s) {
+  pr.case_hash = case_hash(s);
+  pr.restart_hash = restart_hash(s);
+  pr.max_steps_per_stage = s.numerics.stage.max_steps;
 }
 
 // Whether a finished run's report is missing or older than its progress file (a run killed

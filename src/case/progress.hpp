@@ -48,6 +48,10 @@ struct Progress {
   // Version 6: the fingerprint of the sample the run began from (sample_fingerprint; 0 where
   // an earlier version wrote none), which `claydem compare` checks to pair two runs.
   std::uint64_t sample_hash = 0;
+  // Version 7: the hash of the case without its step budget (restart_hash; 0 where an earlier
+  // version wrote none) and that budget, so that a restart may raise or lower it.
+  std::uint64_t restart_hash = 0;
+  long max_steps_per_stage = 0;
 };
 
 // The FNV-1a hash of a world's cell (width, height) and platelets (positions, angles,
@@ -64,6 +68,14 @@ Progress load_progress(const std::string& path);
 // variant), and whether a stored one is this case's.
 std::uint64_t case_hash(const CaseSpec& s);
 bool same_case(std::uint64_t stored, const CaseSpec& s);
+// The hash of the case as a restart needs it unchanged: its TOML values without
+// numerics.max_steps_per_stage (comments and layout aside), and its variant.
+std::uint64_t restart_hash(const CaseSpec& s);
+// Whether a run with this progress may go on under s: the same case, or one that differs from
+// it only in comments, layout or numerics.max_steps_per_stage (a progress file of version 7).
+bool restartable(const Progress& pr, const CaseSpec& s);
+// Stamps pr with s's hashes and budget (a run begun, or a restart that goes on under s).
+void stamp_case(Progress& pr, const CaseSpec& s);
 
 // Whether a finished run's report is missing or older than its progress file (a run killed
 // between its last checkpoint and its report).

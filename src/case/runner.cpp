@@ -29,12 +29,12 @@ namespace fs = std::filesystem;
 namespace {
 
 // The progress of the run (finished or not) in dir, if it is one of this variant of this very
-// case.
+// case (or of it under another step budget, which a restart accepts too).
 std::optional<Progress> run_of_this_case(const CaseSpec& v, const std::string& dir) {
   const std::string prog = dir + "/checkpoint/progress.bin";
   if (!fs::exists(prog)) return std::nullopt;
   Progress pr = load_progress(prog);
-  if (!same_case(pr.case_hash, v)) return std::nullopt;
+  if (!restartable(pr, v)) return std::nullopt;
   return pr;
 }
 
@@ -208,10 +208,11 @@ class CaseRun {
         if (first_missing.empty()) first_missing = dir(k) + "/checkpoint";
         continue;
       }
-      if (o_.restart && !same_case(load_progress(progress_file(k)).case_hash, variants_[k])) {
+      if (o_.restart && !restartable(load_progress(progress_file(k)), variants_[k])) {
         throw InputError(fmt::format(
-            "{}: the case changed since the checkpoint in {}; run without --restart (and with "
-            "--fresh) to start over",
+            "{}: the case changed since the checkpoint in {} (a restart allows another "
+            "numerics.max_steps_per_stage, comments and layout, nothing else); run without "
+            "--restart (and with --fresh) to start over",
             variants_[k].file, dir(k)));
       }
       if (!o_.restart && !o_.fresh && unfinished(k, load_progress(progress_file(k)))) {

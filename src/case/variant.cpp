@@ -119,12 +119,20 @@ class VariantRunner {
   // The world, new or from the checkpoint; the theory's table; the first checkpoint.
   void open() {
     w_ = build_world(spec_, m_, v_.threads);
-    pr_.case_hash = case_hash(spec_);
+    stamp_case(pr_, spec_);
     const std::uint64_t placed = sample_fingerprint(*w_);  // before the checkpoint replaces it
     pr_.sample_hash = placed;
     if (v_.restart) {
       pr_ = load_progress(v_.dir + "/checkpoint/progress.bin");  // of this case (run_case checked)
       if (pr_.sample_hash == 0) pr_.sample_hash = placed;  // a run begun before version 6
+      const long budget = spec_.numerics.stage.max_steps;
+      if (pr_.max_steps_per_stage != 0 && pr_.max_steps_per_stage != budget) {
+        log_.line(fmt::format(
+            "numerics.max_steps_per_stage is {} since the checkpoint (was {}): the stage in "
+            "progress and those after it run to it; the stages ended keep their records",
+            budget, pr_.max_steps_per_stage));
+      }
+      stamp_case(pr_, spec_);  // so that the next restart compares with this case.toml
       w_->load_checkpoint_bytes(bound_world_bytes(v_.dir, pr_.world_size, pr_.world_hash, true),
                                 v_.dir + "/checkpoint/world.ckpt");
       log_.line((pr_.next_stage >= n_stages_

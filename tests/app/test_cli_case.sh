@@ -398,15 +398,21 @@ if /usr/bin/python3 -c 'import matplotlib, h5py' 2>/dev/null; then
   check "no picture of other stages" test ! -e "$tmp/plots/results/config_stage_002.png"
 fi
 
+# interrupted_run DIR: a four-stage stack case in DIR whose every stage runs its 2000-step
+# budget, started and stopped by Ctrl-C as soon as its first checkpoint is written; rc is the
+# run's status.
+interrupted_run() {
+  stack_case "$1"
+  sed -i 's/servo_tolerance = 0.002/servo_tolerance = 1e-9/; s/max_kinetic_energy_ratio = 1e-9/max_kinetic_energy_ratio = 1e-300/; s/max_steps_per_stage = 40000/max_steps_per_stage = 2000/' "$1/case.toml"
+  "$exe" run "$1" -q &
+  local pid=$!
+  for _ in $(seq 600); do [ -e "$1/results/checkpoint/progress.bin" ] && break; sleep 0.1; done
+  kill -INT "$pid"
+  wait "$pid"
+  rc=$?
+}
 # Ctrl-C: a checkpoint and exit 130; --restart finishes the run; a plain rerun is refused.
-stack_case "$tmp/long"
-sed -i 's/servo_tolerance = 0.002/servo_tolerance = 1e-9/; s/max_kinetic_energy_ratio = 1e-9/max_kinetic_energy_ratio = 1e-300/; s/max_steps_per_stage = 40000/max_steps_per_stage = 2000/' "$tmp/long/case.toml"
-"$exe" run "$tmp/long" -q &
-pid=$!
-for _ in $(seq 600); do [ -e "$tmp/long/results/checkpoint/progress.bin" ] && break; sleep 0.1; done
-kill -INT "$pid"
-wait "$pid"
-rc=$?
+interrupted_run "$tmp/long"
 check "interrupted run exits 130" test "$rc" -eq 130
 check "checkpoint written" test -s "$tmp/long/results/checkpoint/world.ckpt"
 "$exe" run "$tmp/long" -q >/dev/null 2>"$tmp/err"
@@ -421,12 +427,17 @@ check "restart goes on inside the stage" grep -q "restarting in stage 1 of 4, at
 # table but for the wall times.
 "$exe" run "$tmp/long" --out "$tmp/long_ref" -q
 check "uninterrupted run exits 0" test $? -eq 0
-check "restarted run ends in the same state" cmp -s "$tmp/long/results/checkpoint/world.ckpt" "$tmp/long_ref/checkpoint/world.ckpt"
-check "restarted run has the same stages" python3 - "$tmp/long/results" "$tmp/long_ref" <<'PY'
+# same_stages A B STEPS: the result folders A and B hold the same four stages (but for the
+# wall times), each of STEPS steps.
+same_stages() {
+  python3 - "$@" <<'PY'
 import csv, sys
-a, b = ([{k: v for k, v in r.items() if k != "wall_s"} for r in csv.DictReader(open(d + "/stages.csv"))] for d in sys.argv[1:])
-sys.exit(0 if a == b and len(a) == 4 and all(r["steps"] == "2000" for r in a) else 1)
+a, b = ([{k: v for k, v in r.items() if k != "wall_s"} for r in csv.DictReader(open(d + "/stages.csv"))] for d in sys.argv[1:3])
+sys.exit(0 if a == b and len(a) == 4 and all(r["steps"] == sys.argv[3] for r in a) else 1)
 PY
+}
+check "restarted run ends in the same state" cmp -s "$tmp/long/results/checkpoint/world.ckpt" "$tmp/long_ref/checkpoint/world.ckpt"
+check "restarted run has the same stages" same_stages "$tmp/long/results" "$tmp/long_ref" 2000
 # A restart of a case edited since its checkpoint is refused, and the results are left as
 # they were.
 sed -i 's/^concentration_mol_per_l = 1e-3/concentration_mol_per_l = 2e-3/' "$tmp/long/case.toml"
@@ -434,6 +445,20 @@ sed -i 's/^concentration_mol_per_l = 1e-3/concentration_mol_per_l = 2e-3/' "$tmp
 check "restart of an edited case exits 2" test $? -eq 2
 check "restart of an edited case says why" contains "$(cat "$tmp/err")" "the case changed since the checkpoint"
 check "restart of an edited case leaves the results" cmp -s "$tmp/long/results/checkpoint/world.ckpt" "$tmp/long_ref/checkpoint/world.ckpt"
+# A restart may change the step budget (and comments): the stage in progress and the later
+# ones run to the new budget, to the bits of a run made with it from the start (the budget only
+# ends a stage).
+interrupted_run "$tmp/budget"
+check "budget run interrupted" test "$rc" -eq 130
+sed -i 's/max_steps_per_stage = 2000/max_steps_per_stage = 3000  # raised/' "$tmp/budget/case.toml"
+echo "# a comment added" >>"$tmp/budget/case.toml"
+"$exe" run "$tmp/budget" -q --restart 2>"$tmp/err"
+check "restart under a raised budget exits 0" test $? -eq 0
+check "restart names the new budget" grep -q "numerics.max_steps_per_stage is 3000 since the checkpoint (was 2000)" "$tmp/budget/results/run.log"
+"$exe" run "$tmp/budget" --out "$tmp/budget_ref" -q
+check "raised-budget run from the start exits 0" test $? -eq 0
+check "restart under a raised budget ends in the same state" cmp -s "$tmp/budget/results/checkpoint/world.ckpt" "$tmp/budget_ref/checkpoint/world.ckpt"
+check "restart under a raised budget has the same stages" same_stages "$tmp/budget/results" "$tmp/budget_ref" 3000
 # A sweep interrupted before its second variant began (one thread: one variant at a time):
 # --restart goes on with the first and runs the second.
 stack_case "$tmp/sweep_stop"
