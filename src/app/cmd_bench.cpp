@@ -291,7 +291,7 @@ void add_bench_command(CLI::App& app) {
           static_cast<double>(sb->platelets) * static_cast<double>(r.steps) / last.seconds,
           r.void_ratio, r.sigma_v_pa / 1e3, r.unbalanced_force_ratio, r.unbalanced_torque_ratio,
           r.max_force_ratio, r.void_ratio_drift, r.kinetic_energy_ratio,
-          r.sigma_h_pa / r.sigma_v_pa, r.coordination,
+          r.k0(), r.coordination,
           static_cast<double>(r.double_layer_evaluations) /
               (static_cast<double>(sb->platelets) * static_cast<double>(std::max(1L, r.steps))));
       if (last.continued) {
@@ -301,7 +301,7 @@ void add_bench_command(CLI::App& app) {
             "K0 {:.3f}, Z {:.3f}\n",
             sb->then_stiffness_to_stress, c.converged ? "converged" : "NOT converged", c.steps,
             last.continued_seconds, c.void_ratio, 100.0 * (c.void_ratio / r.void_ratio - 1.0),
-            c.sigma_h_pa / c.sigma_v_pa, c.coordination);
+            c.k0(), c.coordination);
       }
     }
     fmt::print("seconds_per_stage={:.6g} steps_per_stage={}\n", last.seconds, last.record.steps);

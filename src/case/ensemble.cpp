@@ -115,7 +115,7 @@ std::vector<Ensemble> ensembles_of(const std::vector<CaseSpec>& variants,
         st.converged += r.converged;
         e.push_back(r.void_ratio);
         sigma.push_back(r.sigma_v_pa / 1e3);
-        k0.push_back(r.sigma_h_pa / r.sigma_v_pa);
+        k0.push_back(r.k0());
         cc.push_back(secant_cc(runs[k]->stages, i));
       }
       st.sigma_v_kpa = summarize(sigma).mean;

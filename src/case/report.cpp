@@ -80,7 +80,7 @@ std::string stage_table(const Model& m, const Progress& pr) {
     r += fmt::format(
         "| {} | {:.4g} | {:.4g} | {:.4g} | {:.3f} | {:.2f} | {:.3f} | {:.3f} | {} | {} |\n",
         q.stage + 1, q.sigma_v_pa / 1e3, q.void_ratio, m.theory[q.stage].void_ratio,
-        q.sigma_h_pa / q.sigma_v_pa, q.coordination, q.order_parameter, q.contact_share,
+        q.k0(), q.coordination, q.order_parameter, q.contact_share,
         q.converged ? "yes" : "**no**", q.steps);
   }
   return r;
@@ -199,7 +199,7 @@ std::string sweep_csv_text(const std::vector<CaseSpec>& variants, const std::vec
                        num(s.record.sigma_v_pa / 1e3), num(s.record.void_ratio),
                        s.record.converged ? "true" : "false",
                        num(models[k].theory[s.record.stage].void_ratio),
-                       num(s.record.sigma_h_pa / s.record.sigma_v_pa), num(s.record.coordination),
+                       num(s.record.k0()), num(s.record.coordination),
                        num(s.record.order_parameter), sample_text(*runs[k]));
     }
   }

@@ -50,7 +50,7 @@ std::string e_logp_text(const Progress& pr) {
     const auto& r = s.record;
     t += fmt::format("{},{},{},{},{},{},{}\n", r.stage + 1, num(r.sigma_v_pa / 1e3),
                      num(r.sigma_h_pa / 1e3), num(r.void_ratio), r.converged ? "true" : "false",
-                     num(r.target_pa / 1e3), num(r.sigma_h_pa / r.sigma_v_pa));
+                     num(r.target_pa / 1e3), num(r.k0()));
   }
   return t;
 }
@@ -70,7 +70,7 @@ std::string stages_text(const Progress& pr, const Model& m) {
         "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},"
         "{},{}\n",
         r.stage + 1, num(r.target_pa / 1e3), num(r.sigma_v_pa / 1e3), num(r.sigma_h_pa / 1e3),
-        num(r.sigma_h_pa / r.sigma_v_pa), num(r.void_ratio), num(m.theory[r.stage].void_ratio),
+        num(r.k0()), num(r.void_ratio), num(m.theory[r.stage].void_ratio),
         num(r.coordination), num(r.order_parameter), num(r.principal_angle_rad * 180 / M_PI),
         num(r.contact_share), num(1.0 - r.contact_share), r.face_gaps_m.size(),
         num(quantile(r.face_gaps_m, 0.1) * 1e9), num(quantile(r.face_gaps_m, 0.5) * 1e9),

@@ -241,7 +241,7 @@ class VariantRunner {
         "stage {}/{} {}: sigma_v {:.4g} kPa, e {:.4g} (theory {:.4g}), K0 {:.3f}, Z {:.2f}, "
         "contact share {:.3f}, {} steps, {:.1f} s{}{}",
         k + 1, n_stages_, r.converged ? "converged" : "NOT converged (budget spent)",
-        r.sigma_v_pa / 1e3, r.void_ratio, m_.theory[k].void_ratio, r.sigma_h_pa / r.sigma_v_pa,
+        r.sigma_v_pa / 1e3, r.void_ratio, m_.theory[k].void_ratio, r.k0(),
         r.coordination, r.contact_share, r.steps, sr.wall_s,
         spec_.numerics.double_layer_max_interval > 1 && r.double_layer_evaluations > 0
             ? fmt::format("; double layer held {:.3g} steps on average",

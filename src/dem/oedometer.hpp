@@ -49,6 +49,8 @@ struct StageRecord {
   int stage = 0;
   double target_pa = 0.0;
   double sigma_v_pa = 0.0, sigma_h_pa = 0.0;
+  // The coefficient of lateral stress at rest, sigma_h / sigma_v.
+  double k0() const { return sigma_h_pa / sigma_v_pa; }
   double void_ratio = 0.0, coordination = 0.0;
   double order_parameter = 0.0, principal_angle_rad = 0.0;  // fabric of the axes
   double contact_share = 0.0;  // fraction of sigma_v carried by mechanical contacts
