@@ -259,7 +259,7 @@ class VariantRunner {
     log_.line(fmt::format(
         "the run diverged and was stopped: {} ({}), then run it again with --fresh; the last "
         "good checkpoint (step {}, stage {}) is kept in {} (--restart goes on only with the case "
-        "unchanged, and would diverge again)",
+        "unchanged but for its step budget, and would diverge again)",
         e.what(), divergence_advice(e.cause), checkpoint_step_, pr_.next_stage + 1,
         v_.dir + "/checkpoint"));
   }
