@@ -197,8 +197,11 @@ Progress load_progress(const std::string& path) {
   }
   if (!in) throw damaged("truncated");
   if (pr.next_stage < 0 || pr.next_stage > static_cast<int>(pr.stages.size()) + 1 ||
-      pr.resume.steps < 0 || pr.max_steps_per_stage < 0) {
+      pr.resume.steps < 0) {
     throw damaged("bad stage index");
+  }
+  if (pr.max_steps_per_stage < 0) {
+    throw damaged("negative step budget");
   }
   return pr;
 }
