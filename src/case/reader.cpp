@@ -206,7 +206,7 @@ const std::vector<Key>& schema() {
       {"numerics.drift_window", Kind::integer, "1000", 1, 1e9, false, false, "",
        "fire: steps over which the void ratio's drift is measured (a multiple of check_every)"},
       {"numerics.max_steps_per_stage", Kind::integer, "200000", 1, 1e12, false, false, "",
-       "step budget of a stage (reported as not converged when spent)"},
+       "step budget of a stage (reported as not converged when spent; a --restart may change it)"},
       {"numerics.min_steps_per_stage", Kind::integer, "2000", 0, 1e12, false, false, "",
        "least steps of a stage"},
       {"numerics.check_every", Kind::integer, "200", 1, 1e9, false, false, "",
