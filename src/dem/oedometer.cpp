@@ -111,9 +111,11 @@ StageRecord run_stage(World& w, int index, double target, const StageControl& c,
   r.window_start_void_ratio = fresh ? w.void_ratio() : resume.window_start_void_ratio;
   r.void_ratio_drift = fresh ? std::numeric_limits<double>::quiet_NaN() : resume.void_ratio_drift;
   const double l_mean2 = l_mean * l_mean;
-  while (steps < c.max_steps) {
+  // A stage resumed at or past its budget (a restart that lowered it) still gets one check,
+  // with no step, so that its record holds the ratios of where it stands.
+  for (bool checked = false; steps < c.max_steps || !checked; checked = true) {
     // Checks every check_every steps, and at the budget (which is then spent, not overshot).
-    const long chunk = std::min(c.check_every, c.max_steps - steps);
+    const long chunk = std::max(0L, std::min(c.check_every, c.max_steps - steps));
     w.run(chunk);
     steps += chunk;
     w.refresh_double_layer();  // with multiple time steps, judge the stage on fresh forces

@@ -430,19 +430,29 @@ TEST(Stage, SpendsExactlyItsBudgetWhenItDoesNotConverge) {
 // there, ends with the record of the stage never interrupted: the same steps, ratios and
 // state. The monitor sees no check at the budget: a stage interrupted there resumed with no
 // step left and recorded zero ratios (a SIGTERM in a stage's last check did that).
-TEST(Stage, ResumedAtAnyCheckEndsWithTheRecordOfOneNeverInterrupted) {
+namespace {
+// A stage that runs its whole budget of 1000 steps, checked every 300.
+claydem::dem::StageControl budget_stage() {
   claydem::dem::StageControl control;
-  control.max_kinetic_energy_ratio = 0.0;  // runs its whole budget
+  control.max_kinetic_energy_ratio = 0.0;
   control.min_steps = 0;
   control.check_every = 300;
   control.max_steps = 1000;
-  auto scene = [] {  // the contact lattice, stirred: a kinetic energy to report
-    auto w = claydem::dem::contact_benchmark_scene(64, 1);
-    std::mt19937_64 rng(3);
-    std::normal_distribution<double> v(0.0, 1.0);
-    for (auto& x : w->platelets().velocity_m_per_s) x = Vec2(v(rng), v(rng));
-    return w;
-  };
+  return control;
+}
+// The contact lattice, stirred: a kinetic energy to report.
+std::unique_ptr<claydem::dem::World> stirred_lattice() {
+  auto w = claydem::dem::contact_benchmark_scene(64, 1);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> v(0.0, 1.0);
+  for (auto& x : w->platelets().velocity_m_per_s) x = Vec2(v(rng), v(rng));
+  return w;
+}
+}  // namespace
+
+TEST(Stage, ResumedAtAnyCheckEndsWithTheRecordOfOneNeverInterrupted) {
+  claydem::dem::StageControl control = budget_stage();
+  auto scene = stirred_lattice;
   auto straight_world = scene();
   const auto straight = claydem::dem::run_stage(*straight_world, 0, 1e5, control);
   ASSERT_GT(straight.kinetic_energy_ratio, 0.0);
@@ -475,4 +485,33 @@ TEST(Stage, ResumedAtAnyCheckEndsWithTheRecordOfOneNeverInterrupted) {
     EXPECT_EQ(resumed.sigma_v_pa, straight.sigma_v_pa);
     EXPECT_EQ(resumed.converged, straight.converged);
   }
+}
+
+// A restart may lower the step budget below the steps a stage has spent: the stage then ends
+// at once, but with one check of where it stands (not the zero ratios of no check).
+TEST(Stage, ResumedPastALoweredBudgetIsCheckedWithoutAStep) {
+  claydem::dem::StageControl control = budget_stage();
+  auto scene = stirred_lattice;
+  auto w = scene();
+  std::string saved;
+  int checks = 0;
+  const auto first = claydem::dem::run_stage(
+      *w, 0, 1e5, control, [&](const claydem::dem::World& world, const claydem::dem::StageRecord&) {
+        if (++checks < 3) return false;
+        saved = world.checkpoint_bytes();
+        return true;
+      });
+  ASSERT_TRUE(first.interrupted);
+  ASSERT_EQ(first.steps, 900);
+  ASSERT_GT(first.unbalanced_force_ratio, 0.0);
+  auto resumed_world = scene();
+  resumed_world->load_checkpoint_bytes(saved, "checkpoint");
+  control.max_steps = 600;
+  const auto resumed = claydem::dem::run_stage(*resumed_world, 0, 1e5, control, {},
+                                               claydem::dem::resume_point(first));
+  EXPECT_EQ(resumed.steps, 900);
+  EXPECT_FALSE(resumed.converged);
+  EXPECT_EQ(resumed.unbalanced_force_ratio, first.unbalanced_force_ratio);
+  EXPECT_EQ(resumed.kinetic_energy_ratio, first.kinetic_energy_ratio);
+  EXPECT_EQ(resumed.void_ratio, first.void_ratio);
 }
