@@ -212,8 +212,6 @@ std::string case_identity(const CaseSpec& s) {
   return s.source_text + "\n#variant " + s.variant;
 }
 
-}  // namespace
-
 // Its hash, by FNV-1a (stable across builds and libraries).
 std::uint64_t case_hash(const CaseSpec& s) {
   return io::fnv1a_64(case_identity(s));
@@ -235,6 +233,8 @@ std::uint64_t restart_hash(const CaseSpec& s) {
   text << root;
   return io::fnv1a_64(text.str() + "\n#variant " + s.variant);
 }
+
+}  // namespace
 
 bool restartable(const Progress& pr, const CaseSpec& s) {
   return same_case(pr.case_hash, s) || (pr.restart_hash != 0 && pr.restart_hash == restart_hash(s));

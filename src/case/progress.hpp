@@ -64,15 +64,10 @@ std::uint64_t sample_fingerprint(const dem::World& w);
 void save_progress(const Progress& pr, const std::string& path);
 Progress load_progress(const std::string& path);
 
-// The hash a progress file holds of the case it was written for (its case.toml text and
-// variant), and whether a stored one is this case's.
-std::uint64_t case_hash(const CaseSpec& s);
-bool same_case(std::uint64_t stored, const CaseSpec& s);
-// The hash of the case as a restart needs it unchanged: its TOML values without
-// numerics.max_steps_per_stage (comments and layout aside), and its variant.
-std::uint64_t restart_hash(const CaseSpec& s);
-// Whether a run with this progress may go on under s: the same case, or one that differs from
-// it only in comments, layout or numerics.max_steps_per_stage (a progress file of version 7).
+// Whether a run with this progress may go on under s: the same case (the hash of its case.toml
+// text and variant), or one that differs from it only in comments, layout or
+// numerics.max_steps_per_stage (the hash of its TOML values without that key, which progress
+// files of version 7 hold).
 bool restartable(const Progress& pr, const CaseSpec& s);
 // Stamps pr with s's hashes and budget (a run begun, or a restart that goes on under s).
 void stamp_case(Progress& pr, const CaseSpec& s);

@@ -119,7 +119,6 @@ class VariantRunner {
   // The world, new or from the checkpoint; the theory's table; the first checkpoint.
   void open() {
     w_ = build_world(spec_, m_, v_.threads);
-    stamp_case(pr_, spec_);
     const std::uint64_t placed = sample_fingerprint(*w_);  // before the checkpoint replaces it
     pr_.sample_hash = placed;
     if (v_.restart) {
@@ -132,7 +131,6 @@ class VariantRunner {
             "progress and those after it run to it; the stages ended keep their records",
             budget, pr_.max_steps_per_stage));
       }
-      stamp_case(pr_, spec_);  // so that the next restart compares with this case.toml
       w_->load_checkpoint_bytes(bound_world_bytes(v_.dir, pr_.world_size, pr_.world_hash, true),
                                 v_.dir + "/checkpoint/world.ckpt");
       log_.line((pr_.next_stage >= n_stages_
@@ -147,6 +145,7 @@ class VariantRunner {
                             w_->platelets().size(), n_stages_, v_.threads,
                             v_.rank.empty() ? "" : ", " + v_.rank, m_.law_description));
     }
+    stamp_case(pr_, spec_);  // after a restart too: the next one compares with this case.toml
     write_text(v_.dir + "/theory.csv", theory_text(m_, is_ukd(spec_.double_layer.law)));
     wall_before_ = pr_.wall_s;
     // The generated sample is the first good state: a run that diverges in its first stage

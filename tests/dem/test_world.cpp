@@ -452,13 +452,12 @@ std::unique_ptr<claydem::dem::World> stirred_lattice() {
 
 TEST(Stage, ResumedAtAnyCheckEndsWithTheRecordOfOneNeverInterrupted) {
   claydem::dem::StageControl control = budget_stage();
-  auto scene = stirred_lattice;
-  auto straight_world = scene();
+  auto straight_world = stirred_lattice();
   const auto straight = claydem::dem::run_stage(*straight_world, 0, 1e5, control);
   ASSERT_GT(straight.kinetic_energy_ratio, 0.0);
   for (int stop_at = 1;; ++stop_at) {
     SCOPED_TRACE(stop_at);
-    auto w = scene();
+    auto w = stirred_lattice();
     std::string saved;
     int checks = 0;
     const auto first = claydem::dem::run_stage(
@@ -472,7 +471,7 @@ TEST(Stage, ResumedAtAnyCheckEndsWithTheRecordOfOneNeverInterrupted) {
       EXPECT_EQ(stop_at, 4);  // interrupted at 300, 600 and 900
       break;
     }
-    auto resumed_world = scene();
+    auto resumed_world = stirred_lattice();
     resumed_world->load_checkpoint_bytes(saved, "checkpoint");
     const auto resumed = claydem::dem::run_stage(*resumed_world, 0, 1e5, control, {},
                                                  claydem::dem::resume_point(first));
@@ -491,8 +490,7 @@ TEST(Stage, ResumedAtAnyCheckEndsWithTheRecordOfOneNeverInterrupted) {
 // at once, but with one check of where it stands (not the zero ratios of no check).
 TEST(Stage, ResumedPastALoweredBudgetIsCheckedWithoutAStep) {
   claydem::dem::StageControl control = budget_stage();
-  auto scene = stirred_lattice;
-  auto w = scene();
+  auto w = stirred_lattice();
   std::string saved;
   int checks = 0;
   const auto first = claydem::dem::run_stage(
@@ -504,7 +502,7 @@ TEST(Stage, ResumedPastALoweredBudgetIsCheckedWithoutAStep) {
   ASSERT_TRUE(first.interrupted);
   ASSERT_EQ(first.steps, 900);
   ASSERT_GT(first.unbalanced_force_ratio, 0.0);
-  auto resumed_world = scene();
+  auto resumed_world = stirred_lattice();
   resumed_world->load_checkpoint_bytes(saved, "checkpoint");
   control.max_steps = 600;
   const auto resumed = claydem::dem::run_stage(*resumed_world, 0, 1e5, control, {},
