@@ -677,12 +677,15 @@ void calibrate_pair_points(std::vector<PairPoint>& points) {
                          "(2D solves of stacked pairs)\n", describe_fluid(p.fluid), p.surface.describe());
       ends = std::make_shared<dem::KernelEnds>(dem::calibrate_kernel_ends(
           p.fluid, p.surface, p.geometry.thickness_m, omp_get_max_threads()));
-      std::string nodes;
-      for (size_t i = 0; i < ends->separation_m.size(); ++i) {
-        nodes += fmt::format("{}{:.4g} nm at h = {:.4g} nm", i ? ", " : "", ends->ratio_m[i] * 1e9,
-                             0.5 * ends->separation_m[i] * 1e9);
+      for (size_t l = 0; l < ends->calibration_length_m.size(); ++l) {
+        std::string nodes;
+        for (size_t i = 0; i < ends->separation_m.size(); ++i) {
+          nodes += fmt::format("{}{:.4g} nm at h = {:.4g} nm", i ? ", " : "",
+                               ends->ratio_m[l][i] * 1e9, 0.5 * ends->separation_m[i] * 1e9);
+        }
+        fmt::print(stderr, "claydem pb pair: end terms at L = {:.4g} nm: rho / Pi = {}\n",
+                   ends->calibration_length_m[l] * 1e9, nodes);
       }
-      fmt::print(stderr, "claydem pb pair: end terms rho / Pi = {}\n", nodes);
     }
     p.ends = ends;
   }

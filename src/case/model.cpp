@@ -413,6 +413,7 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
         const dem::KernelEnds ends =
             dem::calibrate_kernel_ends(m.fluid, m.surface, s.clay.thickness_m, threads);
         ddl.end_separation_m = ends.separation_m;
+        ddl.end_length_m = ends.calibration_length_m;
         ddl.end_ratio_m = ends.ratio_m;
       }
       w->set_double_layer(ddl);

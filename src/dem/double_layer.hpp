@@ -18,6 +18,7 @@
 
 namespace claydem::dem {
 
+class EndKernels;
 class PairKernel;
 
 // V(h) = integral from h to the cutoff of 2 Pi(h') dh' (J/m^2), from a pressure law: Gauss
@@ -108,11 +109,12 @@ struct DoubleLayer {
   // distance D through D^m times the line integral of the kernel k_m. 0.5 scored best on the
   // 2D PB map of isolated pairs (docs/validation.md, "Other pair energies").
   double kernel_obliquity_exponent = 0.5;
-  std::shared_ptr<const PairKernel> kernel;      // built by DoubleLayerField from energy
-  std::shared_ptr<const PairKernel> end_kernel;  // optional: the end terms' kernel, or
-  // built (by DoubleLayerField) from these nodes: rho(D) / Pi(D / 2) at separations D
-  // (dem/double_layer_pair.hpp, KernelEnds)
-  std::vector<double> end_separation_m, end_ratio_m;
+  std::shared_ptr<const PairKernel> kernel;       // built by DoubleLayerField from energy
+  std::shared_ptr<const EndKernels> end_kernel;  // optional: the end terms' kernels, or
+  // built (by DoubleLayerField) from these nodes: rho(D) / Pi(D / 2) at separations D, one
+  // row of ratios per calibration length (dem/double_layer_pair.hpp, KernelEnds)
+  std::vector<double> end_separation_m, end_length_m;
+  std::vector<std::vector<double>> end_ratio_m;
   // Largest segment distance at which it acts: t + 2 cutoff.
   double range_m(double thickness_m) const { return thickness_m + 2.0 * cutoff_half_gap_m; }
 };

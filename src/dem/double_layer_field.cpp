@@ -36,8 +36,8 @@ void DoubleLayerField::set_model(DoubleLayer model) {
     model_.kernel = std::make_shared<PairKernel>(
         PairKernel::of_gap_energy(*model_.energy, model_.kernel_obliquity_exponent));
     if (!model_.end_separation_m.empty()) {
-      model_.end_kernel = PairKernel::end_terms(model_.end_separation_m, model_.end_ratio_m,
-                                                *model_.energy);
+      model_.end_kernel = EndKernels::of_nodes(model_.end_separation_m, model_.end_length_m,
+                                               model_.end_ratio_m, *model_.energy);
     }
   }
 }

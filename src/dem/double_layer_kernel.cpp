@@ -53,7 +53,7 @@ double DoubleLayerField::evaluate_kernel(const DoubleLayerScene& scene, long a, 
   const double t = scene.thickness_m;
   const DoubleLayer& ddl = model_;
   const PairKernel& face_kernel = *ddl.kernel;
-  const PairKernel* end_kernel = ddl.end_kernel.get();
+  const EndKernels* end_kernel = ddl.end_kernel.get();
   const GapEnergy& gap = *ddl.energy;
   const double fringe = kernel_fringe_m();
   const double taper = ddl.end_taper_m > 0.0 ? ddl.end_taper_m : 0.5 * t;
@@ -132,7 +132,9 @@ double DoubleLayerField::evaluate_kernel(const DoubleLayerScene& scene, long a, 
       }
       return n;
     };
-    auto sample = [&](double s, double w, const PairKernel& kern, bool end_sample) {
+    // A face sample (the face kernel) or, with end_sample, an end term (the end kernels of
+    // the pair's mean length).
+    auto sample = [&](double s, double w, bool end_sample) {
       KernelHit hits[kMaxHits];
       const int n = chain(s, hits, end_sample);
       if (n == 0) return;
@@ -146,7 +148,10 @@ double DoubleLayerField::evaluate_kernel(const DoubleLayerScene& scene, long a, 
         tau[k] = r.dot(c.ub);
         side_b[k] = nu[k] >= 0.0 ? 1.0 : -1.0;
         dist[k] = side_b[k] * nu[k] - 0.5 * t;
-        line[k] = kern.face_line(dist[k], -c.half - tau[k], c.half - tau[k]);
+        line[k] = end_sample
+                      ? end_kernel->face_line(dist[k], -c.half - tau[k], c.half - tau[k],
+                                              0.5 * la + c.half)
+                      : face_kernel.face_line(dist[k], -c.half - tau[k], c.half - tau[k]);
       }
       // e = T_0, T_k = W_k K_k + (1 - S_k) T_{k+1}; P_k = prod_{j<k} (1 - S_j).
       double front[kMaxHits], tail[kMaxHits + 1];
@@ -196,12 +201,12 @@ double DoubleLayerField::evaluate_kernel(const DoubleLayerScene& scene, long a, 
     for (int q = 0; q < panels; ++q) {
       for (int g = 0; g < 4; ++g) {
         sample(-0.5 * la + panel * (q + 0.5 + 0.5 * gauss::kNode4[g]),
-               0.5 * 0.5 * panel * gauss::kWeight4[g], face_kernel, false);
+               0.5 * 0.5 * panel * gauss::kWeight4[g], false);
       }
     }
     if (end_kernel) {
-      sample(-0.5 * la, 0.5, *end_kernel, true);
-      sample(0.5 * la, 0.5, *end_kernel, true);
+      sample(-0.5 * la, 0.5, true);
+      sample(0.5 * la, 0.5, true);
     }
   }
   if (energy) *energy += e_sum;

@@ -82,7 +82,7 @@ DoubleLayer local_gap_model() {
 // The kernel model for the pair: panels fine enough to follow the kernel's line integral at
 // the other platelet's ends (a width of about the smallest gap).
 DoubleLayer kernel_model(const pb::PairGeometry& g, const IsolatedLaw& pl,
-                         std::shared_ptr<const PairKernel> ends) {
+                         std::shared_ptr<const EndKernels> ends) {
   DoubleLayer ddl;
   ddl.pair = DoubleLayer::Pair::kernel;
   ddl.panels = static_cast<int>(std::clamp(std::ceil(g.length_m / std::max(pl.min_face_gap_m, 0.1e-9)), 64.0, 4096.0));
@@ -114,53 +114,65 @@ std::vector<DoubleLayerPairForces> kernel_assembly(const pb::Fluid& fluid,
   return forces_on_all(g, more, pl, kernel_model(g, pl, end_kernel(ends, gap)));
 }
 
-std::shared_ptr<const PairKernel> end_kernel(const KernelEnds& ends, const GapEnergy& gap) {
+std::shared_ptr<const EndKernels> end_kernel(const KernelEnds& ends, const GapEnergy& gap) {
   if (ends.separation_m.empty()) return nullptr;
-  return PairKernel::end_terms(ends.separation_m, ends.ratio_m, gap);
+  return EndKernels::of_nodes(ends.separation_m, ends.calibration_length_m, ends.ratio_m, gap);
 }
 
 KernelEnds calibrate_kernel_ends(const pb::Fluid& fluid, const pb::Surface& surface,
                                  double thickness_m, int threads) {
   const double debye = fluid.debye_length_m();
   KernelEnds ends;
-  ends.calibration_length_m = std::max(5.0 * debye, 4.0 * thickness_m);
+  for (double l : {2.0, 5.0}) {
+    const double lm = std::max(l * debye, 4.0 * thickness_m);
+    if (ends.calibration_length_m.empty() || lm > 1.25 * ends.calibration_length_m.back())
+      ends.calibration_length_m.push_back(lm);
+    else
+      ends.calibration_length_m.back() = lm;  // the two within 25 %: the longer alone
+  }
   std::vector<double> half_gaps;
   for (double h : {0.05, 0.1, 0.3, 1.0, 3.0}) {
     const double hm = std::max(h * debye, 0.06e-9);
     if (half_gaps.empty() || hm > 1.01 * half_gaps.back()) half_gaps.push_back(hm);
   }
-  const size_t n = half_gaps.size();
-  std::vector<pb::PairGeometry> geometry(n);
-  for (size_t i = 0; i < n; ++i) {
-    geometry[i] = {ends.calibration_length_m, thickness_m, 0.0, thickness_m + 2.0 * half_gaps[i], 0.0};
-  }
-  ends.stacked_2d_n_per_m.assign(n, 0.0);
-#pragma omp parallel for num_threads(std::max(1, threads)) schedule(dynamic, 1)
-  for (long i = 0; i < static_cast<long>(n); ++i) {
-    const pb::FinitePairProblem problem(fluid, surface, geometry[i]);
-    ends.stacked_2d_n_per_m[i] = pb::solve_pair(problem).on_b.fy_n_per_m;
-  }
-  // The end terms' force is linear in the node ratios: one basis kernel per node.
+  const size_t n = half_gaps.size(), lengths = ends.calibration_length_m.size();
   ends.separation_m.resize(n);
   for (size_t i = 0; i < n; ++i) ends.separation_m[i] = 2.0 * half_gaps[i];
-  Eigen::MatrixXd basis(n, n);
-  Eigen::VectorXd need(n);
-  for (size_t i = 0; i < n; ++i) {
-    const IsolatedLaw pl = pair_law(fluid, surface, geometry[i]);
-    const GapEnergy gap(*pl.law, 0.05e-9, pl.cutoff_m);
-    const double bare = forces_on_b(geometry[i], pl, kernel_model(geometry[i], pl, nullptr)).fy_n_per_m;
-    need[i] = ends.stacked_2d_n_per_m[i] - bare;
-    for (size_t j = 0; j < n; ++j) {
-      std::vector<double> unit(n, 0.0);
-      unit[j] = 1.0;
-      const double with = forces_on_b(geometry[i], pl,
-                                      kernel_model(geometry[i], pl, PairKernel::end_terms(ends.separation_m, unit, gap)))
-                              .fy_n_per_m;
-      basis(i, j) = with - bare;
+  std::vector<pb::PairGeometry> geometry(n * lengths);
+  for (size_t l = 0; l < lengths; ++l) {
+    for (size_t i = 0; i < n; ++i) {
+      geometry[l * n + i] = {ends.calibration_length_m[l], thickness_m, 0.0,
+                             thickness_m + 2.0 * half_gaps[i], 0.0};
     }
   }
-  const Eigen::VectorXd ratio = basis.fullPivLu().solve(need);
-  ends.ratio_m.assign(ratio.data(), ratio.data() + n);
+  std::vector<double> stacked(geometry.size(), 0.0);
+#pragma omp parallel for num_threads(std::max(1, threads)) schedule(dynamic, 1)
+  for (long i = 0; i < static_cast<long>(geometry.size()); ++i) {
+    const pb::FinitePairProblem problem(fluid, surface, geometry[i]);
+    stacked[i] = pb::solve_pair(problem).on_b.fy_n_per_m;
+  }
+  // At each length the end terms' force is linear in the node ratios: one basis kernel per
+  // node. (A pair at a calibration length takes that length's kernel alone.)
+  for (size_t l = 0; l < lengths; ++l) {
+    ends.stacked_2d_n_per_m.emplace_back(stacked.begin() + l * n, stacked.begin() + (l + 1) * n);
+    Eigen::MatrixXd basis(n, n);
+    Eigen::VectorXd need(n);
+    for (size_t i = 0; i < n; ++i) {
+      const pb::PairGeometry& g = geometry[l * n + i];
+      const IsolatedLaw pl = pair_law(fluid, surface, g);
+      const GapEnergy gap(*pl.law, 0.05e-9, pl.cutoff_m);
+      const double bare = forces_on_b(g, pl, kernel_model(g, pl, nullptr)).fy_n_per_m;
+      need[i] = ends.stacked_2d_n_per_m[l][i] - bare;
+      for (size_t j = 0; j < n; ++j) {
+        std::vector<double> unit(n, 0.0);
+        unit[j] = 1.0;
+        auto one = std::make_shared<EndKernels>(PairKernel::end_terms(ends.separation_m, unit, gap));
+        basis(i, j) = forces_on_b(g, pl, kernel_model(g, pl, one)).fy_n_per_m - bare;
+      }
+    }
+    const Eigen::VectorXd ratio = basis.fullPivLu().solve(need);
+    ends.ratio_m.emplace_back(ratio.data(), ratio.data() + n);
+  }
   return ends;
 }
 

@@ -17,6 +17,7 @@
 
 namespace claydem::dem {
 
+class EndKernels;
 class GapEnergy;
 class PairKernel;
 
@@ -27,18 +28,21 @@ struct DoubleLayerPairForces {
 DoubleLayerPairForces double_layer_pair(const pb::Fluid& fluid, const pb::Surface& surface,
                                         const pb::PairGeometry& geometry);
 
-// The end terms: the end kernel is the Abel inversion of rho(D) = r(D) Pi(D / 2), with r
-// interpolated linearly in ln D between the nodes (m) and held beyond them.
+// The end terms: at each calibration length, an end kernel, the Abel inversion of
+// rho(D) = r(D) Pi(D / 2), with r interpolated linearly in ln D between the nodes (m) and held
+// beyond them (EndKernels: a pair between two lengths takes both, weighted in 1 / L).
 struct KernelEnds {
-  std::vector<double> separation_m, ratio_m;
-  double calibration_length_m = 0.0;  // of the stacked pairs that set them
-  std::vector<double> stacked_2d_n_per_m;  // their 2D PB normal forces
+  std::vector<double> separation_m;
+  std::vector<double> calibration_length_m;  // of the stacked pairs that set them, ascending
+  std::vector<std::vector<double>> ratio_m;  // r at the nodes, one row per length
+  std::vector<std::vector<double>> stacked_2d_n_per_m;  // their 2D PB normal forces
 };
-std::shared_ptr<const PairKernel> end_kernel(const KernelEnds& ends, const GapEnergy& gap);
+std::shared_ptr<const EndKernels> end_kernel(const KernelEnds& ends, const GapEnergy& gap);
 
 // Nodes at half-gaps of 0.05, 0.1, 0.3, 1 and 3 Debye lengths (none below 0.06 nm), set so
-// that the kernel model's normal force on stacked pairs 5 Debye lengths long (at least 4 t)
-// is the 2D PB's at each (2D solves to 1 %, on up to `threads` cores).
+// that the kernel model's normal force on stacked pairs 2 and 5 Debye lengths long (at least
+// 4 t; one length where these are within 25 % of each other) is the 2D PB's at each (2D solves
+// to 1 %, on up to `threads` cores).
 KernelEnds calibrate_kernel_ends(const pb::Fluid& fluid, const pb::Surface& surface,
                                  double thickness_m, int threads = 1);
 

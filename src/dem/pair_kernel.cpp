@@ -312,4 +312,40 @@ std::shared_ptr<const PairKernel> PairKernel::end_terms(const std::vector<double
                                       2.0 * gap.cutoff_half_gap_m());
 }
 
+EndKernels::EndKernels(std::vector<double> length_m,
+                       std::vector<std::shared_ptr<const PairKernel>> kernels)
+    : length_m_(std::move(length_m)), kernels_(std::move(kernels)) {
+  if (kernels_.empty() || kernels_.size() != length_m_.size() ||
+      !std::is_sorted(length_m_.begin(), length_m_.end()) ||
+      std::adjacent_find(length_m_.begin(), length_m_.end()) != length_m_.end()) {
+    throw InputError("end terms: one kernel per calibration length, the lengths ascending");
+  }
+}
+
+std::shared_ptr<const EndKernels> EndKernels::of_nodes(
+    const std::vector<double>& separation_m, const std::vector<double>& length_m,
+    const std::vector<std::vector<double>>& ratio_m, const GapEnergy& gap) {
+  std::vector<std::shared_ptr<const PairKernel>> kernels;
+  for (const auto& ratio : ratio_m) kernels.push_back(PairKernel::end_terms(separation_m, ratio, gap));
+  return std::make_shared<EndKernels>(length_m, std::move(kernels));
+}
+
+PairKernel::Line EndKernels::face_line(double distance_m, double tau1_m, double tau2_m,
+                                       double pair_length_m) const {
+  const size_t n = kernels_.size();
+  if (n == 1 || pair_length_m <= length_m_.front()) {
+    return kernels_.front()->face_line(distance_m, tau1_m, tau2_m);
+  }
+  if (pair_length_m >= length_m_.back()) return kernels_.back()->face_line(distance_m, tau1_m, tau2_m);
+  const size_t hi = static_cast<size_t>(
+      std::upper_bound(length_m_.begin(), length_m_.end(), pair_length_m) - length_m_.begin());
+  const double w = (1.0 / length_m_[hi - 1] - 1.0 / pair_length_m) /
+                   (1.0 / length_m_[hi - 1] - 1.0 / length_m_[hi]);
+  const PairKernel::Line a = kernels_[hi - 1]->face_line(distance_m, tau1_m, tau2_m);
+  const PairKernel::Line b = kernels_[hi]->face_line(distance_m, tau1_m, tau2_m);
+  auto mix = [w](double x, double y) { return (1.0 - w) * x + w * y; };
+  return {mix(a.value, b.value), mix(a.d_distance, b.d_distance), mix(a.d_tau1, b.d_tau1),
+          mix(a.d_tau2, b.d_tau2)};
+}
+
 }  // namespace claydem::dem

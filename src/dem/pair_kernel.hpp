@@ -98,4 +98,26 @@ class PairKernel {
   Half half_line(const Row& row, double tau) const;  // G(D, tau), tau >= 0, D in the table
 };
 
+// The end terms' kernels, calibrated on stacked pairs of one or more lengths (ascending). A
+// pair of mean length L takes the two whose lengths bracket L, weighted linearly in 1 / L,
+// and the nearest one beyond them; with one kernel every pair takes it. The weight depends on
+// the platelets' lengths alone, which do not move, so forces stay the energy's gradient.
+class EndKernels {
+ public:
+  explicit EndKernels(std::shared_ptr<const PairKernel> kernel) : EndKernels({0.0}, {kernel}) {}
+  EndKernels(std::vector<double> length_m, std::vector<std::shared_ptr<const PairKernel>> kernels);
+  // PairKernel::end_terms of each row of ratios (one per length) at the same nodes.
+  static std::shared_ptr<const EndKernels> of_nodes(const std::vector<double>& separation_m,
+                                                    const std::vector<double>& length_m,
+                                                    const std::vector<std::vector<double>>& ratio_m,
+                                                    const GapEnergy& gap);
+  // face_line of the kernels for a pair of mean length pair_length_m.
+  PairKernel::Line face_line(double distance_m, double tau1_m, double tau2_m,
+                             double pair_length_m) const;
+
+ private:
+  std::vector<double> length_m_;
+  std::vector<std::shared_ptr<const PairKernel>> kernels_;
+};
+
 }  // namespace claydem::dem

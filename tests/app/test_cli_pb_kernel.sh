@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # `claydem pb pair --kernel-model`: the pair-kernel model beside the 2D Poisson-Boltzmann solve.
-# Its end terms are calibrated on stacked pairs 5 Debye lengths long (48 nm in 1 mM NaCl); the
-# pairs here are 20 nm long, so the 2D solve checks it where it was not fitted: the normal force
-# within 15 % (the map: 0.9-1.12 at 2 Debye lengths) and the lateral force and torque with the
-# 2D PB's sign, which the local-gap model gets wrong in tilted pairs. --models-only gives the
-# same model columns without the 2D solve. Usage: test_cli_pb_kernel.sh CLAYDEM
+# Its end terms are calibrated on stacked pairs 2 and 5 Debye lengths long (19.2 and 48.1 nm in
+# 1 mM NaCl) at five half-gaps; the pairs here are 20 nm long, at other gaps, offset or
+# tilted, so the 2D solve checks it where it was not fitted: the normal force within 7 % (item
+# 4's 5 % plus the 2 % tolerance of these 2D solves; measured 1.3-4.8 %), the lateral force and
+# torque within 20 % (6-11 %) and with the 2D PB's sign, which the local-gap model gets wrong in
+# tilted pairs. --models-only gives the same model columns without the 2D solve.
+# Usage: test_cli_pb_kernel.sh CLAYDEM
 set -u
 exe=$1
 work=$(mktemp -d)
@@ -20,14 +22,16 @@ source "$(dirname "$0")/check.sh"
 } > pairs.csv
 check "kernel batch" expect_rc 0 "$exe" pb pair --input pairs.csv --output full.csv --kernel-model --tolerance 0.02
 check "kernel calibrates once" test "$(grep -c calibrating err.txt)" -eq 1
+check "kernel: end terms at two lengths" test "$(grep -c "end terms at L = " err.txt)" -eq 2
 check "kernel against the 2D PB" python3 -c "
 import csv
 for r in csv.DictReader(open('full.csv')):
     fy, fx, tq = (float(r[k]) for k in ('normal_force_N_per_m', 'lateral_force_N_per_m', 'torque_N'))
     ky, kx, kt = (float(r[k]) for k in ('kernel_normal_force_N_per_m', 'kernel_lateral_force_N_per_m', 'kernel_torque_N'))
-    assert abs(ky / fy - 1) < 0.15, r
-    if float(r['angle_deg']) != 0 or float(r['offset_nm']) != 0:  # not stacked: signs
-        assert kx * fx > 0 and kt * tq > 0, r"
+    assert abs(ky / fy - 1) < 0.07, r
+    if float(r['angle_deg']) != 0 or float(r['offset_nm']) != 0:  # not stacked
+        assert kx * fx > 0 and kt * tq > 0, r
+        assert abs(kx / fx - 1) < 0.2 and abs(kt / tq - 1) < 0.2, r"
 check "models only" expect_rc 0 "$exe" pb pair --input pairs.csv --output models.csv --kernel-model --models-only
 check "models only: the same model columns, no 2D" python3 -c "
 import csv, math

@@ -1450,6 +1450,16 @@ double facing_double_integral(const World& w, size_t i, size_t j) {
       sum += weight[q] * weight[r] * 0.5 * (wi[q] + wj[r]) * k.at((xi[q] - xj[r]).norm()).k;
   return sum * 0.25 * p.length_m[i] * p.length_m[j];
 }
+// Two exponential end laws (amplitude Pa, decay m) and their kernels, as end terms of two
+// calibration lengths.
+std::shared_ptr<const PairKernel> exponential_end_kernel(double amplitude_pa, double decay_m) {
+  auto law = [=](double sep) {
+    const double pr = amplitude_pa * std::exp(-sep / decay_m);
+    return pb::PressureSample{pr, -pr / decay_m};
+  };
+  return std::make_shared<PairKernel>(law, 0.1e-9, 30e-9);
+}
+
 }  // namespace
 
 // An isolated pair whose fringe covers the kernel's reach: the model's energy is the double
@@ -1489,11 +1499,7 @@ TEST(DoubleLayerKernel, AMiddlePlateletShieldsThePairAcrossIt) {
 TEST(DoubleLayerKernel, AStackedThirdPlateletIsHiddenAtTheFaceEndsToo) {
   auto with_ends = [](std::unique_ptr<World> w) {
     DoubleLayer d = *w->double_layer();
-    auto end_law = [](double sep) {
-      const double pr = 3e4 * std::exp(-sep / 3e-9);
-      return pb::PressureSample{pr, -pr / 3e-9};
-    };
-    d.end_kernel = std::make_shared<PairKernel>(end_law, 0.1e-9, 30e-9);
+    d.end_kernel = std::make_shared<EndKernels>(exponential_end_kernel(3e4, 3e-9));
     w->set_double_layer(d);
     return w;
   };
@@ -1508,19 +1514,49 @@ TEST(DoubleLayerKernel, AStackedThirdPlateletIsHiddenAtTheFaceEndsToo) {
   EXPECT_NEAR((fs[0] + fs[1] + fs[2]).norm(), 0.0, 1e-9 * std::abs(fp[0].y()));
 }
 
+// End terms calibrated at two lengths, L1 < L2: a pair of mean length L takes the two weighted
+// linearly in 1 / L, the first at and below L1 and the second at and above L2. The end terms'
+// energy (the total less the face kernel's alone) is linear in the end kernel, so it is
+// (1 - w) E1 + w E2 with w = (1/L1 - 1/L) / (1/L1 - 1/L2), E_i that of kernel i alone.
+TEST(DoubleLayerKernel, EndTermsOfTwoLengthsMixLinearlyInOneOverTheLength) {
+  const double l1 = 20e-9, l2 = 50e-9;
+  const auto q1 = exponential_end_kernel(3e4, 3e-9), q2 = exponential_end_kernel(1e4, 6e-9);
+  // A tilted pair of lengths la and lb (mean L): the end terms' energy with `ends`.
+  auto end_energy = [](double la, double lb, std::shared_ptr<const EndKernels> ends) {
+    auto w = kernel_world({Vec2(0, 0), Vec2(3e-9, 9e-9)}, {0.0, 0.1}, {la, lb});
+    const double face = w->double_layer_energy_j_per_m();
+    DoubleLayer d = *w->double_layer();
+    d.end_kernel = std::move(ends);
+    w->set_double_layer(d);
+    return w->double_layer_energy_j_per_m() - face;
+  };
+  const auto mixed = std::make_shared<EndKernels>(std::vector<double>{l1, l2},
+                                                  std::vector{q1, q2});
+  for (const auto& [la, lb] : {std::pair{12e-9, 20e-9}, std::pair{24e-9, 36e-9},
+                               std::pair{30e-9, 50e-9}, std::pair{50e-9, 70e-9}}) {
+    const double l = 0.5 * (la + lb);
+    const double w = std::clamp((1.0 / l1 - 1.0 / l) / (1.0 / l1 - 1.0 / l2), 0.0, 1.0);
+    const double e1 = end_energy(la, lb, std::make_shared<EndKernels>(q1));
+    const double e2 = end_energy(la, lb, std::make_shared<EndKernels>(q2));
+    ASSERT_GT(e1, 0.0);
+    ASSERT_GT(std::abs(e2 - e1), 0.1 * e1);  // the two kernels differ: the test can tell
+    EXPECT_NEAR(end_energy(la, lb, mixed) / ((1.0 - w) * e1 + w * e2), 1.0, 1e-12)
+        << "lengths " << la << " and " << lb;
+  }
+}
+
 // Forces and torques are the exact gradient of the kernel model's energy, end terms included,
 // in a random assembly (fringes, shields, inclination windows): every coordinate of the first
-// 24 platelets (6 under the sanitizers), each of which both acts and is acted on.
+// 24 platelets (6 under the sanitizers), each of which both acts and is acted on. The end terms
+// have two calibration lengths inside the assembly's (20-50 nm), so pairs take either or both.
 TEST(DoubleLayerKernel, ForcesAreTheGradientOfTheEnergy) {
   auto w = random_ddl_world(3, 3.0, nacl_table(1e-3));
   DoubleLayer d = *w->double_layer();
   d.pair = DoubleLayer::Pair::kernel;
   d.kernel_fringe_m = 10e-9;
-  auto end_law = [](double sep) {
-    const double pr = 3e4 * std::exp(-sep / 3e-9);
-    return pb::PressureSample{pr, -pr / 3e-9};
-  };
-  d.end_kernel = std::make_shared<PairKernel>(end_law, 0.1e-9, 30e-9);
+  d.end_kernel = std::make_shared<EndKernels>(
+      std::vector<double>{28e-9, 40e-9},
+      std::vector{exponential_end_kernel(3e4, 3e-9), exponential_end_kernel(1e4, 6e-9)});
   w->set_double_layer(d);
   ASSERT_EQ(w->contact_count(), 0);
   ASSERT_GT(w->double_layer_energy_j_per_m(), 0.0);
