@@ -6,7 +6,7 @@ third platelet shields or fills.
 A and B are a stacked pair of 20 nm platelets (1 nm thick) at a half-gap of 2 nm in 1 mM NaCl
 (0.21 Debye lengths); C is placed above B, offset, tilted, at the pair's gap exit and in line
 with A. Each configuration is one `claydem pb pair --third X,Y,ANGLE --kernel-model --format
-csv` (the kernel's end terms calibrated first, on stacked pairs of 5 Debye lengths). A component
+csv` (the kernel's end terms calibrated first, on stacked pairs of 2 and 5 Debye lengths). A component
 is scored only where the 2D solve resolves it: above 3 times its error estimate times the
 largest force in the assembly (torques over half a length).
 
