@@ -469,12 +469,13 @@ std::string short_platelet_text(const ShortPlatelets& s) {
       s.shortest_m * 1e9, s.shortest_m / s.debye_m, s.debye_m * 1e9, kFivePercentLengthDebye,
       kFivePercentLengthDebye * s.debye_m * 1e9);
   if (s.kernel) {
-    // The pair kernel has the 2D PB's signs on the whole map, but not item 4's accuracy: 58
-    // of its 340 pairs from 2 Debye lengths on miss a magnitude target (docs/validation.md).
+    // The pair kernel has the 2D PB's signs on the whole map, but not item 4's accuracy: 45
+    // of its 340 pairs from 2 Debye lengths on miss a magnitude target, all but one tilted by
+    // 30 or 60 degrees (docs/validation.md).
     return lead + fmt::format(
-                      "the pair kernel's force has the 2D Poisson-Boltzmann signs, but its "
-                      "normal force can be 5-18 % and its torque 14-71 % too low where the gap "
-                      "is as wide as the platelets are long or the tilt is steep{} "
+                      "the pair kernel's force has the 2D Poisson-Boltzmann signs, but in pairs "
+                      "tilted by 30-60 degrees its normal force can be 5-17 % off and its "
+                      "lateral force and torque 20-95 % off{} "
                       "(docs/validation.md, \"Other pair energies, and the pair kernel with "
                       "end terms\")",
                       s.shortest_m < 2.0 * s.debye_m
