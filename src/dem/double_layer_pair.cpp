@@ -152,23 +152,30 @@ KernelEnds calibrate_kernel_ends(const pb::Fluid& fluid, const pb::Surface& surf
     stacked[i] = pb::solve_pair(problem).on_b.fy_n_per_m;
   }
   // At each length the end terms' force is linear in the node ratios: one basis kernel per
-  // node. (A pair at a calibration length takes that length's kernel alone.)
+  // node. (A pair at a calibration length takes that length's kernel alone.) Row i of length
+  // l: what the end terms must add at gap i, and what each basis kernel adds there.
+  std::vector<Eigen::VectorXd> row(geometry.size(), Eigen::VectorXd(n + 1));
+#pragma omp parallel for num_threads(std::max(1, threads)) schedule(dynamic, 1)
+  for (long k = 0; k < static_cast<long>(geometry.size()); ++k) {
+    const pb::PairGeometry& g = geometry[k];
+    const IsolatedLaw pl = pair_law(fluid, surface, g);
+    const GapEnergy gap(*pl.law, 0.05e-9, pl.cutoff_m);
+    const double bare = forces_on_b(g, pl, kernel_model(g, pl, nullptr)).fy_n_per_m;
+    row[k][n] = stacked[k] - bare;
+    for (size_t j = 0; j < n; ++j) {
+      std::vector<double> unit(n, 0.0);
+      unit[j] = 1.0;
+      auto one = std::make_shared<EndKernels>(PairKernel::end_terms(ends.separation_m, unit, gap));
+      row[k][j] = forces_on_b(g, pl, kernel_model(g, pl, one)).fy_n_per_m - bare;
+    }
+  }
   for (size_t l = 0; l < lengths; ++l) {
     ends.stacked_2d_n_per_m.emplace_back(stacked.begin() + l * n, stacked.begin() + (l + 1) * n);
     Eigen::MatrixXd basis(n, n);
     Eigen::VectorXd need(n);
     for (size_t i = 0; i < n; ++i) {
-      const pb::PairGeometry& g = geometry[l * n + i];
-      const IsolatedLaw pl = pair_law(fluid, surface, g);
-      const GapEnergy gap(*pl.law, 0.05e-9, pl.cutoff_m);
-      const double bare = forces_on_b(g, pl, kernel_model(g, pl, nullptr)).fy_n_per_m;
-      need[i] = ends.stacked_2d_n_per_m[l][i] - bare;
-      for (size_t j = 0; j < n; ++j) {
-        std::vector<double> unit(n, 0.0);
-        unit[j] = 1.0;
-        auto one = std::make_shared<EndKernels>(PairKernel::end_terms(ends.separation_m, unit, gap));
-        basis(i, j) = forces_on_b(g, pl, kernel_model(g, pl, one)).fy_n_per_m - bare;
-      }
+      basis.row(i) = row[l * n + i].head(n).transpose();
+      need[i] = row[l * n + i][n];
     }
     const Eigen::VectorXd ratio = basis.fullPivLu().solve(need);
     ends.ratio_m.emplace_back(ratio.data(), ratio.data() + n);
