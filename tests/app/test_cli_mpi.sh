@@ -56,11 +56,22 @@ kill_midway() {
   "${mpi[@]}" "$exe" run "$tmp/case" --out "$1" -q >/dev/null 2>&1 &
   local job=$!
   # Until a variant has checkpointed inside its second stage (its progress file newer than
-  # the table its first stage wrote).
+  # the table its first stage wrote); for SIGTERM, until two unfinished variants, one a rank,
+  # have checkpointed within the last second and a half, so that both ranks are inside one
+  # (under load one rank may finish its share long before the other).
   for _ in $(seq 1200); do
-    for v in "$1"/*/; do
-      [ -e "$v/e_logp.csv" ] && [ "$v/checkpoint/progress.bin" -nt "$v/e_logp.csv" ] && break 2
-    done
+    if [ "$2" = term ]; then
+      local running=0
+      for v in "$1"/*/; do
+        [ -n "$(find "$v/checkpoint/progress.bin" -newermt '-1.5 seconds' 2>/dev/null)" ] &&
+          ! grep -q '^2,' "$v/e_logp.csv" 2>/dev/null && running=$((running + 1))
+      done
+      [ "$running" -ge 2 ] && break
+    else
+      for v in "$1"/*/; do
+        [ -e "$v/e_logp.csv" ] && [ "$v/checkpoint/progress.bin" -nt "$v/e_logp.csv" ] && break 2
+      done
+    fi
     sleep 0.05
   done
   if [ "$2" = one ]; then
