@@ -18,9 +18,7 @@ import csv
 import functools
 import math
 import os
-import subprocess
 import sys
-import tempfile
 
 import numpy as np
 
@@ -28,21 +26,6 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import pair_gap_measures as g  # noqa: E402
 
 M = 0.5  # claydem's obliquity exponent
-
-
-def pressure_law(claydem, salt, conc, debye):
-    """Half-gaps h (m) and the exact PB pressure Pi(h) (Pa), montmorillonite in the fluid."""
-    with tempfile.TemporaryDirectory() as d:
-        src, out = os.path.join(d, "h.csv"), os.path.join(d, "out.csv")
-        with open(src, "w") as f:
-            f.write("electrolyte,conc_molL,epsr,T_K,bc,bc_value,half_spacing_nm\n")
-            for h in np.geomspace(0.05, 12.5 * debye * 1e9, 500):
-                f.write(f"{salt},{conc},78.54,298.15,charge,-0.120607,{h:.6g}\n")
-        subprocess.run([claydem, "pb", "--input", src, "--output", out], check=True,
-                       capture_output=True)
-        rows = list(csv.DictReader(open(out)))
-    return (np.array([float(r["half_spacing_nm"]) for r in rows]) * 1e-9,
-            np.array([float(r["pressure_Pa"]) for r in rows]))
 
 
 def face_points(c, u, length, n):
@@ -86,7 +69,7 @@ def main():
     claydem, salt, conc = sys.argv[1:4]
     debye, files = float(sys.argv[4]) * 1e-9, sys.argv[5:]
     g.DEBYE = debye  # the far tail of the gap energy
-    h, p = pressure_law(claydem, salt, conc, debye)
+    h, p = g.pressure_law(claydem, salt, conc, 12.5 * debye * 1e9)
     lh, lp = np.log(h), np.log(p)
     p_of = lambda x: np.exp(np.interp(np.log(np.clip(x, h[0], None)), lh, lp, right=-np.inf))
     k = g.oblique_kernel(g.gap_energy(h, p), p_of, M)

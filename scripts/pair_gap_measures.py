@@ -46,14 +46,15 @@ T = 1e-9
 DEBYE = 9.622e-9  # 1 mM NaCl
 
 
-def pressure_law(claydem):
-    """Half-gaps h (m) and the exact PB pressure Pi(h) (Pa), montmorillonite in 1 mM NaCl."""
+def pressure_law(claydem, salt="NaCl", conc="1e-3", h_max_nm=120.0):
+    """Half-gaps h (m) and the exact PB pressure Pi(h) (Pa), montmorillonite in the fluid (by
+    default 1 mM NaCl), from 0.05 nm to h_max_nm."""
     with tempfile.TemporaryDirectory() as d:
         src, out = os.path.join(d, "h.csv"), os.path.join(d, "out.csv")
         with open(src, "w") as f:
             f.write("electrolyte,conc_molL,epsr,T_K,bc,bc_value,half_spacing_nm\n")
-            for h in np.geomspace(0.05, 120, 500):
-                f.write(f"NaCl,1e-3,78.54,298.15,charge,-0.120607,{h:.6g}\n")
+            for h in np.geomspace(0.05, h_max_nm, 500):
+                f.write(f"{salt},{conc},78.54,298.15,charge,-0.120607,{h:.6g}\n")
         subprocess.run([claydem, "pb", "--input", src, "--output", out], check=True,
                        capture_output=True)
         rows = list(csv.DictReader(open(out)))

@@ -332,8 +332,7 @@ std::shared_ptr<const EndKernels> EndKernels::of_nodes(
 
 PairKernel::Line EndKernels::face_line(double distance_m, double tau1_m, double tau2_m,
                                        double pair_length_m) const {
-  const size_t n = kernels_.size();
-  if (n == 1 || pair_length_m <= length_m_.front()) {
+  if (pair_length_m <= length_m_.front()) {
     return kernels_.front()->face_line(distance_m, tau1_m, tau2_m);
   }
   if (pair_length_m >= length_m_.back()) return kernels_.back()->face_line(distance_m, tau1_m, tau2_m);
