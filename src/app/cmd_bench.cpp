@@ -195,6 +195,13 @@ void add_bench_command(CLI::App& app) {
       ddl->add_option("--quadrature", *rule, "the double layer's quadrature: panels or pieces")
           ->check(CLI::IsMember({"panels", "pieces"}))
           ->capture_default_str();
+  auto pair = std::make_shared<std::string>("local-gap");
+  auto* pair_opt =
+      ddl->add_option("--pair", *pair,
+                      "the pair model: local-gap, or kernel (the pair kernel's face kernel, "
+                      "without end terms)")
+          ->check(CLI::IsMember({"local-gap", "kernel"}))
+          ->capture_default_str();
   auto interval = std::make_shared<int>(1);  // as a case's numerics.double_layer_max_interval
   auto* interval_opt =
       ddl->add_option("--max-interval", *interval,
@@ -203,7 +210,7 @@ void add_bench_command(CLI::App& app) {
           ->capture_default_str();
   ddl->callback([=] {
     if (*with == "off") {  // the double layer's own settings would do nothing
-      for (const auto* o : {rule_opt, interval_opt}) {
+      for (const auto* o : {rule_opt, interval_opt, pair_opt}) {
         if (o->count()) throw InputError(o->get_name() + " applies with --double-layer on only");
       }
     }
@@ -212,7 +219,9 @@ void add_bench_command(CLI::App& app) {
     auto world = dem::ddl_benchmark_scene(*dn, *dthreads, *with == "on", 1,
                                           *rule == "pieces" ? dem::DoubleLayer::Quadrature::pieces
                                                             : dem::DoubleLayer::Quadrature::panels,
-                                          *interval);
+                                          *interval,
+                                          *pair == "kernel" ? dem::DoubleLayer::Pair::kernel
+                                                            : dem::DoubleLayer::Pair::local_gap);
     report(*world, *with == "on" ? "ddl" : "ddl scene, contact only", *dn, *dsteps, *dthreads,
            *dwarm);
   });

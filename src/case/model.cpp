@@ -408,6 +408,7 @@ std::unique_ptr<dem::World> build_world(const CaseSpec& s, const Model& m, int t
       ddl.quadrature = s.double_layer.quadrature;
       ddl.cutoff_half_gap_m = cutoff_half_gap_m(s, m, s.stages_pa.front());
       ddl.pair = s.double_layer.pair;
+      ddl.kernel_piece_points = s.double_layer.kernel_piece_points;
       if (ddl.pair == dem::DoubleLayer::Pair::kernel && end_terms) {
         // The end terms for this fluid and surface, from 2D PB solves (seconds).
         const dem::KernelEnds ends =

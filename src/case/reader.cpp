@@ -96,8 +96,11 @@ const std::vector<Key>& schema() {
       {"double_layer.pair", Kind::text, "local-gap", 0, 0, false, false,
        choice_names<dem::DoubleLayer::Pair>(),
        "the pair model: local-gap, the parallel-plate energy at each local gap; kernel, the "
-       "pair kernel with end terms calibrated on 2D PB solves of stacked pairs (law = \"pb\", "
-       "quadrature = \"panels\"; docs/dem.md, \"Pair kernel\")"},
+       "pair kernel with end terms calibrated on 2D PB solves of stacked pairs (law = \"pb\"; "
+       "docs/dem.md, \"Pair kernel\")"},
+      {"double_layer.kernel_piece_points", Kind::integer, "8", 2, 64, false, false, "",
+       "with pair = \"kernel\" and quadrature = \"pieces\": Gauss points per piece of the "
+       "kernel's graded rule (docs/dem.md, \"Pair kernel\")"},
       {"double_layer.cutoff_pressure_fraction", Kind::number, "1e-3", 0, 0.1, true, false, "",
        "drop gaps whose pressure is below this fraction of the stage stress"},
       {"double_layer.floor_half_gap_nm", Kind::number,
@@ -687,12 +690,13 @@ void read_double_layer(Reader& r, DoubleLayerSpec& dl) {
                 "pair = \"kernel\" is built on the exact PB law and 2D PB solves: it needs "
                 "law = \"pb\"");
     }
-    if (dl.quadrature != dem::DoubleLayer::Quadrature::panels &&
-        !r.swept("double_layer.quadrature")) {
-      r.fail_at("double_layer.pair",
-                "pair = \"kernel\" integrates each face by panels: set "
-                "double_layer.quadrature = \"panels\" (and double_layer.panels)");
-    }
+  }
+  dl.kernel_piece_points = static_cast<int>(r.value("double_layer.kernel_piece_points"));
+  if ((dl.pair != dem::DoubleLayer::Pair::kernel && !r.swept("double_layer.pair")) ||
+      (dl.quadrature != dem::DoubleLayer::Quadrature::pieces &&
+       !r.swept("double_layer.quadrature"))) {
+    reject_unused(r, "double_layer.kernel_piece_points",
+                  "unless pair = \"kernel\" and quadrature = \"pieces\"");
   }
 }
 
@@ -969,6 +973,13 @@ CaseSpec read_variant(Reader& r, const std::string& dir) {
   read_numerics(r, c.numerics);
   // A reference no finer than the panels would measure its own error, not the rule's.
   const int reference = c.numerics.stage.quadrature_reference_panels;
+  if (c.double_layer.pair == dem::DoubleLayer::Pair::kernel &&
+      c.double_layer.quadrature == dem::DoubleLayer::Quadrature::pieces &&
+      !r.swept("double_layer.pair") && !r.swept("double_layer.quadrature")) {
+    reject_unused(r, "numerics.quadrature_reference_panels",
+                  "with the kernel's pieces rule (its reference is itself at 4 times "
+                  "kernel_piece_points)");
+  }
   if (reference > 0 && c.double_layer.quadrature == dem::DoubleLayer::Quadrature::panels &&
       reference <= c.double_layer.panels) {
     r.fail_at("numerics.quadrature_reference_panels",

@@ -151,6 +151,7 @@ struct DoubleLayerSpec {
   int panels = 0;
   dem::DoubleLayer::Quadrature quadrature = dem::DoubleLayer::Quadrature::pieces;
   dem::DoubleLayer::Pair pair = dem::DoubleLayer::Pair::local_gap;
+  int kernel_piece_points = 8;  // pair = kernel with quadrature = pieces
   double cutoff_pressure_fraction = 0.0;
   double floor_half_gap_m = 0.0;
   double hamaker_j = 0.0;  // van der Waals between the platelets; 0: none

@@ -109,6 +109,9 @@ struct DoubleLayer {
   // distance D through D^m times the line integral of the kernel k_m. 0.5 scored best on the
   // 2D PB map of isolated pairs (docs/validation.md, "Other pair energies").
   double kernel_obliquity_exponent = 0.5;
+  // With quadrature = pieces: Gauss points per piece of the kernel's graded moving rule
+  // (dem/double_layer_kernel.cpp).
+  int kernel_piece_points = 8;
   std::shared_ptr<const PairKernel> kernel;      // built by DoubleLayerField from energy
   std::shared_ptr<const EndKernels> end_kernel;  // optional: the end terms' kernels, or
   // built (by DoubleLayerField) from these nodes: rho(D) / Pi(D / 2) at separations D, one

@@ -176,7 +176,7 @@ void DoubleLayerField::update(const DoubleLayerScene& scene, bool all, int threa
       const std::uint32_t a = due_[k];
       Source& src = sources[a];
       src = Source{};
-      src.stiffness_over_mass = evaluate_source(scene, a, model_.panels, model_.quadrature, sf,
+      src.stiffness_over_mass = evaluate_source(scene, a, rule_points(), model_.quadrature, sf,
                                                 st, src.vxx, src.vyy, src.vxy);
       if (!by_motion) {
         take_shares(a, sf, st, shares[a]);
@@ -323,7 +323,7 @@ double DoubleLayerField::evaluate_source(const DoubleLayerScene& scene, long a, 
                                          double& vxx, double& vyy, double& vxy,
                                          double* energy) const {
   if (model_.pair == DoubleLayer::Pair::kernel) {
-    return evaluate_kernel(scene, a, panels, force, torque, vxx, vyy, vxy, energy);
+    return evaluate_kernel(scene, a, panels, quadrature, force, torque, vxx, vyy, vxy, energy);
   }
   const Platelets& p = scene.platelets;
   const PeriodicCell& cell = scene.cell;
@@ -738,7 +738,7 @@ double DoubleLayerField::energy_j_per_m(const DoubleLayerScene& scene) const {
   std::vector<double> t(n, 0.0);
   double e = 0.0, xx = 0, yy = 0, xy = 0;
   for (long a = 0; a < static_cast<long>(n); ++a) {
-    evaluate_source(scene, a, model_.panels, model_.quadrature, f, t, xx, yy, xy, &e);
+    evaluate_source(scene, a, rule_points(), model_.quadrature, f, t, xx, yy, xy, &e);
   }
   return e;
 }

@@ -151,6 +151,7 @@ class DoubleLayerField {
   double energy_j_per_m(const DoubleLayerScene& scene) const;
   // Per-platelet forces and torques, and sigma_yy (Pa), of every source evaluated afresh with
   // the given rule (the held evaluation is untouched).
+  // (For the pair kernel's pieces rule, `panels` is its points per piece.)
   double evaluate_all(const DoubleLayerScene& scene, int panels, DoubleLayer::Quadrature rule,
                       int threads, std::vector<Vec2>& force, std::vector<double>& torque) const;
 
@@ -176,9 +177,17 @@ class DoubleLayerField {
 
   // The kernel's fringe: as given, or the kernel's range.
   double kernel_fringe_m() const;
+  // What evaluate_source's `panels` means for the model: panels per face, or, for the pair
+  // kernel's pieces rule, Gauss points per piece.
+  int rule_points() const {
+    return model_.pair == DoubleLayer::Pair::kernel &&
+                   model_.quadrature == DoubleLayer::Quadrature::pieces
+               ? model_.kernel_piece_points
+               : model_.panels;
+  }
   // evaluate_source for the pair kernel (dem/double_layer_kernel.cpp).
   double evaluate_kernel(const DoubleLayerScene& scene, long a, int panels,
-                         std::vector<Vec2>& force, std::vector<double>& torque, double& vxx,
+                         DoubleLayer::Quadrature quadrature, std::vector<Vec2>& force, std::vector<double>& torque, double& vxx,
                          double& vyy, double& vxy, double* energy) const;
 
   DoubleLayer model_;

@@ -21,7 +21,7 @@ namespace {
 // end).
 struct IsolatedLaw {
   std::shared_ptr<const pb::TabulatedPressureLaw> law;
-  double cutoff_m = 0.0, min_face_gap_m = 0.0;
+  double cutoff_m = 0.0;
 };
 
 IsolatedLaw pair_law(const pb::Fluid& fluid, const pb::Surface& surface, const pb::PairGeometry& g,
@@ -34,7 +34,7 @@ IsolatedLaw pair_law(const pb::Fluid& fluid, const pb::Surface& surface, const p
   double cutoff = h_close;
   while (cutoff < law->max_half_gap_m() && law->pressure_pa(cutoff) > 1e-9 * p_close)
     cutoff = std::min(law->max_half_gap_m(), cutoff * 1.1 + 1e-10);
-  return {law, cutoff, gap};
+  return {law, cutoff};
 }
 
 // The forces on A, B and the further platelets in a world of their own with the double layer
@@ -79,13 +79,13 @@ DoubleLayer local_gap_model() {
   return ddl;
 }
 
-// The kernel model for the pair: panels fine enough to follow the kernel's line integral at
-// the other platelet's ends (a width of about the smallest gap).
-DoubleLayer kernel_model(const pb::PairGeometry& g, const IsolatedLaw& pl,
-                         std::shared_ptr<const EndKernels> ends) {
+// The kernel model for the pair: the pieces rule at 16 points a piece (its energy within
+// 1.4e-6 of the brute-force double integral in test IsolatedPairIsTheDoubleIntegralOfTheKernel).
+DoubleLayer kernel_model(std::shared_ptr<const EndKernels> ends) {
   DoubleLayer ddl;
   ddl.pair = DoubleLayer::Pair::kernel;
-  ddl.panels = static_cast<int>(std::clamp(std::ceil(g.length_m / std::max(pl.min_face_gap_m, 0.1e-9)), 64.0, 4096.0));
+  ddl.quadrature = DoubleLayer::Quadrature::pieces;
+  ddl.kernel_piece_points = 16;
   ddl.end_kernel = std::move(ends);
   return ddl;
 }
@@ -111,7 +111,7 @@ std::vector<DoubleLayerPairForces> kernel_assembly(const pb::Fluid& fluid,
                                                    const KernelEnds& ends) {
   const IsolatedLaw pl = pair_law(fluid, surface, g, more);
   const GapEnergy gap(*pl.law, 0.05e-9, pl.cutoff_m);
-  return forces_on_all(g, more, pl, kernel_model(g, pl, end_kernel(ends, gap)));
+  return forces_on_all(g, more, pl, kernel_model(end_kernel(ends, gap)));
 }
 
 std::shared_ptr<const EndKernels> end_kernel(const KernelEnds& ends, const GapEnergy& gap) {
@@ -160,13 +160,13 @@ KernelEnds calibrate_kernel_ends(const pb::Fluid& fluid, const pb::Surface& surf
     const pb::PairGeometry& g = geometry[k];
     const IsolatedLaw pl = pair_law(fluid, surface, g);
     const GapEnergy gap(*pl.law, 0.05e-9, pl.cutoff_m);
-    const double bare = forces_on_b(g, pl, kernel_model(g, pl, nullptr)).fy_n_per_m;
+    const double bare = forces_on_b(g, pl, kernel_model(nullptr)).fy_n_per_m;
     row[k][n] = stacked[k] - bare;
     for (size_t j = 0; j < n; ++j) {
       std::vector<double> unit(n, 0.0);
       unit[j] = 1.0;
       auto one = std::make_shared<EndKernels>(PairKernel::end_terms(ends.separation_m, unit, gap));
-      row[k][j] = forces_on_b(g, pl, kernel_model(g, pl, one)).fy_n_per_m - bare;
+      row[k][j] = forces_on_b(g, pl, kernel_model(one)).fy_n_per_m - bare;
     }
   }
   for (size_t l = 0; l < lengths; ++l) {

@@ -51,7 +51,7 @@ std::unique_ptr<World> contact_benchmark_scene(int platelets, int threads, unsig
 
 std::unique_ptr<World> ddl_benchmark_scene(int platelets, int threads, bool double_layer,
                                            unsigned seed, DoubleLayer::Quadrature quadrature,
-                                           int max_interval) {
+                                           int max_interval, DoubleLayer::Pair pair) {
   if (platelets < 32) throw InputError("the double-layer benchmark needs at least 32 platelets");
   const double sigma = 1e5;
   pb::Fluid fluid;
@@ -70,6 +70,7 @@ std::unique_ptr<World> ddl_benchmark_scene(int platelets, int threads, bool doub
     ddl.floor_half_gap_m = 0.05e-9;
     ddl.panels = 2;  // 8 rays per face over 10 nm
     ddl.quadrature = quadrature;
+    ddl.pair = pair;
     w.set_double_layer(ddl);
   });
 }

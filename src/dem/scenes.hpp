@@ -17,9 +17,12 @@ std::unique_ptr<World> contact_benchmark_scene(int platelets, int threads, unsig
 // double layer from the tabulated exact PB law (cut where Pi < 1e-3 x 100 kPa), compressed at
 // a constant strain rate. With double_layer = false the same scene runs with contact only;
 // the double layer's quadrature is either rule (2 panels per face, or the pieces), evaluated
-// every step or held for up to max_interval steps (multiple time steps).
+// every step or held for up to max_interval steps (multiple time steps). The pair model is
+// the local gap or the pair kernel (its face kernel alone: no end terms, which would need 2D
+// PB solves; 8 points a piece with the pieces rule).
 std::unique_ptr<World> ddl_benchmark_scene(
     int platelets, int threads, bool double_layer, unsigned seed = 1,
-    DoubleLayer::Quadrature quadrature = DoubleLayer::Quadrature::panels, int max_interval = 1);
+    DoubleLayer::Quadrature quadrature = DoubleLayer::Quadrature::panels, int max_interval = 1,
+    DoubleLayer::Pair pair = DoubleLayer::Pair::local_gap);
 
 }  // namespace claydem::dem

@@ -492,16 +492,21 @@ World::QuadratureError World::double_layer_quadrature_error(int reference_panels
   QuadratureError q;
   if (!ddl_) return q;
   const DoubleLayer& model = ddl_->model();
-  q.panels = model.panels;
-  q.reference_panels = reference_panels;
+  // The pair kernel's pieces rule is measured against itself at 4 times its points (at least
+  // 32): a fixed panel rule misses the forces of the cuts where a term stops (dem.md).
+  const bool kernel_pieces = model.pair == DoubleLayer::Pair::kernel &&
+                             model.quadrature == DoubleLayer::Quadrature::pieces;
+  q.panels = kernel_pieces ? model.kernel_piece_points : model.panels;
+  q.reference_panels = kernel_pieces ? std::max(32, 4 * q.panels) : reference_panels;
   const long n = static_cast<long>(p_.size());
   const DoubleLayerScene scene = double_layer_scene();
   std::vector<Vec2> f, f_ref;
   std::vector<double> t, t_ref;
   q.sigma_yy_pa = ddl_->evaluate_all(scene, q.panels, model.quadrature, numerics_.threads, f, t);
-  q.reference_sigma_yy_pa = ddl_->evaluate_all(scene, reference_panels,
-                                               DoubleLayer::Quadrature::panels,
-                                               numerics_.threads, f_ref, t_ref);
+  q.reference_sigma_yy_pa = ddl_->evaluate_all(
+      scene, q.reference_panels,
+      kernel_pieces ? DoubleLayer::Quadrature::pieces : DoubleLayer::Quadrature::panels,
+      numerics_.threads, f_ref, t_ref);
   double df2 = 0.0, dt2 = 0.0;
   for (long i = 0; i < n; ++i) {
     df2 += (f[i] - f_ref[i]).squaredNorm();

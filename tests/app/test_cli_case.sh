@@ -98,8 +98,8 @@ bad unused_quadrature 's/^\[contact\]/[double_layer]\nlaw = "none"\nquadrature =
 bad unused_panels 's/^\[contact\]/[double_layer]\npanels = 8\n[contact]/' \
   'double_layer.panels: not used with quadrature = "pieces"'
 # The pair kernel needs what it is calibrated with (docs/dem.md, "Pair kernel").
-bad kernel_pieces 's/^\[contact\]/[double_layer]\npair = "kernel"\n[contact]/' \
-  'double_layer.pair: pair = "kernel" integrates each face by panels'
+bad kernel_points 's/^\[contact\]/[double_layer]\nkernel_piece_points = 6\n[contact]/' \
+  'double_layer.kernel_piece_points: not used unless pair = "kernel" and quadrature = "pieces"'
 bad kernel_fit 's/^\[contact\]/[double_layer]\npair = "kernel"\nquadrature = "panels"\nlaw = "weak-overlap"\n[contact]/' \
   'it needs law = "pb"'
 bad kernel_vdw 's/^\[contact\]/[double_layer]\npair = "kernel"\nquadrature = "panels"\nhamaker_j = 2e-20\n[contact]/' \

@@ -4,7 +4,7 @@
 # 1 mM NaCl) at five half-gaps; the pairs here are 20 nm long, at other gaps, offset or
 # tilted, so the 2D solve checks it where it was not fitted: the normal force within 7 % (item
 # 4's 5 % plus the 2 % tolerance of these 2D solves; measured 1.3-4.8 %), the lateral force and
-# torque within 20 % (6-11 %) and with the 2D PB's sign, which the local-gap model gets wrong in
+# torque within 20 % (1.2-11 %) and with the 2D PB's sign, which the local-gap model gets wrong in
 # tilted pairs. --models-only gives the same model columns without the 2D solve.
 # Usage: test_cli_pb_kernel.sh CLAYDEM
 set -u

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "dem/double_layer_pair.hpp"
+#include "dem/gauss.hpp"
 #include "dem/generation.hpp"
 #include "dem/neighbor.hpp"
 #include "dem/pair_kernel.hpp"
@@ -1463,7 +1464,8 @@ std::shared_ptr<const PairKernel> exponential_end_kernel(double amplitude_pa, do
 }  // namespace
 
 // An isolated pair whose fringe covers the kernel's reach: the model's energy is the double
-// integral of k over the two facing faces, stacked, offset and tilted. (Each point takes the
+// integral of k over the two facing faces, stacked, offset and tilted, with the panels rule
+// (64 panels) and the pieces rule. (Each point takes the
 // face of the other platelet on its own side of that platelet's axis; in these pairs no point
 // of one face lies beyond the other's axis, so that is the facing face throughout.)
 TEST(DoubleLayerKernel, IsolatedPairIsTheDoubleIntegralOfTheKernel) {
@@ -1477,6 +1479,15 @@ TEST(DoubleLayerKernel, IsolatedPairIsTheDoubleIntegralOfTheKernel) {
     const double oracle = facing_double_integral(*w, 0, 1);
     EXPECT_NEAR(w->double_layer_energy_j_per_m() / oracle, 1.0, 1e-5)
         << "offset " << c.offset << ", distance " << c.centre_distance << ", angle " << c.angle;
+    // The pieces rule, at 8 points a piece (1e-5 to 3.4e-4 here) and at 16 (up to 1.4e-6).
+    DoubleLayer d = *w->double_layer();
+    d.quadrature = DoubleLayer::Quadrature::pieces;
+    for (const auto& [points, tolerance] : {std::pair{8, 1e-3}, std::pair{16, 1e-5}}) {
+      d.kernel_piece_points = points;
+      w->set_double_layer(d);
+      EXPECT_NEAR(w->double_layer_energy_j_per_m() / oracle, 1.0, tolerance)
+          << points << " points a piece: offset " << c.offset << ", angle " << c.angle;
+    }
   }
 }
 
@@ -1487,6 +1498,11 @@ TEST(DoubleLayerKernel, AMiddlePlateletShieldsThePairAcrossIt) {
                         {60e-9, 70e-9, 60e-9});
   const double neighbours = facing_double_integral(*w, 0, 1) + facing_double_integral(*w, 1, 2);
   EXPECT_NEAR(w->double_layer_energy_j_per_m() / neighbours, 1.0, 1e-5);
+  DoubleLayer d = *w->double_layer();  // the pieces rule leaves the hidden stretches out
+  d.quadrature = DoubleLayer::Quadrature::pieces;
+  d.kernel_piece_points = 16;
+  w->set_double_layer(d);
+  EXPECT_NEAR(w->double_layer_energy_j_per_m() / neighbours, 1.0, 1e-5) << "pieces";
   // Without C, A and B interact: the shield removed a real share.
   EXPECT_GT(facing_double_integral(*w, 0, 2), 1e-3 * neighbours);
 }
@@ -1503,15 +1519,23 @@ TEST(DoubleLayerKernel, AStackedThirdPlateletIsHiddenAtTheFaceEndsToo) {
     w->set_double_layer(d);
     return w;
   };
-  auto pair = with_ends(kernel_world({Vec2(0, 0), Vec2(0, 5e-9)}, {0.0, 0.0}, {20e-9, 20e-9}));
-  auto stack = with_ends(kernel_world({Vec2(0, 0), Vec2(0, 5e-9), Vec2(0, 10e-9)},
-                                      {0.0, 0.0, 0.0}, {20e-9, 20e-9, 20e-9}));
-  const auto& fp = pair->double_layer_field()->held().force;
-  const auto& fs = stack->double_layer_field()->held().force;
-  ASSERT_LT(fp[0].y(), 0.0);
-  EXPECT_NEAR(fs[0].y() / fp[0].y(), 1.0, 0.01);
-  EXPECT_NEAR(fs[1].norm(), 0.0, 1e-9 * std::abs(fp[0].y()));  // the middle one: balanced
-  EXPECT_NEAR((fs[0] + fs[1] + fs[2]).norm(), 0.0, 1e-9 * std::abs(fp[0].y()));
+  for (const auto rule : {DoubleLayer::Quadrature::panels, DoubleLayer::Quadrature::pieces}) {
+    auto with_rule = [&](std::unique_ptr<World> w) {
+      DoubleLayer d = *w->double_layer();
+      d.quadrature = rule;
+      w->set_double_layer(d);
+      return with_ends(std::move(w));
+    };
+    auto pair = with_rule(kernel_world({Vec2(0, 0), Vec2(0, 5e-9)}, {0.0, 0.0}, {20e-9, 20e-9}));
+    auto stack = with_rule(kernel_world({Vec2(0, 0), Vec2(0, 5e-9), Vec2(0, 10e-9)},
+                                        {0.0, 0.0, 0.0}, {20e-9, 20e-9, 20e-9}));
+    const auto& fp = pair->double_layer_field()->held().force;
+    const auto& fs = stack->double_layer_field()->held().force;
+    ASSERT_LT(fp[0].y(), 0.0);
+    EXPECT_NEAR(fs[0].y() / fp[0].y(), 1.0, 0.01);
+    EXPECT_NEAR(fs[1].norm(), 0.0, 1e-9 * std::abs(fp[0].y()));  // the middle one: balanced
+    EXPECT_NEAR((fs[0] + fs[1] + fs[2]).norm(), 0.0, 1e-9 * std::abs(fp[0].y()));
+  }
 }
 
 // End terms calibrated at two lengths, L1 < L2: a pair of mean length L takes the two weighted
@@ -1549,20 +1573,72 @@ TEST(DoubleLayerKernel, EndTermsOfTwoLengthsMixLinearlyInOneOverTheLength) {
 // in a random assembly (fringes, shields, inclination windows): every coordinate of the first
 // 24 platelets (6 under the sanitizers), each of which both acts and is acted on. The end terms
 // have two calibration lengths inside the assembly's (20-50 nm), so pairs take either or both.
-TEST(DoubleLayerKernel, ForcesAreTheGradientOfTheEnergy) {
+namespace {
+GradientCheck kernel_gradient_error(DoubleLayer::Quadrature rule, int piece_points = 8) {
   auto w = random_ddl_world(3, 3.0, nacl_table(1e-3));
   DoubleLayer d = *w->double_layer();
   d.pair = DoubleLayer::Pair::kernel;
+  d.quadrature = rule;
+  d.kernel_piece_points = piece_points;
   d.kernel_fringe_m = 10e-9;
   d.end_kernel = std::make_shared<EndKernels>(
       std::vector<double>{28e-9, 40e-9},
       std::vector{exponential_end_kernel(3e4, 3e-9), exponential_end_kernel(1e4, 6e-9)});
   w->set_double_layer(d);
-  ASSERT_EQ(w->contact_count(), 0);
-  ASSERT_GT(w->double_layer_energy_j_per_m(), 0.0);
+  EXPECT_EQ(w->contact_count(), 0);
+  EXPECT_GT(w->double_layer_energy_j_per_m(), 0.0);
   const long checked = test::scaled(24);
   const GradientCheck g = gradient_error(*w, checked);
   EXPECT_EQ(g.checked, 3 * checked);
+  return g;
+}
+}  // namespace
+
+TEST(DoubleLayerKernel, ForcesAreTheGradientOfTheEnergy) {
+  const GradientCheck g = kernel_gradient_error(DoubleLayer::Quadrature::panels);
   EXPECT_LT(g.worst, 1e-5);
   std::printf("kernel: worst gradient error %.3g of the largest force\n", g.worst);
+}
+
+// The same for the pieces rule, whose nodes move with the cuts at the other platelet's ends:
+// the cuts' motion is in the forces. In the random assembly, and in tilted pairs whose
+// fringe crosses the other platelet's axis (there the term stops at lambda = 0, a cut across
+// which the integrand jumps); two points a piece, so that the rule's own error is large.
+TEST(DoubleLayerKernel, PiecesForcesAreTheGradientOfTheEnergy) {
+  const GradientCheck g = kernel_gradient_error(DoubleLayer::Quadrature::pieces, 2);
+  EXPECT_LT(g.worst, 1e-5);
+  std::printf("kernel, pieces: worst gradient error %.3g of the largest force\n", g.worst);
+  for (const double angle : {0.3, 0.7, 1.0}) {
+    const double lift = 0.5 * 30e-9 * std::sin(angle) + 2e-9;
+    auto w = kernel_world({Vec2(0, 0), Vec2(4e-9, lift)}, {0.0, angle}, {30e-9, 30e-9});
+    DoubleLayer d = *w->double_layer();
+    d.quadrature = DoubleLayer::Quadrature::pieces;
+    d.kernel_piece_points = 2;
+    w->set_double_layer(d);
+    const GradientCheck gp = gradient_error(*w);
+    EXPECT_LT(gp.worst, 1e-5) << "angle " << angle;
+    std::printf("tilted by %.1f rad: worst gradient error %.3g\n", angle, gp.worst);
+  }
+}
+
+// The n-point Gauss-Legendre rule of the kernel's pieces: GSL's nodes and weights, and exact
+// for x^k up to k = 2n - 1.
+TEST(GaussLegendre, MatchesGslAndIsExactToDegreeTwoNMinusOne) {
+  for (int n : {1, 2, 5, 8, 16, 32}) {
+    const gauss::Rule r = gauss::legendre(n);
+    gsl_integration_glfixed_table* t = gsl_integration_glfixed_table_alloc(n);
+    std::vector<std::pair<double, double>> gsl(n);
+    for (int i = 0; i < n; ++i) gsl_integration_glfixed_point(-1, 1, i, &gsl[i].first, &gsl[i].second, t);
+    gsl_integration_glfixed_table_free(t);
+    std::sort(gsl.begin(), gsl.end());
+    for (int i = 0; i < n; ++i) {
+      EXPECT_NEAR(r.node[i], gsl[i].first, 1e-14) << n << " points, node " << i;
+      EXPECT_NEAR(r.weight[i], gsl[i].second, 1e-14) << n << " points, weight " << i;
+    }
+    for (int k = 0; k <= 2 * n - 1; ++k) {
+      double sum = 0.0;
+      for (int i = 0; i < n; ++i) sum += r.weight[i] * std::pow(r.node[i], k);
+      EXPECT_NEAR(sum, k % 2 ? 0.0 : 2.0 / (k + 1), 1e-13) << n << " points, x^" << k;
+    }
+  }
 }
