@@ -475,7 +475,7 @@ std::string short_platelet_text(const ShortPlatelets& s) {
     return lead + fmt::format(
                       "the pair kernel's force has the 2D Poisson-Boltzmann signs, but in pairs "
                       "tilted by 30-60 degrees its normal force can be 5-17 % off and its "
-                      "lateral force and torque 20-95 % off{} "
+                      "lateral force and torque 20-89 % off{} "
                       "(docs/validation.md, \"Other pair energies, and the pair kernel with "
                       "end terms\")",
                       s.shortest_m < 2.0 * s.debye_m
