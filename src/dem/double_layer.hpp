@@ -101,7 +101,7 @@ struct DoubleLayer {
   // shielding those behind it), but met within kernel_fringe_m beyond its ends too (fully over
   // the first half); plus,
   // where end_kernel is given, the end terms of the face ends (docs/dem.md, "Pair kernel").
-  // Panels quadrature only.
+  // With it, pieces is the kernel's own moving graded rule (dem/double_layer_kernel.cpp).
   enum class Pair { local_gap, kernel };
   Pair pair = Pair::local_gap;
   double kernel_fringe_m = 0.0;  // 0: the kernel's range
