@@ -187,8 +187,9 @@ class DoubleLayerField {
   }
   // evaluate_source for the pair kernel (dem/double_layer_kernel.cpp).
   double evaluate_kernel(const DoubleLayerScene& scene, long a, int panels,
-                         DoubleLayer::Quadrature quadrature, std::vector<Vec2>& force, std::vector<double>& torque, double& vxx,
-                         double& vyy, double& vxy, double* energy) const;
+                         DoubleLayer::Quadrature quadrature, std::vector<Vec2>& force,
+                         std::vector<double>& torque, double& vxx, double& vyy, double& vxy,
+                         double* energy) const;
 
   DoubleLayer model_;
   std::vector<std::uint32_t> adjacency_offset_, adjacency_;  // candidates of each platelet

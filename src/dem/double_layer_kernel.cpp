@@ -386,7 +386,8 @@ double DoubleLayerField::evaluate_kernel(const DoubleLayerScene& scene, long a, 
         if (!in_front(from) && !in_front(to)) continue;
         if (std::abs(j.det) >= ddl.inclination_cos_on) {
           const double h1 = (te - j.half - j.m0) / j.m1, h2 = (j.half - te - j.m0) / j.m1;
-          const double h_lo = std::max(lo.s, std::min(h1, h2)), h_hi = std::min(hi.s, std::max(h1, h2));
+          const double h_lo = std::max(lo.s, std::min(h1, h2));
+          const double h_hi = std::min(hi.s, std::max(h1, h2));
           if (h_lo < h_hi && in_front(h_lo) && in_front(h_hi)) hidden.push_back({h_lo, h_hi});
         }
         shields.push_back(&j);

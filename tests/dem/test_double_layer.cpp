@@ -1628,7 +1628,9 @@ TEST(GaussLegendre, MatchesGslAndIsExactToDegreeTwoNMinusOne) {
     const gauss::Rule r = gauss::legendre(n);
     gsl_integration_glfixed_table* t = gsl_integration_glfixed_table_alloc(n);
     std::vector<std::pair<double, double>> gsl(n);
-    for (int i = 0; i < n; ++i) gsl_integration_glfixed_point(-1, 1, i, &gsl[i].first, &gsl[i].second, t);
+    for (int i = 0; i < n; ++i) {
+      gsl_integration_glfixed_point(-1, 1, i, &gsl[i].first, &gsl[i].second, t);
+    }
     gsl_integration_glfixed_table_free(t);
     std::sort(gsl.begin(), gsl.end());
     for (int i = 0; i < n; ++i) {
