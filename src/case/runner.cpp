@@ -587,13 +587,13 @@ std::string quadrature_report(const std::vector<CaseSpec>& variants, const std::
           p > 0 ? dem::DoubleLayer::Quadrature::panels : dem::DoubleLayer::Quadrature::pieces;
       w->set_double_layer(d);
       const auto q = dem::scaled_quadrature_error(*w, reference_panels, sigma);
-      const bool kernel = d.pair == dem::DoubleLayer::Pair::kernel;
       r += fmt::format("| {} | {:.2e} | {:.2e} | {:.2e} |\n",
-                       p > 0    ? std::to_string(p)
-                       : kernel ? fmt::format("pieces (the kernel's, against itself at {} points "
-                                              "a piece)",
-                                              std::max(32, 4 * d.kernel_piece_points))
-                                : "pieces",
+                       p > 0 ? std::to_string(p)
+                       : d.kernel_pieces()
+                           ? fmt::format("pieces (the kernel's, against itself at {} points "
+                                         "a piece)",
+                                         d.kernel_reference_points())
+                           : "pieces",
                        q.stress, q.force, q.torque);
     }
     // And what the stage's cutoff cost there, with the case's own quadrature (as each stage

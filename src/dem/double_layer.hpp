@@ -9,6 +9,7 @@
 // torques are the exact gradient of that energy, so the interaction conserves energy,
 // momentum and angular momentum. Both platelets of a gap sample it, each with half weight: for
 // parallel plates the two samplings are identical and sum to Pi times the facing length.
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -112,6 +113,10 @@ struct DoubleLayer {
   // With quadrature = pieces: Gauss points per piece of the kernel's graded moving rule
   // (dem/double_layer_kernel.cpp).
   int kernel_piece_points = 8;
+  bool kernel_pieces() const { return pair == Pair::kernel && quadrature == Quadrature::pieces; }
+  // The points a piece of the reference that the kernel's pieces rule is measured against:
+  // itself at 4 times its points, at least 32 (a panel rule misses its cuts' forces).
+  int kernel_reference_points() const { return std::max(32, 4 * kernel_piece_points); }
   std::shared_ptr<const PairKernel> kernel;      // built by DoubleLayerField from energy
   std::shared_ptr<const EndKernels> end_kernel;  // optional: the end terms' kernels, or
   // built (by DoubleLayerField) from these nodes: rho(D) / Pi(D / 2) at separations D, one

@@ -180,10 +180,7 @@ class DoubleLayerField {
   // What evaluate_source's `panels` means for the model: panels per face, or, for the pair
   // kernel's pieces rule, Gauss points per piece.
   int rule_points() const {
-    return model_.pair == DoubleLayer::Pair::kernel &&
-                   model_.quadrature == DoubleLayer::Quadrature::pieces
-               ? model_.kernel_piece_points
-               : model_.panels;
+    return model_.kernel_pieces() ? model_.kernel_piece_points : model_.panels;
   }
   // evaluate_source for the pair kernel (dem/double_layer_kernel.cpp).
   double evaluate_kernel(const DoubleLayerScene& scene, long a, int panels,

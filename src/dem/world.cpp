@@ -492,12 +492,11 @@ World::QuadratureError World::double_layer_quadrature_error(int reference_panels
   QuadratureError q;
   if (!ddl_) return q;
   const DoubleLayer& model = ddl_->model();
-  // The pair kernel's pieces rule is measured against itself at 4 times its points (at least
-  // 32): a fixed panel rule misses the forces of the cuts where a term stops (dem.md).
-  const bool kernel_pieces = model.pair == DoubleLayer::Pair::kernel &&
-                             model.quadrature == DoubleLayer::Quadrature::pieces;
+  // The pair kernel's pieces rule is measured against itself at more points: a fixed panel
+  // rule misses the forces of the cuts where a term stops (dem.md).
+  const bool kernel_pieces = model.kernel_pieces();
   q.panels = kernel_pieces ? model.kernel_piece_points : model.panels;
-  q.reference_panels = kernel_pieces ? std::max(32, 4 * q.panels) : reference_panels;
+  q.reference_panels = kernel_pieces ? model.kernel_reference_points() : reference_panels;
   const long n = static_cast<long>(p_.size());
   const DoubleLayerScene scene = double_layer_scene();
   std::vector<Vec2> f, f_ref;
