@@ -247,10 +247,12 @@ void for_rows(size_t n, Body body) {
     if (e) std::rethrow_exception(e);
 }
 
-// A batch may not write over its own input; and a column it does not read (a misspelt one,
-// say) is named on stderr, since it only passes through to the output.
+// A batch may not write over its own input, nor be given a column of the name of one it
+// writes (an earlier output fed back: the copy and the new value would share a name); and a
+// column it does not read (a misspelt one, say) is named on stderr, since it only passes
+// through to the output. written: the batch's output columns, comma-separated.
 void check_batch(const io::CsvTable& table, const std::string& output,
-                 const std::vector<std::string>& read) {
+                 const std::vector<std::string>& read, const std::string& written) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::weakly_canonical(fs::absolute(table.path), ec) ==
@@ -260,6 +262,12 @@ void check_batch(const io::CsvTable& table, const std::string& output,
   std::string names;
   for (const auto& r : read) names += (names.empty() ? "" : ", ") + r;
   for (const auto& h : table.header) {
+    if (("," + written + ",").find("," + h + ",") != std::string::npos) {
+      throw InputError(fmt::format(
+          "{}: column '{}' is one that this batch writes (its output columns: {}); remove "
+          "the output columns from the input",
+          table.path, h, written));
+    }
     if (std::find(read.begin(), read.end(), h) == read.end()) {
       fmt::print(stderr,
                  "claydem pb: warning: {}: column '{}' is not one claydem reads (it reads {}); it "
@@ -406,7 +414,10 @@ void run_batch(const std::string& input, const std::string& output) {
   check_batch(table, output,
               with_fluid_columns({"half_spacing_nm", "stern_thickness_nm", "stern_eps_r",
                                   "stern_sites_per_nm2", "stern_adsorption_kt", "stern_ion",
-                                  "hamaker_j", "thickness_nm"}));
+                                  "hamaker_j", "thickness_nm"}),
+              "psi_mid_mV,psi_surf_mV,pressure_Pa,kappa_inv_nm,psi_ohp_mV,"
+              "sigma_diffuse_C_per_m2,sigma_adsorbed_C_per_m2,vdw_pressure_Pa,"
+              "total_pressure_Pa");
   const FluidColumns columns(table);
   const OptionalColumns optional(table);
   const int c_h = table.column("half_spacing_nm");
@@ -474,9 +485,9 @@ void run_dimensionless(const std::string& input, const std::string& output,
   const auto table = io::read_csv(input);
   const bool charge = table.has_column("s");
   if (charge) {
-    check_batch(table, output, {"s", "kd"});
+    check_batch(table, output, {"s", "kd"}, "u,z");
   } else {
-    check_batch(table, output, {"z", "kd"});
+    check_batch(table, output, {"z", "kd"}, "u");
   }
   if (!charge && !table.has_column("z")) {
     throw InputError(
@@ -822,7 +833,8 @@ void run_pair_batch(const std::string& input, const std::string& output,
   const auto table = io::read_csv(input);
   check_batch(table, output,
               with_fluid_columns({"length_nm", "thickness_nm", "offset_nm",
-                                  "center_distance_nm", "angle_deg"}));
+                                  "center_distance_nm", "angle_deg"}),
+              std::string(kPairColumns) + kKernelColumns);
   const FluidColumns columns(table);
   const int c_len = table.column("length_nm"), c_t = table.column("thickness_nm"),
             c_off = table.column("offset_nm"), c_cd = table.column("center_distance_nm"),

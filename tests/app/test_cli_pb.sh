@@ -170,6 +170,9 @@ check "pair batch overlap" expect_rc 2 "$exe" pb pair --input bad_pairs.csv --ou
 check "pair batch names the line" grep -q "bad_pairs.csv:2" err.txt
 check "pair batch writes nothing" test ! -e bad_out.csv
 check "pair batch refuses a geometry flag" expect_rc 2 "$exe" pb pair --input pairs.csv --output o.csv --angle-deg 3
+check "an output fed back as input" expect_rc 2 "$exe" pb pair --input pairs_out.csv --output again.csv --models-only
+check "... names the column" grep -q "pairs_out.csv: column 'normal_force_N_per_m' is one that this batch writes" err.txt
+check "... and writes nothing" test ! -e again.csv
 
 # A third platelet C (--third X,Y,ANGLE): stacked symmetrically above B, it leaves B balanced
 # in the 2D solve and in the local-gap model, and C's normal force is A's, reversed (2D PB:
