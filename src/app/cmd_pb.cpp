@@ -692,7 +692,7 @@ void calibrate_pair_points(std::vector<PairPoint>& points) {
         std::string nodes;
         for (size_t i = 0; i < ends->separation_m.size(); ++i) {
           nodes += fmt::format("{}{:.4g} nm at h = {:.4g} nm", i ? ", " : "",
-                               ends->ratio_m[l][i] * 1e9, 0.5 * ends->separation_m[i] * 1e9);
+                               ends->ratio_m[l][i] * 1e9, ends->half_gap_m[i] * 1e9);
         }
         fmt::print(stderr, "claydem pb pair: end terms at L = {:.4g} nm: rho / Pi = {}\n",
                    ends->calibration_length_m[l] * 1e9, nodes);

@@ -209,7 +209,10 @@ double DoubleLayerField::evaluate_kernel(const DoubleLayerScene& scene, long a, 
       KernelHit hits[kMaxHits];
       const int n = chain(s, hits, end_sample, only);
       if (n == 0) return out;
-      const Vec2 x = ca + s * ua + (0.5 * t) * m;  // the point on a's face
+      // The point on a's face; an end term's is the middle of a's end face, on its axis (the
+      // counter-ions spill around the whole end, and both faces' rays start there).
+      const double lift = end_sample ? 0.0 : 0.5 * t;
+      const Vec2 x = ca + s * ua + lift * m;
       PairKernel::Line line[kMaxHits];
       double nu[kMaxHits], tau[kMaxHits], side_b[kMaxHits], dist[kMaxHits];
       for (int k = 0; k < n; ++k) {
@@ -257,7 +260,7 @@ double DoubleLayerField::evaluate_kernel(const DoubleLayerScene& scene, long a, 
         const double dk_dtau = -(line[k].d_tau1 + line[k].d_tau2);
         const Vec2 grad_x = line[k].d_distance * side_b[k] * nb + dk_dtau * c.ub;  // dK/dx
         f -= de_dk * grad_x;
-        de_dta += de_dk * grad_x.dot(s * na - sg * 0.5 * t * ua);  // dx/dtheta_a
+        de_dta += de_dk * grad_x.dot(s * na - sg * lift * ua);  // dx/dtheta_a
         de_dtb += de_dk * (-line[k].d_distance * side_b[k] * tau[k] + dk_dtau * nu[k]);
         out.fa += f;
         force[a] += f;

@@ -137,7 +137,9 @@ KernelEnds calibrate_kernel_ends(const pb::Fluid& fluid, const pb::Surface& surf
   }
   const size_t n = half_gaps.size(), lengths = ends.calibration_length_m.size();
   ends.separation_m.resize(n);
-  for (size_t i = 0; i < n; ++i) ends.separation_m[i] = 2.0 * half_gaps[i];
+  ends.half_gap_m = half_gaps;
+  // An end term is sampled at the middle of the end face: t / 2 + 2 h from the other face.
+  for (size_t i = 0; i < n; ++i) ends.separation_m[i] = 0.5 * thickness_m + 2.0 * half_gaps[i];
   std::vector<pb::PairGeometry> geometry(n * lengths);
   for (size_t l = 0; l < lengths; ++l) {
     for (size_t i = 0; i < n; ++i) {

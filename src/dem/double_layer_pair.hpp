@@ -30,9 +30,11 @@ DoubleLayerPairForces double_layer_pair(const pb::Fluid& fluid, const pb::Surfac
 
 // The end terms: at each calibration length, an end kernel, the Abel inversion of
 // rho(D) = r(D) Pi(D / 2), with r interpolated linearly in ln D between the nodes (m) and held
-// beyond them (EndKernels: a pair between two lengths takes both, weighted in 1 / L).
+// beyond them (EndKernels: a pair between two lengths takes both, weighted in 1 / L). D is the
+// distance from the middle of an end face to the other face: the nodes are at t / 2 + 2 h of
+// the stacked pairs' half-gaps h.
 struct KernelEnds {
-  std::vector<double> separation_m;
+  std::vector<double> separation_m, half_gap_m;
   std::vector<double> calibration_length_m;  // of the stacked pairs that set them, ascending
   std::vector<std::vector<double>> ratio_m;  // r at the nodes, one row per length
   std::vector<std::vector<double>> stacked_2d_n_per_m;  // their 2D PB normal forces

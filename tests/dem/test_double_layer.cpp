@@ -1491,6 +1491,58 @@ TEST(DoubleLayerKernel, IsolatedPairIsTheDoubleIntegralOfTheKernel) {
   }
 }
 
+// The end terms of an isolated pair are 1/2 sum over the four ends e of int q(|e - b|) ds_b
+// over the other platelet's facing face, e the middle of the end face (on the platelet's axis):
+// by 800-point Gauss-Legendre, stacked, offset and tilted. (Sampled at the face's corner, as
+// until 2026-12-25, they are 18-20 % larger here.)
+TEST(DoubleLayerKernel, EndTermsAreSampledAtTheMiddleOfTheEndFace) {
+  const auto q = exponential_end_kernel(3e4, 3e-9);
+  struct Case {
+    double offset, centre_distance, angle;
+  };
+  for (const Case& c : {Case{0.0, 5e-9, 0.0}, Case{8e-9, 6e-9, 0.0}, Case{0.0, 8e-9, 0.3}}) {
+    auto w = kernel_world({Vec2(0, 0), Vec2(c.offset, c.centre_distance)}, {0.0, c.angle},
+                          {20e-9, 20e-9});
+    DoubleLayer d = *w->double_layer();
+    d.end_kernel = std::make_shared<EndKernels>(q);
+    d.quadrature = DoubleLayer::Quadrature::pieces;
+    d.kernel_piece_points = 16;
+    w->set_double_layer(d);
+    const double ends = w->double_layer_energy_j_per_m();
+    d.end_kernel = nullptr;
+    w->set_double_layer(d);
+    const double with_ends = ends - w->double_layer_energy_j_per_m();
+    const Platelets& p = w->platelets();
+    auto end_sum = [&](double lift) {  // the ends of a at lift (m) toward b, over b's face
+      double sum = 0.0;
+      for (const auto& [a, b] : {std::pair{0, 1}, std::pair{1, 0}}) {
+        const Vec2 ua = axis_of(p.angle_rad[a]), na(-ua.y(), ua.x());
+        const Vec2 ub = axis_of(p.angle_rad[b]), nb(-ub.y(), ub.x());
+        const double sa = (p.position_m[b] - p.position_m[a]).dot(na) > 0 ? 1.0 : -1.0;
+        const double sb = (p.position_m[a] - p.position_m[b]).dot(nb) > 0 ? 1.0 : -1.0;
+        gsl_integration_glfixed_table* t = gsl_integration_glfixed_table_alloc(800);
+        for (double end : {-0.5, 0.5}) {
+          const Vec2 e = p.position_m[a] + end * p.length_m[a] * ua + lift * sa * na;
+          double line = 0.0;
+          for (size_t k = 0; k < 800; ++k) {
+            double x, wt;
+            gsl_integration_glfixed_point(-0.5 * p.length_m[b], 0.5 * p.length_m[b], k, &x, &wt, t);
+            const Vec2 y = p.position_m[b] + x * ub + sb * 0.5 * kT * nb;
+            line += wt * q->at((e - y).norm()).k;
+          }
+          sum += 0.5 * line;
+        }
+        gsl_integration_glfixed_table_free(t);
+      }
+      return sum;
+    };
+    ASSERT_GT(with_ends, 0.0);
+    EXPECT_NEAR(with_ends / end_sum(0.0), 1.0, 1e-5)
+        << "offset " << c.offset << ", angle " << c.angle;
+    EXPECT_GT(std::abs(end_sum(0.5 * kT) / end_sum(0.0) - 1.0), 0.01);  // the test can tell
+  }
+}
+
 // Shielding: a platelet C between A and B, longer than both, hides B from A wholly. The
 // energy is that of the two neighbouring pairs alone.
 TEST(DoubleLayerKernel, AMiddlePlateletShieldsThePairAcrossIt) {
