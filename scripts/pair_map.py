@@ -97,10 +97,10 @@ KERNEL_COLS = ("kernel_normal_force_N_per_m", "kernel_lateral_force_N_per_m", "k
 def with_kernel(exe, base):
     """The rows of chunk BASE (BASE_out.csv: the 2D solve and the local gap) with the pair
     kernel's columns beside them, from BASE_kernel.csv: `claydem pb pair --input BASE.csv
-    --kernel-model --models-only` (the end terms calibrated for the chunk's fluid), run once if
-    missing and kept beside the chunk."""
+    --kernel-model --models-only` (the end terms calibrated for the chunk's fluid), run if it
+    is missing or older than CLAYDEM, and kept beside the chunk."""
     kernel_file = base + "_kernel.csv"
-    if not os.path.exists(kernel_file):
+    if not os.path.exists(kernel_file) or os.path.getmtime(kernel_file) < os.path.getmtime(exe):
         subprocess.run([exe, "pb", "pair", "--input", base + ".csv", "--output", kernel_file,
                         "--kernel-model", "--models-only"], check=True,
                        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

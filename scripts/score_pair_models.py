@@ -6,8 +6,9 @@
 MAP_DIR holds the chunks of `scripts/pair_map.py CLAYDEM MAP_DIR --full`
 (map_<salt>_<conc>_L<L>_out.csv, the 2D solve and the local-gap model). For each chunk of pairs
 at least 2 Debye lengths long, the pair-kernel model's forces come from `claydem pb pair --input
-map_..._L<L>.csv --output map_..._L<L>_kernel.csv --kernel-model --models-only` (run once, kept
-beside the chunk; the end terms are calibrated for each fluid). Both models are scored as
+map_..._L<L>.csv --output map_..._L<L>_kernel.csv --kernel-model --models-only` (run where
+missing or older than CLAYDEM, kept beside the chunk; the end terms are calibrated for each
+fluid). Both models are scored as
 scripts/pair_gap_measures.py scores (the same rules: a lateral force or torque only where the
 2D solve resolves it), one row per fluid, length and model.
 """
