@@ -469,13 +469,13 @@ std::string short_platelet_text(const ShortPlatelets& s) {
       s.shortest_m * 1e9, s.shortest_m / s.debye_m, s.debye_m * 1e9, kFivePercentLengthDebye,
       kFivePercentLengthDebye * s.debye_m * 1e9);
   if (s.kernel) {
-    // The pair kernel has the 2D PB's signs on the whole map, but not item 4's accuracy: 45
-    // of its 340 pairs from 2 Debye lengths on miss a magnitude target, all but one tilted by
-    // 30 or 60 degrees (docs/validation.md).
+    // The pair kernel has the 2D PB's signs on the whole map, but not item 4's accuracy: 35
+    // of the 312 pairs of 2-20 Debye lengths miss a magnitude target, all but one tilted
+    // (docs/validation.md).
     return lead + fmt::format(
                       "the pair kernel's force has the 2D Poisson-Boltzmann signs, but in pairs "
-                      "tilted by 30-60 degrees its normal force can be 5-17 % off and its "
-                      "lateral force and torque 20-89 % off{} "
+                      "tilted by 30-60 degrees its normal force can be 5-26 % off and its "
+                      "lateral force and torque 20-75 % off{} "
                       "(docs/validation.md, \"Other pair energies, and the pair kernel with "
                       "end terms\")",
                       s.shortest_m < 2.0 * s.debye_m
