@@ -157,6 +157,10 @@ std::string describe_fluid(const pb::Fluid& f) {
 
 // The optional outputs of a point: the OHP potential with a Stern layer, and the van der Waals
 // and total pressures with a Hamaker constant (D = 2h), as CSV header and values.
+// A point's columns, and its optional ones (each with its leading comma).
+const char* kPointColumns = "psi_mid_mV,psi_surf_mV,pressure_Pa,kappa_inv_nm";
+const char* kSternColumns = ",psi_ohp_mV,sigma_diffuse_C_per_m2,sigma_adsorbed_C_per_m2";
+const char* kVdwColumns = ",vdw_pressure_Pa,total_pressure_Pa";
 struct ExtraColumns {
   std::string header, values;
 };
@@ -164,13 +168,13 @@ ExtraColumns extra_columns(const pb::Surface& surface, const pb::VanDerWaals& vd
                            const pb::PlatePairSolution& s) {
   ExtraColumns x;
   if (surface.stern.active()) {
-    x.header += ",psi_ohp_mV,sigma_diffuse_C_per_m2,sigma_adsorbed_C_per_m2";
+    x.header += kSternColumns;
     x.values += fmt::format(",{},{},{}", s.diffuse_potential_v * 1e3, s.diffuse_charge_c_per_m2,
                             s.adsorbed_charge_c_per_m2);
   }
   if (vdw.present()) {
     const double p = vdw.pressure_pa(2.0 * s.half_gap_m);
-    x.header += ",vdw_pressure_Pa,total_pressure_Pa";
+    x.header += kVdwColumns;
     x.values += fmt::format(",{},{}", p, s.pressure_pa + p);
   }
   return x;
@@ -415,9 +419,7 @@ void run_batch(const std::string& input, const std::string& output) {
               with_fluid_columns({"half_spacing_nm", "stern_thickness_nm", "stern_eps_r",
                                   "stern_sites_per_nm2", "stern_adsorption_kt", "stern_ion",
                                   "hamaker_j", "thickness_nm"}),
-              "psi_mid_mV,psi_surf_mV,pressure_Pa,kappa_inv_nm,psi_ohp_mV,"
-              "sigma_diffuse_C_per_m2,sigma_adsorbed_C_per_m2,vdw_pressure_Pa,"
-              "total_pressure_Pa");
+              std::string(kPointColumns) + kSternColumns + kVdwColumns);
   const FluidColumns columns(table);
   const OptionalColumns optional(table);
   const int c_h = table.column("half_spacing_nm");
@@ -455,9 +457,9 @@ void run_batch(const std::string& input, const std::string& output) {
   auto& os = out.stream();
   for (const auto& h : table.header) os << io::csv_field(h) << ',';
   // The optional outputs, where the optional columns are (every row has the same ones).
-  os << "psi_mid_mV,psi_surf_mV,pressure_Pa,kappa_inv_nm";
-  if (optional.stern >= 0) os << ",psi_ohp_mV,sigma_diffuse_C_per_m2,sigma_adsorbed_C_per_m2";
-  if (optional.hamaker >= 0) os << ",vdw_pressure_Pa,total_pressure_Pa";
+  os << kPointColumns;
+  if (optional.stern >= 0) os << kSternColumns;
+  if (optional.hamaker >= 0) os << kVdwColumns;
   os << '\n';
   for (size_t i = 0; i < points.size(); ++i) {
     for (const auto& f : table.rows[i].fields) os << io::csv_field(f) << ',';
@@ -484,11 +486,8 @@ void run_dimensionless(const std::string& input, const std::string& output,
                        const std::string& solver) {
   const auto table = io::read_csv(input);
   const bool charge = table.has_column("s");
-  if (charge) {
-    check_batch(table, output, {"s", "kd"}, "u,z");
-  } else {
-    check_batch(table, output, {"z", "kd"}, "u");
-  }
+  const char* written = charge ? "u,z" : "u";
+  check_batch(table, output, {charge ? "s" : "z", "kd"}, written);
   if (!charge && !table.has_column("z")) {
     throw InputError(
         fmt::format("{}: a dimensionless grid needs columns 'z,kd' (constant potential) "
@@ -520,7 +519,7 @@ void run_dimensionless(const std::string& input, const std::string& output,
   io::AtomicFile out(output);
   auto& os = out.stream();
   for (const auto& h : table.header) os << io::csv_field(h) << ',';
-  os << (charge ? "u,z\n" : "u\n");
+  os << written << '\n';
   for (size_t i = 0; i < bc.size(); ++i) {
     for (const auto& f : table.rows[i].fields) os << io::csv_field(f) << ',';
     os << (charge ? fmt::format("{},{}\n", u[i], zs[i]) : fmt::format("{}\n", u[i]));

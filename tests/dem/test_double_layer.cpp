@@ -1412,30 +1412,43 @@ std::unique_ptr<World> kernel_world(const std::vector<Vec2>& centre,
   return w;
 }
 
+struct GaussRule {
+  std::vector<double> node, weight;  // on [-1, 1]
+};
+const GaussRule& gauss_800() {  // GSL's 800-point Gauss-Legendre rule
+  static const GaussRule rule = [] {
+    const int n = 800;
+    GaussRule r{std::vector<double>(n), std::vector<double>(n)};
+    gsl_integration_glfixed_table* t = gsl_integration_glfixed_table_alloc(n);
+    for (int q = 0; q < n; ++q) {
+      gsl_integration_glfixed_point(-1, 1, q, &r.node[q], &r.weight[q], t);
+    }
+    gsl_integration_glfixed_table_free(t);
+    return r;
+  }();
+  return rule;
+}
+
+// The 800 Gauss points of platelet a's face toward platelet b (the face on b's side of a's
+// axis).
+std::vector<Vec2> face_points_toward(const Platelets& p, size_t a, size_t b) {
+  const std::vector<double>& node = gauss_800().node;
+  const Vec2 u = axis_of(p.angle_rad[a]), nrm(-u.y(), u.x());
+  const double side = (p.position_m[b] - p.position_m[a]).dot(nrm) > 0 ? 1.0 : -1.0;
+  std::vector<Vec2> x(node.size());
+  for (size_t q = 0; q < node.size(); ++q)
+    x[q] = p.position_m[a] + 0.5 * p.length_m[a] * node[q] * u + side * 0.5 * kT * nrm;
+  return x;
+}
+
 // int_X int_Y k(|x - y|) (D_j(x)^m + D_i(y)^m) / 2 over the faces of platelets i and j that
 // face each other, D_j(x) the distance of x from j's face line and m the kernel's obliquity
 // exponent, by 800-point Gauss-Legendre on each (the brute-force oracle).
 double facing_double_integral(const World& w, size_t i, size_t j) {
   const PairKernel& k = *w.double_layer()->kernel;
   const Platelets& p = w.platelets();
-  static std::vector<double> node, weight;
-  if (node.empty()) {
-    const int n = 800;
-    gsl_integration_glfixed_table* t = gsl_integration_glfixed_table_alloc(n);
-    node.resize(n);
-    weight.resize(n);
-    for (int q = 0; q < n; ++q) gsl_integration_glfixed_point(-1, 1, q, &node[q], &weight[q], t);
-    gsl_integration_glfixed_table_free(t);
-  }
-  auto face = [&](size_t a, size_t b) {  // points of a's face toward b
-    const Vec2 u = axis_of(p.angle_rad[a]), nrm(-u.y(), u.x());
-    const double side = (p.position_m[b] - p.position_m[a]).dot(nrm) > 0 ? 1.0 : -1.0;
-    std::vector<Vec2> x(node.size());
-    for (size_t q = 0; q < node.size(); ++q)
-      x[q] = p.position_m[a] + 0.5 * p.length_m[a] * node[q] * u + side * 0.5 * kT * nrm;
-    return x;
-  };
-  const std::vector<Vec2> xi = face(i, j), xj = face(j, i);
+  const std::vector<double>& weight = gauss_800().weight;
+  const std::vector<Vec2> xi = face_points_toward(p, i, j), xj = face_points_toward(p, j, i);
   // Each point's distance to the other face's line, to the kernel's obliquity exponent.
   auto weights_to = [&](const std::vector<Vec2>& x, size_t b, const std::vector<Vec2>& face_b) {
     const Vec2 u = axis_of(p.angle_rad[b]);
@@ -1513,26 +1526,19 @@ TEST(DoubleLayerKernel, EndTermsAreSampledAtTheMiddleOfTheEndFace) {
     w->set_double_layer(d);
     const double with_ends = ends - w->double_layer_energy_j_per_m();
     const Platelets& p = w->platelets();
+    const std::vector<double>& weight = gauss_800().weight;
     auto end_sum = [&](double lift) {  // the ends of a at lift (m) toward b, over b's face
       double sum = 0.0;
       for (const auto& [a, b] : {std::pair{0, 1}, std::pair{1, 0}}) {
         const Vec2 ua = axis_of(p.angle_rad[a]), na(-ua.y(), ua.x());
-        const Vec2 ub = axis_of(p.angle_rad[b]), nb(-ub.y(), ub.x());
         const double sa = (p.position_m[b] - p.position_m[a]).dot(na) > 0 ? 1.0 : -1.0;
-        const double sb = (p.position_m[a] - p.position_m[b]).dot(nb) > 0 ? 1.0 : -1.0;
-        gsl_integration_glfixed_table* t = gsl_integration_glfixed_table_alloc(800);
+        const std::vector<Vec2> y = face_points_toward(p, b, a);
         for (double end : {-0.5, 0.5}) {
           const Vec2 e = p.position_m[a] + end * p.length_m[a] * ua + lift * sa * na;
           double line = 0.0;
-          for (size_t k = 0; k < 800; ++k) {
-            double x, wt;
-            gsl_integration_glfixed_point(-0.5 * p.length_m[b], 0.5 * p.length_m[b], k, &x, &wt, t);
-            const Vec2 y = p.position_m[b] + x * ub + sb * 0.5 * kT * nb;
-            line += wt * q->at((e - y).norm()).k;
-          }
-          sum += 0.5 * line;
+          for (size_t k = 0; k < y.size(); ++k) line += weight[k] * q->at((e - y[k]).norm()).k;
+          sum += 0.5 * line * 0.5 * p.length_m[b];
         }
-        gsl_integration_glfixed_table_free(t);
       }
       return sum;
     };
